@@ -1,0 +1,2 @@
+//! The `ava` command line.
+fn main() {}

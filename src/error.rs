@@ -1,0 +1,216 @@
+//! Typed errors of the checked entry points.
+//!
+//! Every error names what was wrong (which parameter or input, which joint, which inequality),
+//! so that a user can fix the call without reading the source. A call that fails leaves every
+//! piece of state it was handed exactly as it was.
+
+use std::fmt;
+
+/// A named input of a checked entry point: what a [`StateError`] points at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// Measured joint positions ξ (`q`).
+    Position,
+    /// Measured joint velocities ξ̇ (`v`).
+    Velocity,
+    /// Joint accelerations ξ̈ (`a`).
+    Acceleration,
+    /// Desired positions ξ_d.
+    DesiredPosition,
+    /// Desired velocities ξ̇_d.
+    DesiredVelocity,
+    /// Desired accelerations ξ̈_d.
+    DesiredAcceleration,
+    /// Reference velocity ξ̇_r.
+    ReferenceVelocity,
+    /// Reference acceleration ξ̈_r.
+    ReferenceAcceleration,
+    /// Sliding variable s.
+    Sliding,
+    /// Tracking error ξ̃.
+    TrackingError,
+    /// Downstream window state σ.
+    Sigma,
+    /// Upstream window state ρ.
+    Rho,
+    /// Joint torques u.
+    Torque,
+    /// An output buffer handed in by the caller.
+    Output,
+    /// A time step dt.
+    TimeStep,
+    /// A time t.
+    Time,
+}
+
+impl Input {
+    /// The symbol used in the paper and in the docs.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Input::Position => "q",
+            Input::Velocity => "v",
+            Input::Acceleration => "a",
+            Input::DesiredPosition => "q_d",
+            Input::DesiredVelocity => "v_d",
+            Input::DesiredAcceleration => "a_d",
+            Input::ReferenceVelocity => "v_r",
+            Input::ReferenceAcceleration => "a_r",
+            Input::Sliding => "s",
+            Input::TrackingError => "xi_tilde",
+            Input::Sigma => "sigma",
+            Input::Rho => "rho",
+            Input::Torque => "u",
+            Input::Output => "output",
+            Input::TimeStep => "dt",
+            Input::Time => "t",
+        }
+    }
+}
+
+/// A state, reference or buffer handed to a checked entry point is unusable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StateError {
+    /// The slice does not have one entry per degree of freedom.
+    WrongLength {
+        /// Which input.
+        input: Input,
+        /// The model's degrees of freedom.
+        expected: usize,
+        /// The slice's length.
+        found: usize,
+    },
+    /// An entry is NaN or infinite.
+    NonFinite {
+        /// Which input.
+        input: Input,
+        /// The joint (index into the slice).
+        joint: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A scalar input (a time step) is out of its domain.
+    OutOfDomain {
+        /// Which input.
+        input: Input,
+        /// The offending value.
+        value: f64,
+        /// The condition it must satisfy, e.g. `"dt > 0 and finite"`.
+        condition: &'static str,
+    },
+}
+
+impl fmt::Display for StateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StateError::WrongLength {
+                input,
+                expected,
+                found,
+            } => write!(
+                f,
+                "{} has {found} entries, the model has {expected} degrees of freedom",
+                input.symbol()
+            ),
+            StateError::NonFinite {
+                input,
+                joint,
+                value,
+            } => write!(
+                f,
+                "{} at joint {joint} is {value}, expected a finite number",
+                input.symbol()
+            ),
+            StateError::OutOfDomain {
+                input,
+                value,
+                condition,
+            } => write!(f, "{} = {value} violates {condition}", input.symbol()),
+        }
+    }
+}
+
+impl std::error::Error for StateError {}
+
+/// Checks that `x` has `dof` entries, all finite.
+///
+/// # Errors
+/// [`StateError::WrongLength`] or [`StateError::NonFinite`] naming `input` and the joint.
+pub fn check_vector(input: Input, x: &[f64], dof: usize) -> Result<(), StateError> {
+    check_length(input, x.len(), dof)?;
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(joint) => Err(StateError::NonFinite {
+            input,
+            joint,
+            value: x[joint],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that a buffer of `len` entries has `dof` of them.
+///
+/// # Errors
+/// [`StateError::WrongLength`] naming `input`.
+pub fn check_length(input: Input, len: usize, dof: usize) -> Result<(), StateError> {
+    if len == dof {
+        Ok(())
+    } else {
+        Err(StateError::WrongLength {
+            input,
+            expected: dof,
+            found: len,
+        })
+    }
+}
+
+/// Checks that a time step is positive and finite.
+///
+/// # Errors
+/// [`StateError::OutOfDomain`] naming `dt`.
+pub fn check_time_step(dt: f64) -> Result<(), StateError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(StateError::OutOfDomain {
+            input: Input::TimeStep,
+            value: dt,
+            condition: "dt > 0 and finite",
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vector_check_names_input_and_joint() {
+        let err = check_vector(Input::Velocity, &[0.0, f64::NAN], 2).unwrap_err();
+        assert!(matches!(
+            err,
+            StateError::NonFinite {
+                input: Input::Velocity,
+                joint: 1,
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("v at joint 1"));
+        let err = check_vector(Input::Position, &[0.0], 2).unwrap_err();
+        assert_eq!(
+            err,
+            StateError::WrongLength {
+                input: Input::Position,
+                expected: 2,
+                found: 1
+            }
+        );
+    }
+
+    #[test]
+    fn time_step_must_be_positive_and_finite() {
+        assert!(check_time_step(1e-3).is_ok());
+        for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(check_time_step(dt).is_err(), "dt = {dt}");
+        }
+    }
+}

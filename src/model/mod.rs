@@ -1,0 +1,211 @@
+//! Robot models: the dynamics (4) M(ξ)ξ̈ + C(ξ, ξ̇)ξ̇ + g(ξ) = u that the uniting controller
+//! compensates.
+//!
+//! [`RobotModel`] follows Drake's split between a checked entry point and an implementor's hook
+//! (`CalcTimeDerivatives` over `DoCalcTimeDerivatives`): the `do_*` methods are the kernels an
+//! implementation writes, trusted to receive slices of length [`RobotModel::dof`] with finite
+//! entries; the methods without the prefix check their inputs, return a [`StateError`] naming the
+//! input and the joint, and call the kernel. The controller checks its inputs once at its own door
+//! and then calls the kernels.
+//!
+//! Model and workspace are apart (Pinocchio's `Model`/`Data`): the model is immutable and the
+//! workspace, made once by [`RobotModel::workspace`], holds all scratch memory, so that no kernel
+//! allocates.
+
+mod constant_inertia;
+
+pub use constant_inertia::{ConstantInertia, ConstantInertiaError};
+
+use crate::error::{Input, StateError, check_length, check_vector};
+use nalgebra::DMatrix;
+
+/// Scratch matrices for the matrix path M a_r + C v_r + g of the default
+/// [`RobotModel::do_passivity_torque`]. Every model workspace carries one (`AsMut`), sized by
+/// [`MatrixScratch::new`]; a model that overrides the fused torque never touches it.
+#[derive(Clone, Debug, Default)]
+pub struct MatrixScratch {
+    mass: DMatrix<f64>,
+    coriolis: DMatrix<f64>,
+    gravity: Vec<f64>,
+}
+
+impl MatrixScratch {
+    /// Scratch for a model with `dof` degrees of freedom.
+    pub fn new(dof: usize) -> Self {
+        Self {
+            mass: DMatrix::zeros(dof, dof),
+            coriolis: DMatrix::zeros(dof, dof),
+            gravity: vec![0.0; dof],
+        }
+    }
+}
+
+impl AsMut<MatrixScratch> for MatrixScratch {
+    fn as_mut(&mut self) -> &mut MatrixScratch {
+        self
+    }
+}
+
+/// The rigid-body dynamics (4) of a manipulator with `dof` degrees of freedom.
+///
+/// Implementations provide the inertia matrix M(ξ) (symmetric positive definite), a Coriolis
+/// matrix C(ξ, ξ̇) satisfying the passivity property Ṁ = C + Cᵀ (obligation `M.passivity`), and the
+/// gravity torque g(ξ). The fused [`RobotModel::do_passivity_torque`], the term
+/// M(ξ)ξ̈_r + C(ξ, ξ̇)ξ̇_r + g(ξ) of the control law (8), defaults to the matrix path and may be
+/// overridden by an O(n) recursion.
+///
+/// Matrices are [`nalgebra::DMatrix`] of size `dof × dof`; vectors are slices of length `dof`.
+pub trait RobotModel {
+    /// Preallocated scratch memory for the kernels; see [`RobotModel::workspace`].
+    type Workspace: AsMut<MatrixScratch>;
+
+    /// Degrees of freedom n.
+    fn dof(&self) -> usize;
+
+    /// A workspace sized for this model. Allocates; call it once, outside the control loop.
+    fn workspace(&self) -> Self::Workspace;
+
+    /// Kernel: writes M(q) into `mass` (`dof × dof`).
+    ///
+    /// # Panics
+    /// May panic if a slice or matrix does not have the model's size; call
+    /// [`RobotModel::mass_matrix`] for a checked call.
+    fn do_mass_matrix(&self, ws: &mut Self::Workspace, q: &[f64], mass: &mut DMatrix<f64>);
+
+    /// Kernel: writes the Coriolis matrix C(q, v), with Ṁ = C + Cᵀ, into `coriolis`.
+    ///
+    /// # Panics
+    /// May panic on wrongly sized arguments; see [`RobotModel::coriolis_matrix`].
+    fn do_coriolis_matrix(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        coriolis: &mut DMatrix<f64>,
+    );
+
+    /// Kernel: writes the gravity torque g(q) into `gravity`.
+    ///
+    /// # Panics
+    /// May panic on wrongly sized arguments; see [`RobotModel::gravity`].
+    fn do_gravity(&self, ws: &mut Self::Workspace, q: &[f64], gravity: &mut [f64]);
+
+    /// Kernel: writes the passivity torque M(q) a_r + C(q, v) v_r + g(q) of (8) into `torque`.
+    ///
+    /// The default evaluates the three matrices and two matrix–vector products, O(n²) after the
+    /// cost of the matrices, with the workspace's [`MatrixScratch`]. It equals the inverse
+    /// dynamics (RNEA) when v_r = v and a_r = a.
+    ///
+    /// # Panics
+    /// May panic on wrongly sized arguments; see [`RobotModel::passivity_torque`].
+    fn do_passivity_torque(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        v_r: &[f64],
+        a_r: &[f64],
+        torque: &mut [f64],
+    ) {
+        // Taken out and put back so that the kernels can borrow the workspace; moving the
+        // matrices does not allocate.
+        let mut scratch = std::mem::take(ws.as_mut());
+        self.do_mass_matrix(ws, q, &mut scratch.mass);
+        self.do_coriolis_matrix(ws, q, v, &mut scratch.coriolis);
+        self.do_gravity(ws, q, &mut scratch.gravity);
+        let n = self.dof();
+        for (i, out) in torque.iter_mut().enumerate().take(n) {
+            let mut acc = scratch.gravity[i];
+            for j in 0..n {
+                acc += scratch.mass[(i, j)] * a_r[j] + scratch.coriolis[(i, j)] * v_r[j];
+            }
+            *out = acc;
+        }
+        *ws.as_mut() = scratch;
+    }
+
+    /// M(q), checked.
+    ///
+    /// # Errors
+    /// [`StateError`] if `q` is not of length `dof` with finite entries, or `mass` is not
+    /// `dof × dof`.
+    fn mass_matrix(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        mass: &mut DMatrix<f64>,
+    ) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::Position, q, n)?;
+        check_square(mass, n)?;
+        self.do_mass_matrix(ws, q, mass);
+        Ok(())
+    }
+
+    /// C(q, v), checked.
+    ///
+    /// # Errors
+    /// [`StateError`] if `q` or `v` is not of length `dof` with finite entries, or `coriolis` is
+    /// not `dof × dof`.
+    fn coriolis_matrix(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        coriolis: &mut DMatrix<f64>,
+    ) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::Position, q, n)?;
+        check_vector(Input::Velocity, v, n)?;
+        check_square(coriolis, n)?;
+        self.do_coriolis_matrix(ws, q, v, coriolis);
+        Ok(())
+    }
+
+    /// g(q), checked.
+    ///
+    /// # Errors
+    /// [`StateError`] if `q` is not of length `dof` with finite entries, or `gravity` is not of
+    /// length `dof`.
+    fn gravity(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        gravity: &mut [f64],
+    ) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::Position, q, n)?;
+        check_length(Input::Output, gravity.len(), n)?;
+        self.do_gravity(ws, q, gravity);
+        Ok(())
+    }
+
+    /// M(q) a_r + C(q, v) v_r + g(q), checked; the model term of the control law (8).
+    ///
+    /// # Errors
+    /// [`StateError`] if an input is not of length `dof` with finite entries, or `torque` is not
+    /// of length `dof`.
+    fn passivity_torque(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        v_r: &[f64],
+        a_r: &[f64],
+        torque: &mut [f64],
+    ) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::Position, q, n)?;
+        check_vector(Input::Velocity, v, n)?;
+        check_vector(Input::ReferenceVelocity, v_r, n)?;
+        check_vector(Input::ReferenceAcceleration, a_r, n)?;
+        check_length(Input::Output, torque.len(), n)?;
+        self.do_passivity_torque(ws, q, v, v_r, a_r, torque);
+        Ok(())
+    }
+}
+
+fn check_square(m: &DMatrix<f64>, n: usize) -> Result<(), StateError> {
+    check_length(Input::Output, m.nrows(), n)?;
+    check_length(Input::Output, m.ncols(), n)
+}
