@@ -1,0 +1,148 @@
+//! The closed loop (10) as a cascade (12) of two typed subsystems.
+//!
+//! ```text
+//! upstream   z₁ = (s, ρ):   M ṡ = −(C + E_ρ H1) s + (I − E_ρ) v_g2(s)        (10a)
+//!                           ρ̇ = (H3 − E_ρ H2) ρ                               (10b)
+//! downstream z₂ = (ξ̃, σ):  ξ̃̇ = −E_σ K1 ξ̃ + (I − E_σ) v_g1(ξ̃) + s          (10c)
+//!                           σ̇ = (K3 − E_σ K2) σ                               (10d)
+//! ```
+//!
+//! The upstream does not depend on z₂ except through time (M(ξ(t)), C(ξ(t), ξ̇(t))); the
+//! downstream is driven by s alone (the selection G of (12b)). The types enforce this wiring:
+//! [`Downstream::derivative`] takes a [`SlidingVariable`], which only [`UpstreamState::sliding`]
+//! makes, and [`Cascade::new`] takes the upstream first and the downstream second. A slice of
+//! numbers is not a sliding variable:
+//!
+//! ```compile_fail
+//! use ava_control::cascade::{Downstream, DownstreamState, SlidingVariable};
+//! use ava_control::global::NoGlobal;
+//! fn wire(d: &Downstream<NoGlobal>, z2: &DownstreamState, out: &mut DownstreamState) {
+//!     // The downstream's own error is not the upstream's s: this does not compile.
+//!     d.derivative(z2, SlidingVariable(&z2.xi_tilde), out);
+//! }
+//! ```
+//!
+//! nor can the subsystems be swapped in the composition:
+//!
+//! ```compile_fail
+//! use ava_control::cascade::{Cascade, Downstream, Upstream};
+//! use ava_control::global::NoGlobal;
+//! fn swap(u: Upstream<NoGlobal>, d: Downstream<NoGlobal>) {
+//!     let _ = Cascade::new(d, u); // expected Upstream, found Downstream
+//! }
+//! ```
+//!
+//! while the right wiring does:
+//!
+//! ```
+//! use ava_control::cascade::{Downstream, DownstreamState, UpstreamState};
+//! use ava_control::global::NoGlobal;
+//! fn wire(d: &Downstream<NoGlobal>, z1: &UpstreamState, z2: &DownstreamState,
+//!         out: &mut DownstreamState) {
+//!     d.derivative(z2, z1.sliding(), out);
+//! }
+//! ```
+
+mod downstream;
+mod upstream;
+
+pub use downstream::{Downstream, DownstreamState, DownstreamTerms};
+pub use upstream::{NotPositiveDefinite, Upstream, UpstreamState, UpstreamTerms};
+
+use crate::global::GlobalController;
+use crate::params::UnitingGains;
+use nalgebra::DMatrix;
+use num_dual::DualNum;
+
+/// The uniting action −E·k·x + (1 − E)·g: the convex combination of a local proportional action
+/// −k·x and a global action g with the window E as weight. It is (2a) (with g = 0), the drift of
+/// (10c) and (6), and the feedback (9); implemented here once for all of them.
+pub fn blend<D: DualNum<Primitive = f64> + Copy>(window: D, gain: f64, x: D, global: D) -> D {
+    -(window * x * gain) + (-window + 1.0) * global
+}
+
+/// The sliding variable s as the input of the downstream subsystem; see the module docs.
+#[derive(Clone, Copy, Debug)]
+pub struct SlidingVariable<'a>(&'a [f64]);
+
+impl SlidingVariable<'_> {
+    /// The values of s.
+    pub fn as_slice(&self) -> &[f64] {
+        self.0
+    }
+}
+
+/// The state (z₁, z₂) of the cascade.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CascadeState {
+    /// z₁ = (s, ρ).
+    pub upstream: UpstreamState,
+    /// z₂ = (ξ̃, σ).
+    pub downstream: DownstreamState,
+}
+
+impl CascadeState {
+    /// A zero state for `dof` joints (also a buffer for derivatives).
+    pub fn zeros(dof: usize) -> Self {
+        Self {
+            upstream: UpstreamState::zeros(dof),
+            downstream: DownstreamState::zeros(dof),
+        }
+    }
+}
+
+/// The cascade (12): an upstream subsystem feeding its s into a downstream subsystem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cascade<G1, G2> {
+    upstream: Upstream<G2>,
+    downstream: Downstream<G1>,
+}
+
+impl<G1: GlobalController, G2: GlobalController> Cascade<G1, G2> {
+    /// Composes the two subsystems, upstream first.
+    pub fn new(upstream: Upstream<G2>, downstream: Downstream<G1>) -> Self {
+        Self {
+            upstream,
+            downstream,
+        }
+    }
+
+    /// The cascade of validated `gains` with the global controllers v_g1 and v_g2.
+    pub fn from_gains(gains: &UnitingGains, g1: G1, g2: G2) -> Self {
+        Self::new(Upstream::new(gains, g2), Downstream::new(gains, g1))
+    }
+
+    /// The upstream subsystem.
+    pub fn upstream(&self) -> &Upstream<G2> {
+        &self.upstream
+    }
+
+    /// The downstream subsystem.
+    pub fn downstream(&self) -> &Downstream<G1> {
+        &self.downstream
+    }
+
+    /// The vector field (10a)–(10d) at M = `mass`, C = `coriolis`.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] if `mass` is not positive definite.
+    ///
+    /// # Panics
+    /// If the sizes do not match the subsystems' degrees of freedom.
+    pub fn derivative(
+        &self,
+        mass: &DMatrix<f64>,
+        coriolis: &DMatrix<f64>,
+        state: &CascadeState,
+        out: &mut CascadeState,
+    ) -> Result<(), NotPositiveDefinite> {
+        self.upstream
+            .derivative(mass, coriolis, &state.upstream, &mut out.upstream)?;
+        self.downstream.derivative(
+            &state.downstream,
+            state.upstream.sliding(),
+            &mut out.downstream,
+        );
+        Ok(())
+    }
+}

@@ -1,0 +1,143 @@
+//! The upstream subsystem z₁ = (s, ρ) of the cascade (12a), equations (10a)–(10b).
+
+use super::{SlidingVariable, blend};
+use crate::global::GlobalController;
+use crate::params::UnitingGains;
+use crate::window::AdaptiveWindow;
+use nalgebra::{DMatrix, DVector};
+
+/// The upstream law: damping H1, the ρ windows (ρ̄, H2, H3) and the global controller v_g2,
+/// per joint. It defines the feedback v of (9) and the vector field (10a)–(10b).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Upstream<G2> {
+    damping: Vec<f64>,
+    windows: Vec<AdaptiveWindow>,
+    global: G2,
+}
+
+/// The upstream state z₁ = (s, ρ).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UpstreamState {
+    /// Sliding variable s.
+    pub s: Vec<f64>,
+    /// Window state ρ.
+    pub rho: Vec<f64>,
+}
+
+impl UpstreamState {
+    /// A zero state for `dof` joints (also a buffer for derivatives).
+    pub fn zeros(dof: usize) -> Self {
+        Self {
+            s: vec![0.0; dof],
+            rho: vec![0.0; dof],
+        }
+    }
+
+    /// The input this state feeds into the downstream subsystem: the matrix G of (12b)
+    /// selecting s out of z₁.
+    pub fn sliding(&self) -> SlidingVariable<'_> {
+        SlidingVariable(&self.s)
+    }
+}
+
+/// What the control law needs from the upstream subsystem at one joint and instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpstreamTerms {
+    /// E_ρ̄(s, ρ).
+    pub window: f64,
+    /// v_g2(s).
+    pub global: f64,
+    /// v = −E_ρ H1 s + (I − E_ρ) v_g2(s), equation (9).
+    pub feedback: f64,
+    /// ρ̇ = (H3 − H2 E_ρ) ρ, equation (10b).
+    pub rho_rate: f64,
+}
+
+/// The inertia matrix handed to [`Upstream::derivative`] is not positive definite.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotPositiveDefinite;
+
+impl std::fmt::Display for NotPositiveDefinite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the inertia matrix is not positive definite")
+    }
+}
+
+impl std::error::Error for NotPositiveDefinite {}
+
+impl<G2: GlobalController> Upstream<G2> {
+    /// The upstream law of validated `gains` with the global controller `global`.
+    pub fn new(gains: &UnitingGains, global: G2) -> Self {
+        Self {
+            damping: gains.damping().to_vec(),
+            windows: gains.upstream_windows().to_vec(),
+            global,
+        }
+    }
+
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.damping.len()
+    }
+
+    /// H1 per joint.
+    pub fn damping(&self) -> &[f64] {
+        &self.damping
+    }
+
+    /// The ρ windows per joint.
+    pub fn windows(&self) -> &[AdaptiveWindow] {
+        &self.windows
+    }
+
+    /// The global controller v_g2.
+    pub fn global(&self) -> &G2 {
+        &self.global
+    }
+
+    /// E_ρ, v_g2, the feedback (9) and ρ̇ (10b) at one joint.
+    pub fn terms(&self, joint: usize, s: f64, rho: f64) -> UpstreamTerms {
+        let window = &self.windows[joint];
+        let value = window.value(s, rho);
+        let global = self.global.value(joint, s);
+        UpstreamTerms {
+            window: value,
+            global,
+            feedback: blend(value, self.damping[joint], s, global),
+            rho_rate: window.rate(value, rho),
+        }
+    }
+
+    /// The vector field (10a)–(10b): M ṡ = −(C + E_ρ H1) s + (I − E_ρ) v_g2(s),
+    /// ρ̇ = (H3 − E_ρ H2) ρ, with M = M(ξ(t)) and C = C(ξ(t), ξ̇(t)) along the robot's motion
+    /// (the time dependence of f₁ in (12a)).
+    ///
+    /// Solves with a Cholesky factorization of M and allocates: it is for verification and
+    /// simulation in cascade coordinates, not for the control step.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] if the factorization of `mass` fails.
+    ///
+    /// # Panics
+    /// If the matrices are not `dof × dof` or the states do not have `dof` entries.
+    pub fn derivative(
+        &self,
+        mass: &DMatrix<f64>,
+        coriolis: &DMatrix<f64>,
+        state: &UpstreamState,
+        out: &mut UpstreamState,
+    ) -> Result<(), NotPositiveDefinite> {
+        let n = self.dof();
+        let s = DVector::from_column_slice(&state.s);
+        let mut rhs = -(coriolis * &s);
+        for j in 0..n {
+            let t = self.terms(j, state.s[j], state.rho[j]);
+            rhs[j] += t.feedback;
+            out.rho[j] = t.rho_rate;
+        }
+        let chol = mass.clone().cholesky().ok_or(NotPositiveDefinite)?;
+        let s_dot = chol.solve(&rhs);
+        out.s.copy_from_slice(s_dot.as_slice());
+        Ok(())
+    }
+}

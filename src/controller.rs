@@ -1,0 +1,360 @@
+//! The uniting controller of Theorem 2 on measured robot states: the torque (8)–(9) with the
+//! sliding variable (6), the reference velocity (7) and its derivative in closed form, and the
+//! adaptation of σ (10d) and ρ (10b).
+//!
+//! One [`UnitingController::step`] checks its inputs, evaluates the law and advances σ and ρ
+//! over dt with the windows' exact update; it allocates nothing (obligation `C.no-alloc`, see
+//! `tests/controller_alloc.rs`). A failed call leaves σ and ρ exactly as they were.
+
+use crate::cascade::{Downstream, Upstream};
+use crate::error::{Input, StateError, check_time_step, check_vector};
+use crate::global::{Global, GlobalController};
+use crate::model::RobotModel;
+use crate::params::{ParamError, Parameter, UnitingGains, check_window_state};
+use std::fmt;
+
+/// The desired trajectory ξ_d(t) and its first two derivatives at the current instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Desired<'a> {
+    /// ξ_d.
+    pub position: &'a [f64],
+    /// ξ̇_d.
+    pub velocity: &'a [f64],
+    /// ξ̈_d.
+    pub acceleration: &'a [f64],
+}
+
+impl<'a> Desired<'a> {
+    /// A desired trajectory sample from position, velocity and acceleration.
+    pub fn new(position: &'a [f64], velocity: &'a [f64], acceleration: &'a [f64]) -> Self {
+        Self {
+            position,
+            velocity,
+            acceleration,
+        }
+    }
+}
+
+/// Everything one evaluation of the law computes, per joint; overwritten by each call.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ControlOutput {
+    /// ξ̃ = ξ − ξ_d.
+    pub xi_tilde: Vec<f64>,
+    /// E_σ̄(ξ̃, σ), the downstream window.
+    pub e_sigma: Vec<f64>,
+    /// E_ρ̄(s, ρ), the upstream window.
+    pub e_rho: Vec<f64>,
+    /// v_g1(ξ̃).
+    pub v_g1: Vec<f64>,
+    /// v_g2(s).
+    pub v_g2: Vec<f64>,
+    /// Sliding variable s, (6).
+    pub s: Vec<f64>,
+    /// Reference velocity ξ̇_r = ξ̇ − s, (7).
+    pub v_r: Vec<f64>,
+    /// Reference acceleration ξ̈_r, closed form.
+    pub a_r: Vec<f64>,
+    /// M ξ̈_r + C ξ̇_r + g, the model part of (8).
+    pub model_torque: Vec<f64>,
+    /// v = −E_ρ H1 s + (I − E_ρ) v_g2(s), (9).
+    pub feedback: Vec<f64>,
+    /// u, (8).
+    pub torque: Vec<f64>,
+    /// σ̇, (10d).
+    pub sigma_dot: Vec<f64>,
+    /// ρ̇, (10b).
+    pub rho_dot: Vec<f64>,
+}
+
+impl ControlOutput {
+    fn zeros(n: usize) -> Self {
+        let z = || vec![0.0; n];
+        Self {
+            xi_tilde: z(),
+            e_sigma: z(),
+            e_rho: z(),
+            v_g1: z(),
+            v_g2: z(),
+            s: z(),
+            v_r: z(),
+            a_r: z(),
+            model_torque: z(),
+            feedback: z(),
+            torque: z(),
+            sigma_dot: z(),
+            rho_dot: z(),
+        }
+    }
+}
+
+/// Why the controller refused a configuration or a call.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlError {
+    /// A parameter violates a hypothesis of Theorem 2.
+    Param(ParamError),
+    /// Gains, global controllers and model disagree on the degrees of freedom.
+    DofMismatch {
+        /// What disagrees with the model (`"gains"`, `"downstream global controller"`, ...).
+        what: &'static str,
+        /// The model's degrees of freedom.
+        expected: usize,
+        /// What `what` has.
+        found: usize,
+    },
+    /// A measured state, desired trajectory or time step is unusable.
+    State(StateError),
+    /// The law produced a non-finite number from finite inputs (an overflow, e.g. from
+    /// astronomically large errors); nothing was changed.
+    NonFiniteOutput {
+        /// Which quantity.
+        quantity: Input,
+        /// The joint.
+        joint: usize,
+    },
+}
+
+impl fmt::Display for ControlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ControlError::Param(e) => e.fmt(f),
+            ControlError::DofMismatch {
+                what,
+                expected,
+                found,
+            } => write!(
+                f,
+                "{what} has {found} degrees of freedom, the model has {expected}"
+            ),
+            ControlError::State(e) => e.fmt(f),
+            ControlError::NonFiniteOutput { quantity, joint } => write!(
+                f,
+                "{} at joint {joint} overflowed to a non-finite value",
+                quantity.symbol()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ControlError {}
+
+impl From<ParamError> for ControlError {
+    fn from(e: ParamError) -> Self {
+        ControlError::Param(e)
+    }
+}
+
+impl From<StateError> for ControlError {
+    fn from(e: StateError) -> Self {
+        ControlError::State(e)
+    }
+}
+
+/// The uniting controller (6)–(9) with its internal state (σ, ρ), over a [`RobotModel`].
+///
+/// The initial state is σ = σ̄ and ρ = ρ̄ (windows able to open); set another with
+/// [`UnitingController::set_state`]. σ = 0 or ρ = 0 is an equilibrium of the adaptation: a
+/// window whose state is 0 never opens, which is valid but not adaptive.
+pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
+    model: R,
+    downstream: Downstream<G1>,
+    upstream: Upstream<G2>,
+    sigma: Vec<f64>,
+    rho: Vec<f64>,
+    workspace: R::Workspace,
+    out: ControlOutput,
+}
+
+impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingController<R, G1, G2> {
+    /// A controller for `model` with validated `gains` and the global controllers v_g1
+    /// (downstream, `g1`) and v_g2 (upstream, `g2`).
+    ///
+    /// # Errors
+    /// [`ControlError::DofMismatch`] if the gains or a global controller were made for another
+    /// number of joints than the model has.
+    pub fn new(model: R, gains: &UnitingGains, g1: G1, g2: G2) -> Result<Self, ControlError> {
+        let n = model.dof();
+        let dof_check = |what, found: Option<usize>| match found {
+            Some(found) if found != n => Err(ControlError::DofMismatch {
+                what,
+                expected: n,
+                found,
+            }),
+            _ => Ok(()),
+        };
+        dof_check("gains", Some(gains.dof()))?;
+        dof_check("downstream global controller", g1.dof())?;
+        dof_check("upstream global controller", g2.dof())?;
+        let sigma = gains
+            .downstream_windows()
+            .iter()
+            .map(|w| w.width())
+            .collect();
+        let rho = gains.upstream_windows().iter().map(|w| w.width()).collect();
+        let workspace = model.workspace();
+        Ok(Self {
+            downstream: Downstream::new(gains, g1),
+            upstream: Upstream::new(gains, g2),
+            sigma,
+            rho,
+            workspace,
+            out: ControlOutput::zeros(n),
+            model,
+        })
+    }
+
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.sigma.len()
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> &R {
+        &self.model
+    }
+
+    /// The downstream law (K1, σ windows, v_g1).
+    pub fn downstream(&self) -> &Downstream<G1> {
+        &self.downstream
+    }
+
+    /// The upstream law (H1, ρ windows, v_g2).
+    pub fn upstream(&self) -> &Upstream<G2> {
+        &self.upstream
+    }
+
+    /// The window state σ.
+    pub fn sigma(&self) -> &[f64] {
+        &self.sigma
+    }
+
+    /// The window state ρ.
+    pub fn rho(&self) -> &[f64] {
+        &self.rho
+    }
+
+    /// The output of the last evaluation.
+    pub fn output(&self) -> &ControlOutput {
+        &self.out
+    }
+
+    /// Sets the internal state (σ, ρ).
+    ///
+    /// # Errors
+    /// [`ControlError::Param`] naming `sigma0`/`rho0` and the joint unless both have one finite,
+    /// nonnegative value per joint; the state is then unchanged.
+    pub fn set_state(&mut self, sigma: &[f64], rho: &[f64]) -> Result<(), ControlError> {
+        let n = self.dof();
+        check_window_state(Parameter::InitialSigma, sigma, n)?;
+        check_window_state(Parameter::InitialRho, rho, n)?;
+        self.sigma.copy_from_slice(sigma);
+        self.rho.copy_from_slice(rho);
+        Ok(())
+    }
+
+    /// Evaluates the law at the measured state (q, v) and the desired trajectory, without
+    /// changing σ and ρ: E_σ, E_ρ, s (6), ξ̇_r (7), ξ̈_r, the torque u (8)–(9), σ̇ (10d), ρ̇ (10b).
+    ///
+    /// # Errors
+    /// [`ControlError::State`] naming the input and joint if a slice has the wrong length or a
+    /// non-finite entry; [`ControlError::NonFiniteOutput`] if the torque overflowed.
+    pub fn evaluate(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        desired: Desired<'_>,
+    ) -> Result<&ControlOutput, ControlError> {
+        self.check_inputs(q, v, &desired)?;
+        self.compute(q, v, &desired)?;
+        Ok(&self.out)
+    }
+
+    /// One control period: evaluates the law as [`UnitingController::evaluate`], then advances
+    /// σ and ρ over `dt` with E_σ, E_ρ frozen at this sample ([`crate::window::AdaptiveWindow::advance`]).
+    /// Returns the output, whose `torque` is the command to hold over the period.
+    ///
+    /// # Errors
+    /// As [`UnitingController::evaluate`], and [`ControlError::State`] if `dt` is not positive
+    /// and finite. On error σ and ρ are unchanged.
+    pub fn step(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        desired: Desired<'_>,
+        dt: f64,
+    ) -> Result<&ControlOutput, ControlError> {
+        check_time_step(dt)?;
+        self.check_inputs(q, v, &desired)?;
+        self.compute(q, v, &desired)?;
+        let (down, up) = (self.downstream.windows(), self.upstream.windows());
+        for j in 0..self.sigma.len() {
+            let o = &self.out;
+            self.sigma[j] = down[j].advance_frozen(o.xi_tilde[j], self.sigma[j], o.e_sigma[j], dt);
+            self.rho[j] = up[j].advance_frozen(o.s[j], self.rho[j], o.e_rho[j], dt);
+        }
+        Ok(&self.out)
+    }
+
+    fn check_inputs(&self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::Position, q, n)?;
+        check_vector(Input::Velocity, v, n)?;
+        check_vector(Input::DesiredPosition, d.position, n)?;
+        check_vector(Input::DesiredVelocity, d.velocity, n)?;
+        check_vector(Input::DesiredAcceleration, d.acceleration, n)
+    }
+
+    /// The law on checked inputs; writes `self.out` only.
+    fn compute(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), ControlError> {
+        let out = &mut self.out;
+        for j in 0..self.sigma.len() {
+            let error = q[j] - d.position[j];
+            let error_rate = v[j] - d.velocity[j];
+            let down = self.downstream.terms(
+                j,
+                error,
+                error_rate,
+                self.sigma[j],
+                d.velocity[j],
+                d.acceleration[j],
+            );
+            let up = self.upstream.terms(j, down.sliding, self.rho[j]);
+            out.xi_tilde[j] = error;
+            out.e_sigma[j] = down.window;
+            out.v_g1[j] = down.global;
+            out.s[j] = down.sliding;
+            out.v_r[j] = down.reference_velocity;
+            out.a_r[j] = down.reference_acceleration;
+            out.sigma_dot[j] = down.sigma_rate;
+            out.e_rho[j] = up.window;
+            out.v_g2[j] = up.global;
+            out.feedback[j] = up.feedback;
+            out.rho_dot[j] = up.rho_rate;
+        }
+        // Overflow in the law would reach the model as a non-finite reference.
+        check_output(Input::ReferenceVelocity, &out.v_r)?;
+        check_output(Input::ReferenceAcceleration, &out.a_r)?;
+        self.model.do_passivity_torque(
+            &mut self.workspace,
+            q,
+            v,
+            &out.v_r,
+            &out.a_r,
+            &mut out.model_torque,
+        );
+        for j in 0..self.sigma.len() {
+            // (8): u = M ξ̈_r + C ξ̇_r + g + v.
+            out.torque[j] = out.model_torque[j] + out.feedback[j];
+        }
+        check_output(Input::Torque, &out.torque)?;
+        check_output(Input::Sigma, &out.sigma_dot)?;
+        check_output(Input::Rho, &out.rho_dot)?;
+        Ok(())
+    }
+}
+
+fn check_output(quantity: Input, values: &[f64]) -> Result<(), ControlError> {
+    match values.iter().position(|x| !x.is_finite()) {
+        Some(joint) => Err(ControlError::NonFiniteOutput { quantity, joint }),
+        None => Ok(()),
+    }
+}

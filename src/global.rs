@@ -1,0 +1,434 @@
+//! Global controllers v_g1(ξ̃) (downstream, a velocity) and v_g2(s) (upstream, a torque), the
+//! actions that the windows blend in far from the desired trajectory (Section IV-A).
+//!
+//! Theorem 2 needs only the sector condition x·v(x) ≤ 0 per joint (obligations `T2.sector-g1`,
+//! `T2.sector-g2`). The built-ins satisfy it by construction: −b·tanh(k·x/b) and −k·x with
+//! b, k > 0. For a controller of one's own, [`check_sector_condition`] and [`check_slope`] are
+//! test helpers (call them from a property test), and the upstream Lyapunov monitor reports a
+//! violation at run time as a negative margin.
+
+use crate::params::{ParamError, Parameter, PerJoint};
+use num_dual::{Dual64, DualNum};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A global controller: a scalar function per joint with its slope.
+///
+/// `value` is generic over the scalar so that dual numbers flow through it: the tests take
+/// exact derivatives of the control law, and [`check_slope`] compares `slope` with the exact
+/// derivative of `value`.
+pub trait GlobalController {
+    /// v(x) at joint `joint`. Must satisfy x·v(x) ≤ 0 (the sector condition of Theorem 2).
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D;
+
+    /// dv/dx at x, joint `joint`; used by the closed form of ξ̈_r.
+    fn slope(&self, joint: usize, x: f64) -> f64;
+
+    /// (v(x), dv/dx); override when the two share work.
+    fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
+        (self.value(joint, x), self.slope(joint, x))
+    }
+
+    /// The number of joints it is defined for, or `None` if it takes any joint index.
+    fn dof(&self) -> Option<usize>;
+}
+
+/// Smooth saturation v(x) = −b·tanh(k·x/b) per joint, b > 0 its bound and k > 0 its slope at 0.
+///
+/// The formula of Section IV-A carries a stray factor τ; this is the convention of DESIGN.md
+/// (errata entry `E2`). |v| < b, x·v(x) ≤ 0, v'(x) = −k·(1 − tanh²(k·x/b)) ∈ [−k, 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TanhSaturation {
+    bound: Vec<f64>,
+    gain: Vec<f64>,
+    /// k/b, precomputed.
+    ratio: Vec<f64>,
+}
+
+/// Linear low gain v(x) = −k·x per joint, k > 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearGain {
+    gain: Vec<f64>,
+}
+
+/// No global controller: v ≡ 0. Theorem 1's scalar AVA and the local controller alone use it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoGlobal;
+
+/// Which subsystem a global controller serves; it fixes the parameter names in errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GlobalRole {
+    /// v_g1(ξ̃), the downstream global controller (a velocity, rad/s).
+    Downstream,
+    /// v_g2(s), the upstream global controller (a torque, N·m).
+    Upstream,
+}
+
+impl GlobalRole {
+    fn parameters(self) -> (Parameter, Parameter) {
+        match self {
+            GlobalRole::Downstream => (
+                Parameter::DownstreamGlobalBound,
+                Parameter::DownstreamGlobalGain,
+            ),
+            GlobalRole::Upstream => (
+                Parameter::UpstreamGlobalBound,
+                Parameter::UpstreamGlobalGain,
+            ),
+        }
+    }
+}
+
+impl TanhSaturation {
+    /// −b·tanh(k·x/b) with `bound` b and `gain` k for `dof` joints.
+    ///
+    /// # Errors
+    /// [`ParamError`] naming the bound or gain of `role`, and the joint, unless every value is
+    /// finite and > 0 and the lists have `dof` entries.
+    pub fn new(
+        role: GlobalRole,
+        dof: usize,
+        bound: &PerJoint,
+        gain: &PerJoint,
+    ) -> Result<Self, ParamError> {
+        let (pb, pg) = role.parameters();
+        let bound = bound.expand_positive(pb, dof)?;
+        let gain = gain.expand_positive(pg, dof)?;
+        let ratio = gain.iter().zip(&bound).map(|(k, b)| k / b).collect();
+        Ok(Self { bound, gain, ratio })
+    }
+
+    /// The bounds b per joint.
+    pub fn bound(&self) -> &[f64] {
+        &self.bound
+    }
+
+    /// The slopes at 0, k per joint.
+    pub fn gain(&self) -> &[f64] {
+        &self.gain
+    }
+}
+
+impl GlobalController for TanhSaturation {
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D {
+        stable_tanh(x * self.ratio[joint]) * (-self.bound[joint])
+    }
+
+    fn slope(&self, joint: usize, x: f64) -> f64 {
+        self.value_and_slope(joint, x).1
+    }
+
+    fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
+        let t = (x * self.ratio[joint]).tanh();
+        (-self.bound[joint] * t, -self.gain[joint] * (1.0 - t * t))
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.bound.len())
+    }
+}
+
+/// tanh(x) = (1 − u)/(1 + u) with u = exp(−2|x|) ∈ (0, 1], odd-extended: no intermediate
+/// overflows, so that dual numbers stay finite where sinh/cosh (num-dual's tanh) overflow for
+/// |x| > 710.
+fn stable_tanh<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
+    let negative = x.re() < 0.0;
+    let a = if negative { -x } else { x };
+    let u = (a * -2.0).exp();
+    let t = (-u + 1.0) / (u + 1.0);
+    if negative { -t } else { t }
+}
+
+impl LinearGain {
+    /// −k·x with `gain` k for `dof` joints.
+    ///
+    /// # Errors
+    /// [`ParamError`] naming the gain of `role` and the joint, unless every value is finite and
+    /// > 0 and the list has `dof` entries.
+    pub fn new(role: GlobalRole, dof: usize, gain: &PerJoint) -> Result<Self, ParamError> {
+        Ok(Self {
+            gain: gain.expand_positive(role.parameters().1, dof)?,
+        })
+    }
+
+    /// The gains k per joint.
+    pub fn gain(&self) -> &[f64] {
+        &self.gain
+    }
+}
+
+impl GlobalController for LinearGain {
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D {
+        x * (-self.gain[joint])
+    }
+
+    fn slope(&self, joint: usize, _x: f64) -> f64 {
+        -self.gain[joint]
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.gain.len())
+    }
+}
+
+impl GlobalController for NoGlobal {
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, _joint: usize, x: D) -> D {
+        x * 0.0
+    }
+
+    fn slope(&self, _joint: usize, _x: f64) -> f64 {
+        0.0
+    }
+
+    fn dof(&self) -> Option<usize> {
+        None
+    }
+}
+
+/// A global controller as written in a gain file: `{"kind": "tanh", "bound": b, "gain": k}`,
+/// `{"kind": "linear", "gain": k}` or `{"kind": "none"}`; `b`, `k` a number or a list.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GlobalSpec {
+    /// −b·tanh(k·x/b).
+    Tanh {
+        /// b > 0.
+        bound: PerJoint,
+        /// k > 0.
+        gain: PerJoint,
+    },
+    /// −k·x.
+    Linear {
+        /// k > 0.
+        gain: PerJoint,
+    },
+    /// v ≡ 0.
+    None,
+}
+
+impl GlobalSpec {
+    /// The validated controller.
+    ///
+    /// # Errors
+    /// As [`TanhSaturation::new`] and [`LinearGain::new`].
+    pub fn build(&self, role: GlobalRole, dof: usize) -> Result<Global, ParamError> {
+        Ok(match self {
+            GlobalSpec::Tanh { bound, gain } => {
+                Global::Tanh(TanhSaturation::new(role, dof, bound, gain)?)
+            }
+            GlobalSpec::Linear { gain } => Global::Linear(LinearGain::new(role, dof, gain)?),
+            GlobalSpec::None => Global::None(NoGlobal),
+        })
+    }
+}
+
+/// One of the built-in global controllers, chosen at run time (from a file, say).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Global {
+    /// [`TanhSaturation`].
+    Tanh(TanhSaturation),
+    /// [`LinearGain`].
+    Linear(LinearGain),
+    /// [`NoGlobal`].
+    None(NoGlobal),
+}
+
+impl GlobalController for Global {
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D {
+        match self {
+            Global::Tanh(g) => g.value(joint, x),
+            Global::Linear(g) => g.value(joint, x),
+            Global::None(g) => g.value(joint, x),
+        }
+    }
+
+    fn slope(&self, joint: usize, x: f64) -> f64 {
+        match self {
+            Global::Tanh(g) => g.slope(joint, x),
+            Global::Linear(g) => g.slope(joint, x),
+            Global::None(g) => g.slope(joint, x),
+        }
+    }
+
+    fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
+        match self {
+            Global::Tanh(g) => g.value_and_slope(joint, x),
+            Global::Linear(g) => g.value_and_slope(joint, x),
+            Global::None(g) => g.value_and_slope(joint, x),
+        }
+    }
+
+    fn dof(&self) -> Option<usize> {
+        match self {
+            Global::Tanh(g) => g.dof(),
+            Global::Linear(g) => g.dof(),
+            Global::None(g) => g.dof(),
+        }
+    }
+}
+
+/// A point where a global controller breaks the sector condition x·v(x) ≤ 0 or returns a
+/// non-finite value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectorViolation {
+    /// The joint.
+    pub joint: usize,
+    /// The argument.
+    pub x: f64,
+    /// v(x).
+    pub value: f64,
+}
+
+impl fmt::Display for SectorViolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "sector condition x*v(x) <= 0 fails at joint {}: x = {}, v(x) = {}",
+            self.joint, self.x, self.value
+        )
+    }
+}
+
+impl std::error::Error for SectorViolation {}
+
+/// Checks the sector condition x·v(x) ≤ 0 (and finiteness) of `controller` at `joint` for every
+/// `x` in `points`: a property-test helper for controllers of one's own
+/// (obligations `T2.sector-g1`, `T2.sector-g2`).
+///
+/// # Errors
+/// The first [`SectorViolation`].
+pub fn check_sector_condition<G: GlobalController>(
+    controller: &G,
+    joint: usize,
+    points: impl IntoIterator<Item = f64>,
+) -> Result<(), SectorViolation> {
+    for x in points {
+        let value: f64 = controller.value(joint, x);
+        if !value.is_finite() || x * value > 0.0 {
+            return Err(SectorViolation { joint, x, value });
+        }
+    }
+    Ok(())
+}
+
+/// The slope reported by `controller` differs from the exact derivative of its value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlopeMismatch {
+    /// The joint.
+    pub joint: usize,
+    /// The argument.
+    pub x: f64,
+    /// `slope(x)`.
+    pub slope: f64,
+    /// d/dx value(x) by dual numbers.
+    pub exact: f64,
+}
+
+impl fmt::Display for SlopeMismatch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "slope at joint {} x = {} is {}, the derivative of the value is {}",
+            self.joint, self.x, self.slope, self.exact
+        )
+    }
+}
+
+impl std::error::Error for SlopeMismatch {}
+
+/// Checks that `slope` (and `value_and_slope`) agree with the exact derivative of `value`,
+/// taken by dual numbers, to `rel_tol` relative to max(1, |exact|). The closed form of ξ̈_r is
+/// only as right as the slope.
+///
+/// # Errors
+/// The first [`SlopeMismatch`].
+pub fn check_slope<G: GlobalController>(
+    controller: &G,
+    joint: usize,
+    x: f64,
+    rel_tol: f64,
+) -> Result<(), SlopeMismatch> {
+    let exact = controller.value(joint, Dual64::new(x, 1.0)).eps;
+    let (value, slope_pair) = controller.value_and_slope(joint, x);
+    let value_plain: f64 = controller.value(joint, x);
+    for slope in [controller.slope(joint, x), slope_pair] {
+        let ok = (slope - exact).abs() <= rel_tol * exact.abs().max(1.0)
+            && (value - value_plain).abs() <= rel_tol * value_plain.abs().max(1.0);
+        if !ok {
+            return Err(SlopeMismatch {
+                joint,
+                x,
+                slope,
+                exact,
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tanh_saturation_formula_and_slope() {
+        let g =
+            TanhSaturation::new(GlobalRole::Upstream, 2, &2.0.into(), &[4.0, 1.0].into()).unwrap();
+        let v: f64 = g.value(0, 0.3);
+        assert!((v - (-2.0 * (4.0f64 * 0.3 / 2.0).tanh())).abs() < 1e-15);
+        assert!((g.slope(0, 0.0) + 4.0).abs() < 1e-15, "slope at 0 is -k");
+        let big: f64 = g.value(1, 1e6);
+        assert!((big + 2.0).abs() < 1e-15, "bounded by b");
+        let saturated = g.value(0, Dual64::new(1e4, 1.0));
+        assert_eq!(
+            (saturated.re, saturated.eps),
+            (-2.0, 0.0),
+            "no NaN where cosh overflows"
+        );
+        for x in [-3.0, -1e-3, 0.0, 0.7, 50.0] {
+            check_slope(&g, 0, x, 1e-14).unwrap();
+        }
+    }
+
+    #[test]
+    fn built_ins_satisfy_the_sector_condition() {
+        let points = || (-50..=50).map(|i| f64::from(i) * 0.37);
+        let tanh =
+            TanhSaturation::new(GlobalRole::Downstream, 1, &1.0.into(), &3.0.into()).unwrap();
+        let lin = LinearGain::new(GlobalRole::Downstream, 1, &2.0.into()).unwrap();
+        check_sector_condition(&tanh, 0, points()).unwrap();
+        check_sector_condition(&lin, 0, points()).unwrap();
+        check_sector_condition(&NoGlobal, 0, points()).unwrap();
+    }
+
+    #[test]
+    fn checker_catches_a_bad_controller() {
+        struct Wrong;
+        impl GlobalController for Wrong {
+            fn value<D: DualNum<Primitive = f64> + Copy>(&self, _: usize, x: D) -> D {
+                x * 0.5
+            }
+            fn slope(&self, _: usize, _: f64) -> f64 {
+                0.4
+            }
+            fn dof(&self) -> Option<usize> {
+                None
+            }
+        }
+        let err = check_sector_condition(&Wrong, 3, [0.0, 1.0]).unwrap_err();
+        assert_eq!((err.joint, err.x), (3, 1.0));
+        assert!(check_slope(&Wrong, 0, 1.0, 1e-12).is_err());
+    }
+
+    #[test]
+    fn spec_parses_and_validates() {
+        let s: GlobalSpec =
+            serde_json::from_str(r#"{"kind": "tanh", "bound": [20, 15], "gain": 5}"#).unwrap();
+        let g = s.build(GlobalRole::Upstream, 2).unwrap();
+        assert_eq!(g.dof(), Some(2));
+        let s: GlobalSpec = serde_json::from_str(r#"{"kind": "linear", "gain": -1}"#).unwrap();
+        let err = s.build(GlobalRole::Downstream, 2).unwrap_err();
+        assert_eq!(err.parameter(), Parameter::DownstreamGlobalGain);
+        assert!(serde_json::from_str::<GlobalSpec>(r#"{"kind": "cubic"}"#).is_err());
+    }
+}

@@ -1,0 +1,302 @@
+//! Lyapunov functions and runtime monitors of the cascade (10), each returning a typed report
+//! (value, rate, bound, margin, tolerance) rather than a boolean.
+//!
+//! **Upstream** (Lemma 4): U(t, s) = ½ sᵀ M(ξ(t)) s, (16). Along (10a), with Ṁ = C + Cᵀ,
+//! U̇ = sᵀ v = sᵀ[(I − E_ρ) v_g2(s) − E_ρ H1 s] ≤ −sᵀ E_ρ H1 s, (17): the margin
+//! −sᵀ(I − E_ρ) v_g2(s) is ≥ 0 exactly when v_g2 satisfies the sector condition, so a negative
+//! margin at run time reports a global controller that breaks Theorem 2's hypothesis
+//! (obligations `L4.decrease`, `T2.sector-g2`). Along a sampled trajectory the monitor also
+//! reports the increment of U since the last sample.
+//!
+//! **Downstream** (Lemma 1, derived in `proofs/lemma-1.md`): from (10c) and the sector
+//! condition, d|ξ̃_i|/dt ≤ |s_i|, so |ξ̃_i(t)| ≤ |ξ̃_i(0)| + ∫₀ᵗ |s_i| (obligation `L1.error-bound`);
+//! σ_i may grow only where V_σ > ln(K2/K3), i.e. below the ceiling σ*(ξ̃_i), so
+//! |σ_i(t)| ≤ max(|σ_i(0)|, σ*(|ξ̃_i(0)| + ∫₀ᵗ |s_i|)) (obligation `L1.sigma-ceiling`).
+//! Both hold along any trajectory on which s is computed by (6) and σ follows (10d) or the
+//! window's exact update; ∫|s| is accumulated by the trapezoidal rule.
+
+use crate::controller::ControlOutput;
+use crate::controller::UnitingController;
+use crate::error::{Input, StateError, check_vector};
+use crate::global::GlobalController;
+use crate::model::RobotModel;
+use crate::window::AdaptiveWindow;
+use nalgebra::DMatrix;
+
+/// A checked inequality `rate ≤ bound` or `value ≤ bound`, with its slack.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonitorReport {
+    /// The monitored quantity (U, |ξ̃_i| or |σ_i|).
+    pub value: f64,
+    /// Its rate of change, where the monitor knows it (U̇, σ̇_i), else NaN.
+    pub rate: f64,
+    /// The bound the theory gives (on the rate for U, on the value otherwise).
+    pub bound: f64,
+    /// bound − (rate or value): ≥ 0 when the inequality holds.
+    pub margin: f64,
+    /// The slack allowed for rounding and sampling.
+    pub tolerance: f64,
+}
+
+impl MonitorReport {
+    /// Whether the inequality holds: margin ≥ −tolerance.
+    pub fn holds(&self) -> bool {
+        self.margin >= -self.tolerance
+    }
+}
+
+/// U(t, s) = ½ sᵀ M s, equation (16).
+///
+/// # Panics
+/// If `mass` is not `s.len() × s.len()`.
+pub fn storage(mass: &DMatrix<f64>, s: &[f64]) -> f64 {
+    let n = s.len();
+    let mut acc = 0.0;
+    for i in 0..n {
+        let mut row = 0.0;
+        for j in 0..n {
+            row += mass[(i, j)] * s[j];
+        }
+        acc += s[i] * row;
+    }
+    0.5 * acc
+}
+
+/// The upstream inequality (17) at one instant from the controller's output: rate U̇ = sᵀ v
+/// (along (10a) with Ṁ = C + Cᵀ), bound −sᵀ E_ρ H1 s, value U = ½ sᵀ M s.
+///
+/// The tolerance is `rel_tol` times the size of the terms, Σ|s_i|(|v_i| + E_ρ,i H1,i |s_i|).
+///
+/// # Panics
+/// If the sizes disagree.
+// obligation: L4.decrease
+pub fn upstream_report(
+    mass: &DMatrix<f64>,
+    output: &ControlOutput,
+    damping: &[f64],
+    rel_tol: f64,
+) -> MonitorReport {
+    let s = &output.s;
+    let mut rate = 0.0;
+    let mut bound = 0.0;
+    let mut size = 0.0;
+    for i in 0..s.len() {
+        let local = output.e_rho[i] * damping[i] * s[i] * s[i];
+        rate += s[i] * output.feedback[i];
+        bound -= local;
+        size += s[i].abs() * output.feedback[i].abs() + local;
+    }
+    MonitorReport {
+        value: storage(mass, s),
+        rate,
+        bound,
+        margin: bound - rate,
+        tolerance: rel_tol * size.max(f64::MIN_POSITIVE),
+    }
+}
+
+/// The constant c > 0 of (18): a lower bound of every entry of E_ρ along the upstream
+/// trajectory from s(0), c = minᵢ exp(−(λ_M/λ_m)|s(0)|² / (2 ρ̄ᵢ²)), derived in
+/// `proofs/lemma-4.md` from U(t) ≤ U(0) and (16) (obligation `L4.uniform-c`).
+///
+/// `lambda_min`, `lambda_max` are bounds of the eigenvalues of M over the configurations
+/// visited (for a constant M, its extreme eigenvalues).
+// obligation: L4.uniform-c
+pub fn lemma4_window_floor(
+    windows: &[AdaptiveWindow],
+    s0: &[f64],
+    lambda_min: f64,
+    lambda_max: f64,
+) -> f64 {
+    let s0_sq: f64 = s0.iter().map(|x| x * x).sum();
+    let reach = lambda_max / lambda_min * s0_sq;
+    windows
+        .iter()
+        .map(|w| (-reach / (2.0 * w.width() * w.width())).exp())
+        .fold(1.0, f64::min)
+}
+
+/// The upstream report of one sample together with the increment of U since the last one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpstreamSample {
+    /// The inequality (17) at this instant.
+    pub report: MonitorReport,
+    /// U(t_k) − U(t_{k−1}), `None` at the first sample.
+    pub increment: Option<f64>,
+}
+
+/// Runs Lemma 4's monitor beside a controller: evaluates M(q) in its own workspace and checks
+/// (17) on the controller's last output; tracks the increments of U along the samples.
+pub struct UpstreamMonitor<R: RobotModel> {
+    workspace: R::Workspace,
+    mass: DMatrix<f64>,
+    previous: Option<f64>,
+    rel_tol: f64,
+    /// Samples checked.
+    pub samples: usize,
+    /// Samples where (17) failed beyond tolerance.
+    pub violations: usize,
+    /// The smallest margin seen.
+    pub worst_margin: f64,
+    /// The largest increment of U seen between two samples.
+    pub largest_increment: f64,
+}
+
+impl<R: RobotModel> UpstreamMonitor<R> {
+    /// A monitor for `model` with relative tolerance `rel_tol` on (17). Allocates once.
+    pub fn new(model: &R, rel_tol: f64) -> Self {
+        let n = model.dof();
+        Self {
+            workspace: model.workspace(),
+            mass: DMatrix::zeros(n, n),
+            previous: None,
+            rel_tol,
+            samples: 0,
+            violations: 0,
+            worst_margin: f64::INFINITY,
+            largest_increment: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Checks (17) at the measured position `q` on the controller's last output (call it right
+    /// after [`UnitingController::evaluate`] or [`UnitingController::step`] at the same `q`).
+    ///
+    /// # Errors
+    /// [`StateError`] if `q` is not of the model's size with finite entries.
+    pub fn check<G1: GlobalController, G2: GlobalController>(
+        &mut self,
+        controller: &UnitingController<R, G1, G2>,
+        q: &[f64],
+    ) -> Result<UpstreamSample, StateError> {
+        let model = controller.model();
+        check_vector(Input::Position, q, model.dof())?;
+        model.do_mass_matrix(&mut self.workspace, q, &mut self.mass);
+        let report = upstream_report(
+            &self.mass,
+            controller.output(),
+            controller.upstream().damping(),
+            self.rel_tol,
+        );
+        let increment = self.previous.map(|u| report.value - u);
+        self.previous = Some(report.value);
+        self.samples += 1;
+        if !report.holds() {
+            self.violations += 1;
+        }
+        self.worst_margin = self.worst_margin.min(report.margin);
+        if let Some(d) = increment {
+            self.largest_increment = self.largest_increment.max(d);
+        }
+        Ok(UpstreamSample { report, increment })
+    }
+}
+
+/// One joint's downstream bounds at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DownstreamJointReport {
+    /// |ξ̃_i| ≤ |ξ̃_i(0)| + ∫|s_i| (obligation `L1.error-bound`).
+    pub error: MonitorReport,
+    /// |σ_i| ≤ max(|σ_i(0)|, σ*(|ξ̃_i(0)| + ∫|s_i|)) (obligation `L1.sigma-ceiling`).
+    pub sigma: MonitorReport,
+    /// Whether σ_i may grow here: V_σ > ln(K2/K3).
+    pub may_grow: bool,
+    /// The ceiling σ*(ξ̃_i) at the current error.
+    pub ceiling: f64,
+}
+
+/// Tracks the downstream bounds of Lemma 1 along a trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DownstreamMonitor {
+    windows: Vec<AdaptiveWindow>,
+    initial_error: Vec<f64>,
+    initial_sigma: Vec<f64>,
+    integral: Vec<f64>,
+    last_s: Vec<f64>,
+    tolerance: f64,
+    /// Samples where a bound failed beyond tolerance, over all joints.
+    pub violations: usize,
+    /// The smallest margin seen, over all joints and both bounds.
+    pub worst_margin: f64,
+}
+
+impl DownstreamMonitor {
+    /// Starts at ξ̃(0) = `error0`, σ(0) = `sigma0`, s(0) = `s0`, with the σ `windows` and an
+    /// absolute `tolerance` (rounding and the trapezoidal rule's error on ∫|s|).
+    pub fn new(
+        windows: &[AdaptiveWindow],
+        error0: &[f64],
+        sigma0: &[f64],
+        s0: &[f64],
+        tolerance: f64,
+    ) -> Self {
+        Self {
+            windows: windows.to_vec(),
+            initial_error: error0.iter().map(|e| e.abs()).collect(),
+            initial_sigma: sigma0.iter().map(|s| s.abs()).collect(),
+            integral: vec![0.0; windows.len()],
+            last_s: s0.to_vec(),
+            tolerance,
+            violations: 0,
+            worst_margin: f64::INFINITY,
+        }
+    }
+
+    /// Advances ∫|s| by `dt` to the new sample (ξ̃, σ, σ̇, s) and checks joint `joint`'s bounds;
+    /// call [`DownstreamMonitor::update`] for all joints at once.
+    fn check_joint(
+        &mut self,
+        joint: usize,
+        error: f64,
+        sigma: f64,
+        sigma_rate: f64,
+    ) -> DownstreamJointReport {
+        let w = &self.windows[joint];
+        let reach = self.initial_error[joint] + self.integral[joint];
+        let sigma_bound = self.initial_sigma[joint].max(w.ceiling(reach));
+        let error_report = MonitorReport {
+            value: error.abs(),
+            rate: f64::NAN,
+            bound: reach,
+            margin: reach - error.abs(),
+            tolerance: self.tolerance,
+        };
+        let sigma_report = MonitorReport {
+            value: sigma.abs(),
+            rate: sigma_rate,
+            bound: sigma_bound,
+            margin: sigma_bound - sigma.abs(),
+            tolerance: self.tolerance,
+        };
+        for r in [&error_report, &sigma_report] {
+            if !r.holds() {
+                self.violations += 1;
+            }
+            self.worst_margin = self.worst_margin.min(r.margin);
+        }
+        DownstreamJointReport {
+            error: error_report,
+            sigma: sigma_report,
+            may_grow: w.energy(error, sigma) > w.growth_threshold(),
+            ceiling: w.ceiling(error),
+        }
+    }
+
+    /// Advances ∫|s| over `dt` (trapezoid between the last and this s) and checks every joint at
+    /// the new sample of the controller's output and state; writes one report per joint.
+    ///
+    /// # Panics
+    /// If the slices do not have one entry per joint.
+    pub fn update(
+        &mut self,
+        dt: f64,
+        output: &ControlOutput,
+        sigma: &[f64],
+        reports: &mut [DownstreamJointReport],
+    ) {
+        for j in 0..self.windows.len() {
+            self.integral[j] += 0.5 * dt * (self.last_s[j].abs() + output.s[j].abs());
+            self.last_s[j] = output.s[j];
+            reports[j] = self.check_joint(j, output.xi_tilde[j], sigma[j], output.sigma_dot[j]);
+        }
+    }
+}

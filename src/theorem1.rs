@@ -1,0 +1,207 @@
+//! Theorem 1 (Section II): the scalar AVA on the integrator ξ̇ = v (1),
+//!
+//! ```text
+//! v = −k1 e^{−V(ξ, σ)} ξ                  (2a)
+//! σ̇ = (k3 − k2 e^{−V(ξ, σ)}) σ            (2b)
+//! V(ξ, σ) = ξ² / (2(σ̄² + σ²))             (3)
+//! ```
+//!
+//! GAS for k1 > 0, k2 > k3 > 0 (obligation `T1.gas`; the proof is in `proofs/theorem-1.md`).
+//! As DESIGN.md says, this reference system is the downstream subsystem of the cascade with one
+//! joint, s ≡ 0 and no global controller, so it shares every line of its vector field with the
+//! uniting controller.
+
+use crate::cascade::Downstream;
+use crate::global::NoGlobal;
+use crate::params::{ParamError, Parameter, PerJoint};
+use crate::window::{AdaptiveWindow, WindowRole};
+use differential_equations::prelude::*;
+use std::fmt;
+
+/// The closed loop (1)–(3) of Theorem 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarAva {
+    law: Downstream<NoGlobal>,
+}
+
+/// A sampled solution of (1)–(3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Times.
+    pub t: Vec<f64>,
+    /// ξ(t).
+    pub xi: Vec<f64>,
+    /// σ(t).
+    pub sigma: Vec<f64>,
+}
+
+/// What a trajectory shows about the claims of Theorem 1 and Section II.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectorySummary {
+    /// ξ(0).
+    pub xi0: f64,
+    /// σ(0).
+    pub sigma0: f64,
+    /// Largest σ(t) and when.
+    pub sigma_peak: f64,
+    /// Time of the peak of σ.
+    pub sigma_peak_time: f64,
+    /// ξ at the end.
+    pub xi_final: f64,
+    /// σ at the end.
+    pub sigma_final: f64,
+    /// The derived bound max(|σ0|, σ*(ξ0)) on |σ(t)| (obligation `T1.sigma-bound`).
+    pub sigma_bound: f64,
+    /// Smallest effective gain k1·E(ξ, σ) over the trajectory.
+    pub min_effective_gain: f64,
+    /// First time after which |ξ| stays below `tolerance`, if it does by the end.
+    pub settling_time: Option<f64>,
+    /// The tolerance of `settling_time`.
+    pub tolerance: f64,
+}
+
+/// The integrator failed (step size or step count), with its message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntegrationError(pub String);
+
+impl fmt::Display for IntegrationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "integration failed: {}", self.0)
+    }
+}
+
+impl std::error::Error for IntegrationError {}
+
+impl ScalarAva {
+    /// The scalar AVA with gain k1, window rates k2 (contraction), k3 (expansion) and base
+    /// width σ̄.
+    ///
+    /// # Errors
+    /// [`ParamError`] unless k1 > 0, k2 > k3 > 0, σ̄ > 0, all finite (obligation `T1.gains`).
+    // obligation: T1.gains
+    pub fn new(k1: f64, k2: f64, k3: f64, sigma_bar: f64) -> Result<Self, ParamError> {
+        let k1 = PerJoint::All(k1).expand_positive(Parameter::LocalGain, 1)?;
+        let window = AdaptiveWindow::new(WindowRole::Downstream, 0, sigma_bar, k2, k3)?;
+        Ok(Self {
+            law: Downstream::from_parts(k1, vec![window], NoGlobal),
+        })
+    }
+
+    /// The same system with any positive rates k2, k3, the hypothesis k2 > k3 not checked:
+    /// for showing that the hypothesis matters (with k3 ≥ k2 the window never contracts,
+    /// obligation `T1.necessity`). Not for control.
+    ///
+    /// # Errors
+    /// [`ParamError`] unless k1, k2, k3, σ̄ are finite and > 0.
+    pub fn with_unchecked_rates(
+        k1: f64,
+        k2: f64,
+        k3: f64,
+        sigma_bar: f64,
+    ) -> Result<Self, ParamError> {
+        let checked = Self::new(k1, 2.0, 1.0, sigma_bar)?;
+        let window =
+            AdaptiveWindow::with_unchecked_rates(WindowRole::Downstream, 0, sigma_bar, k2, k3)?;
+        Ok(Self {
+            law: Downstream::from_parts(checked.law.local_gain().to_vec(), vec![window], NoGlobal),
+        })
+    }
+
+    /// The window (σ̄, k2, k3).
+    pub fn window(&self) -> &AdaptiveWindow {
+        &self.law.windows()[0]
+    }
+
+    /// k1.
+    pub fn gain(&self) -> f64 {
+        self.law.local_gain()[0]
+    }
+
+    /// The vector field (ξ̇, σ̇) of (1)–(3).
+    pub fn derivative(&self, xi: f64, sigma: f64) -> [f64; 2] {
+        [
+            self.law.drift(0, xi, sigma),
+            self.law.sigma_rate(0, xi, sigma),
+        ]
+    }
+
+    /// The bound max(|σ0|, σ*(ξ0)) on |σ(t)|, with σ* the window's ceiling: |ξ(t)| is
+    /// nonincreasing and |σ| can grow only below σ*(ξ(t)) ≤ σ*(ξ0) (obligation `T1.sigma-bound`,
+    /// derived in `proofs/theorem-1.md`).
+    // obligation: T1.sigma-bound
+    pub fn sigma_bound(&self, xi0: f64, sigma0: f64) -> f64 {
+        sigma0.abs().max(self.window().ceiling(xi0))
+    }
+
+    /// Integrates (1)–(3) from (ξ0, σ0) over [0, horizon] with the adaptive Dormand–Prince
+    /// method (relative and absolute tolerance `tol`), sampled every `output_dt`.
+    ///
+    /// # Errors
+    /// [`IntegrationError`] if the integrator gives up.
+    pub fn simulate(
+        &self,
+        xi0: f64,
+        sigma0: f64,
+        horizon: f64,
+        output_dt: f64,
+        tol: f64,
+    ) -> Result<Trajectory, IntegrationError> {
+        let solution = IVP::ode(self, 0.0, horizon, [xi0, sigma0])
+            .method(
+                ExplicitRungeKutta::dopri5()
+                    .rtol(tol)
+                    .atol(tol)
+                    .max_steps(10_000_000),
+            )
+            .even(output_dt)
+            .solve()
+            .map_err(|e| IntegrationError(format!("{e:?}")))?;
+        Ok(Trajectory {
+            xi: solution.y.iter().map(|y| y[0]).collect(),
+            sigma: solution.y.iter().map(|y| y[1]).collect(),
+            t: solution.t,
+        })
+    }
+
+    /// The summary of a trajectory of this system, with settling tolerance `tolerance` on |ξ|.
+    pub fn summarize(&self, trajectory: &Trajectory, tolerance: f64) -> TrajectorySummary {
+        let (t, xi, sigma) = (&trajectory.t, &trajectory.xi, &trajectory.sigma);
+        let (peak_index, &sigma_peak) = sigma
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap_or((0, &0.0));
+        let settled_from = xi.iter().rposition(|x| x.abs() >= tolerance);
+        let settling_time = match settled_from {
+            None => t.first().copied(),
+            Some(k) if k + 1 < t.len() => Some(t[k + 1]),
+            Some(_) => None,
+        };
+        let min_effective_gain = xi
+            .iter()
+            .zip(sigma)
+            .map(|(&x, &s)| self.gain() * self.window().value(x, s))
+            .fold(f64::INFINITY, f64::min);
+        TrajectorySummary {
+            xi0: xi.first().copied().unwrap_or(0.0),
+            sigma0: sigma.first().copied().unwrap_or(0.0),
+            sigma_peak,
+            sigma_peak_time: t.get(peak_index).copied().unwrap_or(0.0),
+            xi_final: xi.last().copied().unwrap_or(0.0),
+            sigma_final: sigma.last().copied().unwrap_or(0.0),
+            sigma_bound: self.sigma_bound(
+                xi.first().copied().unwrap_or(0.0),
+                sigma.first().copied().unwrap_or(0.0),
+            ),
+            min_effective_gain,
+            settling_time,
+            tolerance,
+        }
+    }
+}
+
+impl ODE<f64, [f64; 2]> for ScalarAva {
+    fn diff(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = self.derivative(y[0], y[1]);
+    }
+}

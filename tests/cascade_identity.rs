@@ -1,0 +1,145 @@
+//! The closed loop robot + controller, mapped into cascade coordinates (s, ρ, ξ̃, σ), equals the
+//! cascade (10a)–(10d) (obligation `C.closed-loop`; errata `E3`, `E4`).
+//!
+//! On random states, gains, global controllers and time-varying desired trajectories: the
+//! robot's acceleration v̇ = M⁻¹(u − C v − g) under the controller's torque u; the true ṡ is the
+//! derivative of s(ξ̃, ξ̃̇, σ) of (6) along that motion, taken exactly with dual numbers (it does
+//! not use the controller's closed-form ξ̈_r); and the cascade's ṡ comes from (10a). The other
+//! coordinates: ξ̃̇ = v − v_d against (10c), σ̇ and ρ̇ against (10d) and (10b).
+//!
+//! Tolerance: 1e-10 relative to the size of the quantities that cancel in ṡ = v̇ − ξ̈_r,
+//! max(1, |v̇|, |ξ̈_r|), and to max(1, |x|) for the others.
+
+mod common;
+
+use ava_control::cascade::{Cascade, CascadeState};
+use ava_control::global::{GlobalRole, GlobalSpec};
+use ava_control::{ConstantInertia, Desired, GainSpec, RobotModel};
+use common::*;
+use nalgebra::DMatrix;
+use num_dual::Dual64;
+use proptest::prelude::*;
+
+const TOL: f64 = 1e-10;
+
+#[derive(Debug)]
+struct Case {
+    q: Vec<f64>,
+    v: Vec<f64>,
+    sigma: Vec<f64>,
+    rho: Vec<f64>,
+    t: f64,
+}
+
+fn case(n: usize) -> impl Strategy<Value = Case> {
+    (
+        prop::collection::vec(-3.0f64..3.0, n),
+        prop::collection::vec(-5.0f64..5.0, n),
+        prop::collection::vec(prop_oneof![Just(0.0), 0.0f64..2.0], n),
+        prop::collection::vec(prop_oneof![Just(0.0), 0.0f64..5.0], n),
+        0.0f64..10.0,
+    )
+        .prop_map(|(q, v, sigma, rho, t)| Case {
+            q,
+            v,
+            sigma,
+            rho,
+            t,
+        })
+}
+
+fn check_identity<R: RobotModel>(
+    model: R,
+    spec: &GainSpec,
+    g1: &GlobalSpec,
+    g2: &GlobalSpec,
+    traj: &Sinusoid,
+    c: &Case,
+) -> Result<(), TestCaseError> {
+    let n = model.dof();
+    let gains = spec.validate(n).unwrap();
+    let mut ws = model.workspace();
+    let mut mass = DMatrix::zeros(n, n);
+    let mut coriolis = DMatrix::zeros(n, n);
+    model.mass_matrix(&mut ws, &c.q, &mut mass).unwrap();
+    model
+        .coriolis_matrix(&mut ws, &c.q, &c.v, &mut coriolis)
+        .unwrap();
+    let cascade = Cascade::from_gains(
+        &gains,
+        g1.build(GlobalRole::Downstream, n).unwrap(),
+        g2.build(GlobalRole::Upstream, n).unwrap(),
+    );
+
+    let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    traj.sample(c.t, &mut qd, &mut vd, &mut ad);
+    let mut ctrl = controller(model, &gains, g1, g2);
+    ctrl.set_state(&c.sigma, &c.rho).unwrap();
+    let out = ctrl
+        .evaluate(&c.q, &c.v, Desired::new(&qd, &vd, &ad))
+        .unwrap()
+        .clone();
+    let v_dot = forward_dynamics(ctrl.model(), &mut ws, &c.q, &c.v, &out.torque);
+
+    // The robot + controller vector field in cascade coordinates.
+    let down = cascade.downstream();
+    let mut s_dot_true = vec![0.0; n];
+    for j in 0..n {
+        let e = Dual64::new(c.q[j] - qd[j], c.v[j] - vd[j]);
+        let e_rate = Dual64::new(c.v[j] - vd[j], v_dot[j] - ad[j]);
+        let sigma = Dual64::new(c.sigma[j], out.sigma_dot[j]);
+        let s = down.sliding(j, e, e_rate, sigma);
+        prop_assert!((s.re - out.s[j]).abs() <= TOL * out.s[j].abs().max(1.0));
+        s_dot_true[j] = s.eps;
+    }
+
+    // The cascade (10).
+    let mut z = CascadeState::zeros(n);
+    z.upstream.s.copy_from_slice(&out.s);
+    z.upstream.rho.copy_from_slice(&c.rho);
+    z.downstream.xi_tilde.copy_from_slice(&out.xi_tilde);
+    z.downstream.sigma.copy_from_slice(&c.sigma);
+    let mut dz = CascadeState::zeros(n);
+    cascade.derivative(&mass, &coriolis, &z, &mut dz).unwrap();
+
+    for j in 0..n {
+        let scale = 1f64.max(v_dot[j].abs()).max(out.a_r[j].abs());
+        prop_assert!(
+            (dz.upstream.s[j] - s_dot_true[j]).abs() <= TOL * scale,
+            "s_dot[{j}]: cascade {} robot {} (scale {scale})",
+            dz.upstream.s[j],
+            s_dot_true[j]
+        );
+        let e_rate = c.v[j] - vd[j];
+        prop_assert!((dz.downstream.xi_tilde[j] - e_rate).abs() <= TOL * e_rate.abs().max(1.0));
+        prop_assert!(
+            (dz.downstream.sigma[j] - out.sigma_dot[j]).abs()
+                <= TOL * out.sigma_dot[j].abs().max(1.0)
+        );
+        prop_assert!(
+            (dz.upstream.rho[j] - out.rho_dot[j]).abs() <= TOL * out.rho_dot[j].abs().max(1.0)
+        );
+        // The closed form of ξ̈_r is the exact derivative of ξ̇_r = ξ̇ − s: ξ̈_r = v̇ − ṡ.
+        let a_r_exact = v_dot[j] - s_dot_true[j];
+        prop_assert!(
+            (out.a_r[j] - a_r_exact).abs() <= TOL * scale,
+            "a_r[{j}] {} vs {}",
+            out.a_r[j],
+            a_r_exact
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(config(128, 0xC45C_ADE1))]
+
+    /// `C.closed-loop` on constant-inertia plants (C = 0) with condition numbers up to 1e3.
+    #[test]
+    fn closed_loop_equals_cascade_constant_inertia(
+        (model, spec, g1, g2, traj, c) in (1usize..=7).prop_flat_map(|n| (
+            constant_inertia(n, 1e3), gain_spec(n), global_spec(n), global_spec(n), sinusoid(n), case(n)))
+    ) {
+        check_identity::<ConstantInertia>(model, &spec, &g1, &g2, &traj, &c)?;
+    }
+}
