@@ -300,10 +300,13 @@ impl AdaptiveWindow {
             return state;
         }
         let ceiling = self.ceiling(error);
-        let grown = if exponent >= (ceiling / magnitude).ln() {
+        let grown = if exponent >= ceiling.ln() - magnitude.ln() {
             ceiling
-        } else {
+        } else if exponent < 700.0 {
             magnitude * exponent.exp()
+        } else {
+            // exp alone would overflow although the product is below the ceiling.
+            (exponent + magnitude.ln()).exp()
         };
         // Rounding in the ceiling must not turn a growing window into a shrinking one.
         grown.max(magnitude).copysign(state)

@@ -1,0 +1,116 @@
+//! Theorem 1 (Section II): the scalar AVA on the integrator, integrated by Dormand–Prince.
+//!
+//! Obligations: `T1.gas` (convergence from far away, σ growing then contracting back to 0),
+//! `T1.error-monotone` (|ξ| nonincreasing), `T1.sigma-bound` (|σ(t)| ≤ max(|σ0|, σ*(ξ0))),
+//! `T1.necessity` (with k3 ≥ k2 the window never contracts), `W.zero-equilibrium` (σ0 = 0
+//! never opens the window).
+
+mod common;
+
+use ava_control::theorem1::ScalarAva;
+use common::config;
+use proptest::prelude::*;
+
+/// Integrator tolerance (relative and absolute).
+const ODE_TOL: f64 = 1e-10;
+/// Slack of the monotonicity and bound checks: ten times the integrator's tolerance, which
+/// bounds its local error (near ξ = 0 the absolute tolerance dominates).
+const SLACK: f64 = 10.0 * ODE_TOL;
+
+/// `T1.gas`: from ξ0 = 100 σ̄ the window opens (σ grows by orders of magnitude), ξ converges
+/// and σ contracts back to 0.
+#[test]
+fn converges_from_far_away_and_window_closes() {
+    let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
+    let (xi0, sigma0) = (10.0, 0.1);
+    let traj = ava.simulate(xi0, sigma0, 60.0, 0.01, ODE_TOL).unwrap();
+    let sum = ava.summarize(&traj, 1e-6);
+    assert!(sum.xi_final.abs() < 1e-9, "xi(60) = {}", sum.xi_final);
+    assert!(
+        sum.sigma_peak > 30.0 * sigma0,
+        "sigma peaked at {}",
+        sum.sigma_peak
+    );
+    assert!(sum.sigma_peak_time > 0.5 && sum.sigma_peak_time < 20.0);
+    assert!(
+        sum.sigma_final < 1e-6 * sum.sigma_peak,
+        "sigma(60) = {}",
+        sum.sigma_final
+    );
+    assert!(sum.settling_time.is_some());
+    // Without adaptation the gain at ξ0 would be k1·exp(−5000) = 0: the window is what moves ξ.
+    assert!(ava.window().value(xi0, sigma0) == 0.0);
+}
+
+/// `T1.error-monotone` and `T1.sigma-bound` along the same trajectory.
+#[test]
+fn error_never_grows_and_sigma_stays_below_its_bound() {
+    let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
+    let traj = ava.simulate(-10.0, 0.1, 40.0, 0.005, ODE_TOL).unwrap();
+    let bound = ava.sigma_bound(-10.0, 0.1);
+    for k in 1..traj.t.len() {
+        assert!(traj.xi[k].abs() <= traj.xi[k - 1].abs() * (1.0 + SLACK) + SLACK);
+        assert!(
+            traj.sigma[k] <= bound * (1.0 + SLACK) + SLACK,
+            "sigma {} > bound {bound}",
+            traj.sigma[k]
+        );
+    }
+    let peak = traj.sigma.iter().cloned().fold(0.0, f64::max);
+    // The bound is tight to within the growth the window can still make near its ceiling.
+    assert!(peak > 0.5 * bound, "peak {peak} far below bound {bound}");
+}
+
+/// `T1.necessity`: with k3 > k2 the window never contracts (σ grows like exp((k3 − k2)t) at
+/// least), so the origin (0, 0) is not attractive; with k3 = k2 σ never decreases.
+#[test]
+fn window_fails_to_contract_without_k2_above_k3() {
+    let horizon = 30.0;
+    for (k2, k3) in [(1.0, 2.0), (1.5, 1.5)] {
+        let ava = ScalarAva::with_unchecked_rates(2.0, k2, k3, 0.1).unwrap();
+        let traj = ava.simulate(1.0, 0.1, horizon, 0.01, ODE_TOL).unwrap();
+        for k in 1..traj.t.len() {
+            assert!(
+                traj.sigma[k] >= traj.sigma[k - 1] * (1.0 - SLACK) - SLACK,
+                "sigma decreased with k3 >= k2"
+            );
+        }
+        let floor = 0.1 * ((k3 - k2) * horizon).exp();
+        assert!(*traj.sigma.last().unwrap() >= floor * (1.0 - 1e-6));
+    }
+    // And the checked constructor refuses these rates.
+    assert!(ScalarAva::new(2.0, 1.0, 2.0, 0.1).is_err());
+    assert!(ScalarAva::new(2.0, 1.5, 1.5, 0.1).is_err());
+}
+
+/// `W.zero-equilibrium`: σ0 = 0 stays 0 and, far from the goal, ξ practically does not move.
+#[test]
+fn zero_sigma_never_opens_the_window() {
+    let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
+    let traj = ava.simulate(5.0, 0.0, 60.0, 0.1, ODE_TOL).unwrap();
+    assert!(traj.sigma.iter().all(|&s| s == 0.0));
+    // ξ̇ = −k1 exp(−1250) ξ = 0 in floating point: stuck.
+    assert_eq!(*traj.xi.last().unwrap(), 5.0);
+}
+
+proptest! {
+    #![proptest_config(config(48, 0x7E01))]
+
+    /// `T1.error-monotone`, `T1.sigma-bound`, finiteness, on random gains and initial states.
+    #[test]
+    fn random_gains_keep_the_derived_bounds(
+        k1 in 0.1f64..20.0, k3 in 0.1f64..10.0, ratio in 1.05f64..10.0,
+        sigma_bar in 0.01f64..1.0, xi0 in -10.0f64..10.0, sigma0 in 0.0f64..2.0,
+    ) {
+        let ava = ScalarAva::new(k1, k3 * ratio, k3, sigma_bar).unwrap();
+        let traj = ava.simulate(xi0, sigma0, 10.0, 0.01, ODE_TOL).unwrap();
+        let bound = ava.sigma_bound(xi0, sigma0);
+        for k in 0..traj.t.len() {
+            prop_assert!(traj.xi[k].is_finite() && traj.sigma[k].is_finite());
+            prop_assert!(traj.sigma[k] <= bound * (1.0 + SLACK) + SLACK);
+            if k > 0 {
+                prop_assert!(traj.xi[k].abs() <= traj.xi[k - 1].abs() * (1.0 + SLACK) + SLACK);
+            }
+        }
+    }
+}
