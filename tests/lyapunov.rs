@@ -1,0 +1,223 @@
+//! The Lyapunov monitors along closed-loop trajectories integrated by Dormand–Prince.
+//!
+//! Obligations: `L4.decrease` (U̇ ≤ −sᵀE_ρH1 s at every sample and U nonincreasing),
+//! `L4.uniform-c` (E_ρ ≥ c of (18) along the trajectory), `L1.error-bound` and
+//! `L1.sigma-ceiling` (the downstream bounds), `T2.sector-g2` (a controller breaking the sector
+//! condition is reported), `T2.ugas` (the sampled closed loop converges).
+
+mod common;
+
+use ava_control::global::{GlobalRole, GlobalSpec};
+use ava_control::lyapunov::{
+    DownstreamJointReport, DownstreamMonitor, UpstreamMonitor, lemma4_window_floor, storage,
+};
+use ava_control::{ConstantInertia, Desired, GainSpec, GlobalController, UnitingController};
+use common::*;
+use differential_equations::prelude::*;
+use nalgebra::DMatrix;
+use num_dual::DualNum;
+
+const ODE_TOL: f64 = 1e-10;
+
+fn plant() -> ConstantInertia {
+    let m = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 0.8]);
+    ConstantInertia::new(m, vec![0.5, -1.2, 3.0]).unwrap()
+}
+
+fn spec() -> GainSpec {
+    GainSpec {
+        k1: [8.0, 10.0, 12.0].into(),
+        k2: [20.0, 20.0, 30.0].into(),
+        k3: [5.0, 2.0, 10.0].into(),
+        h1: [30.0, 20.0, 10.0].into(),
+        h2: [10.0, 12.0, 8.0].into(),
+        h3: [2.0, 3.0, 1.0].into(),
+        sigma_bar: [0.1, 0.2, 0.05].into(),
+        rho_bar: [0.5, 1.0, 0.3].into(),
+    }
+}
+
+/// Runs the closed loop from q0 with v0 = 0 and checks every monitor at every sample.
+fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
+    let gains = spec().validate(3).unwrap();
+    let g1 = GlobalSpec::Tanh {
+        bound: [1.0, 0.8, 1.5].into(),
+        gain: [2.0, 1.5, 3.0].into(),
+    };
+    let g2 = GlobalSpec::Tanh {
+        bound: [20.0, 15.0, 10.0].into(),
+        gain: [5.0, 4.0, 3.0].into(),
+    };
+    let ctrl = controller(plant(), &gains, &g1, &g2);
+    let (sigma0, rho0) = (ctrl.sigma().to_vec(), ctrl.rho().to_vec());
+    let closed = ClosedLoop::new(ctrl, trajectory);
+    let mut y0 = q0.to_vec();
+    y0.extend([0.0; 3]);
+    y0.extend(&sigma0);
+    y0.extend(&rho0);
+    let dt = 1e-3;
+    let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
+        .method(
+            ExplicitRungeKutta::dopri5()
+                .rtol(ODE_TOL)
+                .atol(ODE_TOL)
+                .max_steps(10_000_000),
+        )
+        .even(dt)
+        .solve()
+        .unwrap();
+
+    let out0 = closed.evaluate(0.0, &y0);
+    let mass = plant().mass().clone();
+    let eig = mass.clone().symmetric_eigenvalues();
+    let (lmin, lmax) = (eig.min(), eig.max());
+    let c = lemma4_window_floor(gains.upstream_windows(), &out0.s, lmin, lmax);
+    assert!(c > 0.0);
+    let mut up = UpstreamMonitor::new(&plant(), 1e-12);
+    let mut down = DownstreamMonitor::new(
+        gains.downstream_windows(),
+        &out0.xi_tilde,
+        &sigma0,
+        &out0.s,
+        1e-6,
+    );
+    let mut reports = vec![
+        DownstreamJointReport {
+            error: ava_control::lyapunov::MonitorReport {
+                value: 0.0,
+                rate: 0.0,
+                bound: 0.0,
+                margin: 0.0,
+                tolerance: 0.0
+            },
+            sigma: ava_control::lyapunov::MonitorReport {
+                value: 0.0,
+                rate: 0.0,
+                bound: 0.0,
+                margin: 0.0,
+                tolerance: 0.0
+            },
+            may_grow: false,
+            ceiling: 0.0,
+        };
+        3
+    ];
+    let u0 = storage(&mass, &out0.s);
+    let mut sigma_opened = false;
+    for (k, (t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
+        let out = closed.evaluate(*t, y);
+        let sample = up.check(&closed.controller.borrow(), &y[..3]).unwrap();
+        assert!(
+            sample.report.holds(),
+            "t = {t}: (17) fails: {:?}",
+            sample.report
+        );
+        // U nonincreasing up to the integrator's error, and never above U(0).
+        if let Some(d) = sample.increment {
+            assert!(d <= 1e-8 * u0.max(1.0), "t = {t}: U increased by {d}");
+        }
+        assert!(sample.report.value <= u0 * (1.0 + 1e-8) + 1e-12);
+        for j in 0..3 {
+            assert!(
+                out.e_rho[j] >= c * (1.0 - 1e-9),
+                "t = {t}: E_rho {} below c = {c}",
+                out.e_rho[j]
+            );
+        }
+        if k > 0 {
+            down.update(dt, &out, &y[6..9], &mut reports);
+            for (j, r) in reports.iter().enumerate() {
+                assert!(r.error.holds(), "t = {t}, joint {j}: {:?}", r.error);
+                assert!(r.sigma.holds(), "t = {t}, joint {j}: {:?}", r.sigma);
+                sigma_opened |= r.may_grow;
+            }
+        }
+    }
+    assert_eq!((up.violations, down.violations), (0, 0));
+    assert!(
+        sigma_opened,
+        "the window never had a reason to open: the test is too easy"
+    );
+    // `T2.ugas`: converged by the horizon.
+    let out = closed.evaluate(horizon, sol.y.last().unwrap());
+    let err = out
+        .xi_tilde
+        .iter()
+        .chain(&out.s)
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(err < 1e-6, "not converged: max |xi_tilde|, |s| = {err}");
+}
+
+#[test]
+fn monitors_hold_from_a_large_step() {
+    run([2.0, -1.5, 1.0], Sinusoid::hold(vec![0.0, 0.5, -0.3]), 20.0);
+}
+
+#[test]
+fn monitors_hold_along_a_moving_target() {
+    let traj = Sinusoid {
+        center: vec![0.2, -0.1, 0.0],
+        amplitude: vec![0.5, 0.3, 0.2],
+        omega: vec![1.0, 2.0, 0.5],
+        phase: vec![0.0, 1.0, 2.0],
+    };
+    run([1.5, 1.0, -1.0], traj, 20.0);
+}
+
+/// `T2.sector-g2`: a user's v_g2 that pushes s away from 0 breaks (17), and the monitor says so.
+#[test]
+fn monitor_reports_a_sector_violation() {
+    struct Pushing;
+    impl GlobalController for Pushing {
+        fn value<D: DualNum<Primitive = f64> + Copy>(&self, _: usize, x: D) -> D {
+            x * 5.0
+        }
+        fn slope(&self, _: usize, _: f64) -> f64 {
+            5.0
+        }
+        fn dof(&self) -> Option<usize> {
+            None
+        }
+    }
+    let gains = spec().validate(3).unwrap();
+    let g1 = GlobalSpec::Linear { gain: 1.0.into() }
+        .build(GlobalRole::Downstream, 3)
+        .unwrap();
+    let mut ctrl = UnitingController::new(plant(), &gains, g1, Pushing).unwrap();
+    let q = [0.0, 0.0, 0.0];
+    ctrl.evaluate(
+        &q,
+        &[3.0, 0.0, 0.0],
+        Desired::new(&[0.0; 3], &[0.0; 3], &[0.0; 3]),
+    )
+    .unwrap();
+    let mut mon = UpstreamMonitor::new(&plant(), 1e-12);
+    let sample = mon.check(&ctrl, &q).unwrap();
+    assert!(
+        !sample.report.holds() && sample.report.margin < 0.0,
+        "{:?}",
+        sample.report
+    );
+    assert_eq!(mon.violations, 1);
+    // The same state with a sector-abiding v_g2 holds.
+    let g2 = GlobalSpec::Linear { gain: 5.0.into() }
+        .build(GlobalRole::Upstream, 3)
+        .unwrap();
+    let g1 = GlobalSpec::Linear { gain: 1.0.into() }
+        .build(GlobalRole::Downstream, 3)
+        .unwrap();
+    let mut ok = UnitingController::new(plant(), &gains, g1, g2).unwrap();
+    ok.evaluate(
+        &q,
+        &[3.0, 0.0, 0.0],
+        Desired::new(&[0.0; 3], &[0.0; 3], &[0.0; 3]),
+    )
+    .unwrap();
+    assert!(
+        UpstreamMonitor::new(&plant(), 1e-12)
+            .check(&ok, &q)
+            .unwrap()
+            .report
+            .holds()
+    );
+}
