@@ -2,7 +2,8 @@
 //!
 //! Obligations: `L4.decrease` (U̇ ≤ −sᵀE_ρH1 s at every sample and U nonincreasing),
 //! `L4.uniform-c` (E_ρ ≥ c of (18) along the trajectory), `L1.error-bound` and
-//! `L1.sigma-ceiling` (the downstream bounds), `T2.sector-g2` (a controller breaking the sector
+//! `L1.sigma-ceiling` (the downstream bounds), `L3.rho-ceiling` and `L3.converging-input`
+//! (ρ below its input gain, back to 0 as s → 0), `T2.sector-g2` (a controller breaking the sector
 //! condition is reported), `T2.ugas` (the sampled closed loop converges).
 
 mod common;
@@ -104,6 +105,7 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
     ];
     let u0 = storage(&mass, &out0.s);
     let mut sigma_opened = false;
+    let mut sup_s = [0.0f64; 3];
     for (k, (t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
         let out = closed.evaluate(*t, y);
         let sample = up.check(&closed.controller.borrow(), &y[..3]).unwrap();
@@ -122,6 +124,14 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
                 out.e_rho[j] >= c * (1.0 - 1e-9),
                 "t = {t}: E_rho {} below c = {c}",
                 out.e_rho[j]
+            );
+            // `L3.rho-ceiling` with the input seen so far.
+            sup_s[j] = sup_s[j].max(out.s[j].abs());
+            let rho_bound = rho0[j].max(gains.upstream_windows()[j].ceiling(sup_s[j]));
+            assert!(
+                y[9 + j] <= rho_bound * (1.0 + 1e-8) + 1e-9,
+                "t = {t}: rho {} > {rho_bound}",
+                y[9 + j]
             );
         }
         if k > 0 {
@@ -146,6 +156,13 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
         .chain(&out.s)
         .fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(err < 1e-6, "not converged: max |xi_tilde|, |s| = {err}");
+    // `L3.converging-input` and the contraction of σ: both windows back to (nearly) closed.
+    let last = sol.y.last().unwrap();
+    assert!(
+        last[6..].iter().all(|w| *w < 1e-6),
+        "windows still open: {:?}",
+        &last[6..]
+    );
 }
 
 #[test]
