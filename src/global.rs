@@ -370,6 +370,7 @@ pub fn check_slope<G: GlobalController>(
 mod tests {
     use super::*;
 
+    /// `G.slope`, `T2.lipschitz`: the formula, its bound, and its slope.
     #[test]
     fn tanh_saturation_formula_and_slope() {
         let g =
@@ -390,6 +391,7 @@ mod tests {
         }
     }
 
+    /// `T2.sector-g1`, `T2.sector-g2` for the built-ins.
     #[test]
     fn built_ins_satisfy_the_sector_condition() {
         let points = || (-50..=50).map(|i| f64::from(i) * 0.37);
@@ -401,6 +403,7 @@ mod tests {
         check_sector_condition(&NoGlobal, 0, points()).unwrap();
     }
 
+    /// The checkers fail on a controller that breaks `T2.sector-g1` and `G.slope`.
     #[test]
     fn checker_catches_a_bad_controller() {
         struct Wrong;

@@ -475,6 +475,7 @@ mod tests {
         }
     }
 
+    /// `T2.gains`: values that satisfy every hypothesis are accepted.
     #[test]
     fn accepts_the_hypotheses() {
         let gains = spec().validate(3).unwrap();
@@ -483,6 +484,7 @@ mod tests {
         assert_eq!(gains.upstream_windows()[1].width(), 1.0);
     }
 
+    /// `T2.gains`: a violation names the parameter, the joint and the inequality.
     #[test]
     fn names_parameter_joint_and_inequality() {
         let mut s = spec();

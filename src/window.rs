@@ -322,6 +322,7 @@ mod tests {
         AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, 20.0, 5.0).unwrap()
     }
 
+    /// `W.window`: V and E at known points, including where w̄² + w² overflows.
     #[test]
     fn energy_and_value() {
         let w = window();
@@ -335,6 +336,7 @@ mod tests {
         assert_eq!(w.energy(0.0, big), 0.0f64);
     }
 
+    /// `W.partials`: the closed-form partials of E equal the exact derivatives.
     #[test]
     fn partials_match_dual_numbers() {
         let w = window();
@@ -347,6 +349,7 @@ mod tests {
         }
     }
 
+    /// `L1.sigma-ceiling`: E at the ceiling is exactly c₃/c₂.
     #[test]
     fn ceiling_is_the_growth_boundary() {
         let w = window();
@@ -359,6 +362,7 @@ mod tests {
         assert!(w.ceiling(f64::MAX).is_finite());
     }
 
+    /// `W.update` and `W.zero-equilibrium`.
     #[test]
     fn advance_is_exact_for_frozen_window_and_bounded() {
         let w = window();
@@ -375,6 +379,7 @@ mod tests {
         assert!(w.advance(x, -0.01, 1.0) < 0.0);
     }
 
+    /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.
     #[test]
     fn rejects_violated_hypotheses() {
         let e = AdaptiveWindow::new(WindowRole::Upstream, 2, 0.5, 1.0, 1.0).unwrap_err();

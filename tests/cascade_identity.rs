@@ -7,6 +7,10 @@
 //! not use the controller's closed-form ξ̈_r); and the cascade's ṡ comes from (10a). The other
 //! coordinates: ξ̃̇ = v − v_d against (10c), σ̇ and ρ̇ against (10d) and (10b).
 //!
+//! The same check shows the closed form of ξ̈_r (`C.reference-acceleration`, with the window's
+//! partials `W.partials`) is the exact derivative of ξ̇_r, and that the loop has the cascade
+//! form of Theorem 3 (`T3.cascade`).
+//!
 //! Tolerance: 1e-10 relative to the size of the quantities that cancel in ṡ = v̇ − ξ̈_r,
 //! max(1, |v̇|, |ξ̈_r|), and to max(1, |x|) for the others.
 

@@ -4,7 +4,9 @@
 //! `L4.uniform-c` (E_ρ ≥ c of (18) along the trajectory), `L1.error-bound` and
 //! `L1.sigma-ceiling` (the downstream bounds), `L3.rho-ceiling` and `L3.converging-input`
 //! (ρ below its input gain, back to 0 as s → 0), `T2.sector-g2` (a controller breaking the sector
-//! condition is reported), `T2.ugas` (the sampled closed loop converges).
+//! condition is reported), `T2.ugas` (the sampled closed loop converges), `T2.upstream-ugas`
+//! (s, ρ → 0), `T2.ugb` (the explicit bounds), `T2.inertia-bounds` (c computed from the
+//! extreme eigenvalues of M).
 
 mod common;
 

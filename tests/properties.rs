@@ -3,7 +3,8 @@
 //! Obligations: `W.window` (E ∈ (0, 1], never NaN), `W.update` (the exact update keeps the
 //! sign, stays finite, moves in the direction of the rate and never past the ceiling),
 //! `T2.sector-g1`/`T2.sector-g2` (built-ins), `G.slope` (slopes are the derivatives),
-//! `T2.gains` (validation accepts exactly the hypotheses), `L4.decrease` (U̇ ≤ −sᵀE_ρH1 s on
+//! `T2.gains` and `T2.widths` (validation accepts exactly the hypotheses), `T2.lipschitz`
+//! (the built-ins are smooth with exact slopes), `L4.decrease` (U̇ ≤ −sᵀE_ρH1 s on
 //! random SPD inertias and passive C).
 
 mod common;

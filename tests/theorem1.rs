@@ -1,9 +1,10 @@
 //! Theorem 1 (Section II): the scalar AVA on the integrator, integrated by Dormand–Prince.
 //!
-//! Obligations: `T1.gas` (convergence from far away, σ growing then contracting back to 0),
+//! Obligations: `T1.gains` (the checked constructor refuses k3 ≥ k2), `T1.gas` (convergence from far away, σ growing then contracting back to 0),
 //! `T1.error-monotone` (|ξ| nonincreasing), `T1.sigma-bound` (|σ(t)| ≤ max(|σ0|, σ*(ξ0))),
 //! `T1.necessity` (with k3 ≥ k2 the window never contracts), `W.zero-equilibrium` (σ0 = 0
-//! never opens the window).
+//! never opens the window). Theorem 1 is Lemma 2's downstream with one joint and no global
+//! controller, so these are also evidence of `L2.zero-gas`.
 
 mod common;
 

@@ -202,6 +202,7 @@ mod tests {
         ConstantInertia::from_rows(&[vec![2.0, 0.5], vec![0.5, 1.0]], vec![0.1, -0.2]).unwrap()
     }
 
+    /// `M.spd`: only symmetric positive definite, finite matrices are accepted.
     #[test]
     fn rejects_bad_matrices() {
         let bad = |rows: &[Vec<f64>]| ConstantInertia::from_rows(rows, vec![0.0; rows.len()]);
@@ -276,6 +277,22 @@ mod tests {
         }
         assert!((fused[0] - (expected[0] + 0.5)).abs() < 1e-15);
         assert!((fused[1] - (expected[1] + 0.5)).abs() < 1e-15);
+    }
+
+    /// `M.passivity`: Ṁ = 0 and C = 0, so Ṁ = C + Cᵀ at every state.
+    #[test]
+    fn passivity_holds_trivially() {
+        let m = model();
+        let mut ws = m.workspace();
+        let mut c = DMatrix::from_element(2, 2, 1.0);
+        m.coriolis_matrix(&mut ws, &[0.3, -2.0], &[5.0, 1.0], &mut c)
+            .unwrap();
+        assert_eq!(c, DMatrix::zeros(2, 2));
+        let mut m0 = DMatrix::zeros(2, 2);
+        let mut m1 = DMatrix::zeros(2, 2);
+        m.mass_matrix(&mut ws, &[0.0, 0.0], &mut m0).unwrap();
+        m.mass_matrix(&mut ws, &[1.0, -1.0], &mut m1).unwrap();
+        assert_eq!(m0, m1, "M does not depend on q, so dM/dt = 0");
     }
 
     #[test]
