@@ -1,2 +1,103 @@
-//! The `ava` command line.
-fn main() {}
+//! The `ava` command line: a thin layer over the `ava_control` library.
+//!
+//! Each subcommand lives in a module beside this file with an `Args` struct (clap derive) and a
+//! `run(&Args, &mut dyn Write) -> Result<(), CliError>`; `main` parses, dispatches and turns a
+//! [`CliError`] into a message on stderr and an exit code. Adding a subcommand is a module, a
+//! variant of [`Command`] and an arm in [`dispatch`].
+
+mod error;
+mod theorem1;
+
+use clap::{Parser, Subcommand};
+use error::CliError;
+use std::io::Write;
+use std::process::ExitCode;
+
+/// The Adaptive Variance Algorithm (AVA) and its smooth uniting controller for robot arms.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ava",
+    version,
+    about,
+    long_about = "The Adaptive Variance Algorithm (AVA) and its smooth uniting controller for \
+                  robot arms (paper: \"A Smooth Uniting Controller for Robotic Manipulators\").\n\n\
+                  Exit codes: 0 success; 1 a computation failed; 2 invalid arguments or a \
+                  parameter that violates a hypothesis of the theorems (the message names the \
+                  parameter, the joint and the inequality)."
+)]
+pub struct Cli {
+    /// What to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate the scalar AVA of Theorem 1 on the integrator ξ̇ = v and summarize the
+    /// trajectory.
+    #[command(long_about = theorem1::LONG_ABOUT)]
+    Theorem1(theorem1::Args),
+}
+
+/// Runs a parsed command, writing its normal output to `out`.
+fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
+    match command {
+        Command::Theorem1(args) => theorem1::run(args, out),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match dispatch(&cli.command, &mut out).and_then(|()| out.flush().map_err(CliError::from)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            // The reader went away (`ava theorem1 | head`): nothing left to say.
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn command_line_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn version_and_help_are_handled_by_clap() {
+        let err = Cli::try_parse_from(["ava", "--version"]).unwrap_err();
+        assert_eq!(err.kind(), clap::error::ErrorKind::DisplayVersion);
+        assert!(err.to_string().contains(env!("CARGO_PKG_VERSION")));
+        let err = Cli::try_parse_from(["ava", "theorem1", "--help"]).unwrap_err();
+        assert_eq!(err.kind(), clap::error::ErrorKind::DisplayHelp);
+        let help = err.to_string();
+        for flag in [
+            "--k1",
+            "--k2",
+            "--k3",
+            "--sigma-bar",
+            "--xi0",
+            "--sigma0",
+            "--json",
+        ] {
+            assert!(help.contains(flag), "help lacks {flag}");
+        }
+    }
+
+    #[test]
+    fn a_subcommand_is_required() {
+        assert!(Cli::try_parse_from(["ava"]).is_err());
+        assert!(Cli::try_parse_from(["ava", "reproduce"]).is_err());
+    }
+}
