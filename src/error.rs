@@ -35,6 +35,10 @@ pub enum Input {
     Rho,
     /// Joint torques u.
     Torque,
+    /// An inertia matrix M handed in by the caller.
+    MassMatrix,
+    /// A Coriolis matrix C handed in by the caller.
+    CoriolisMatrix,
     /// An output buffer handed in by the caller.
     Output,
     /// A time step dt.
@@ -60,6 +64,8 @@ impl Input {
             Input::Sigma => "sigma",
             Input::Rho => "rho",
             Input::Torque => "u",
+            Input::MassMatrix => "M",
+            Input::CoriolisMatrix => "C",
             Input::Output => "output",
             Input::TimeStep => "dt",
             Input::Time => "t",
@@ -161,6 +167,21 @@ pub fn check_length(input: Input, len: usize, dof: usize) -> Result<(), StateErr
             found: len,
         })
     }
+}
+
+/// Checks that a matrix is `dof × dof` with finite entries.
+///
+/// # Errors
+/// [`StateError::WrongLength`] (rows, then columns) or [`StateError::NonFinite`] (the joint is
+/// the column-major index of the entry) naming `input`.
+pub fn check_square_matrix(
+    input: Input,
+    m: &nalgebra::DMatrix<f64>,
+    dof: usize,
+) -> Result<(), StateError> {
+    check_length(input, m.nrows(), dof)?;
+    check_length(input, m.ncols(), dof)?;
+    check_vector(input, m.as_slice(), dof * dof)
 }
 
 /// Checks that a time step is positive and finite.

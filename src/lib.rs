@@ -1,16 +1,34 @@
 //! # ava-control
 //!
 //! The smooth uniting controller of the Adaptive Variance Algorithm (AVA) for robotic
-//! manipulators (Theorem 2 of `paper/ava-uniting-controller.md`), with the scalar AVA of
-//! Theorem 1 as its building block, and every proof obligation of the paper tied to the code
-//! and the tests that discharge it (see `proofs/`).
+//! manipulators (Theorem 2 of the paper *A Smooth Uniting Controller for Robotic Manipulators*),
+//! with the scalar AVA of Theorem 1 as its building block, and every proof obligation of the
+//! paper tied to the code and the tests that discharge it (`proofs/register.toml`).
+//!
+//! The layers, each using only those above it:
+//!
+//! | module | role |
+//! |---|---|
+//! | [`params`] | validated gains: every hypothesis of Theorems 1 and 2 holds by construction |
+//! | [`window`] | the adaptive Gaussian window (3), (5) and its adaptation law, for σ and ρ |
+//! | [`global`] | global controllers v_g1, v_g2 and the sector-condition checkers |
+//! | [`model`] | the [`RobotModel`] trait (M, C, g, the fused passivity torque) |
+//! | [`cascade`] | the closed loop (10) as typed upstream (s, ρ) and downstream (ξ̃, σ) subsystems |
+//! | [`controller`] | the torque (8)–(9) on measured states, allocation-free |
+//! | [`lyapunov`] | Lemma 4's U and the downstream bounds as runtime monitors |
+//! | [`theorem1`] | the scalar AVA of Section II as a reference system |
+//! | [`error`] | typed errors of the checked entry points |
+
+#![warn(missing_docs)]
 
 pub mod cascade;
 pub mod controller;
 pub mod error;
 pub mod global;
+pub mod lyapunov;
 pub mod model;
 pub mod params;
+pub mod theorem1;
 pub mod window;
 
 pub use cascade::{Cascade, Downstream, Upstream};
@@ -19,5 +37,3 @@ pub use global::{Global, GlobalController, GlobalSpec, LinearGain, NoGlobal, Tan
 pub use model::{ConstantInertia, RobotModel};
 pub use params::{GainSpec, ParamError, Parameter, PerJoint, UnitingGains};
 pub use window::AdaptiveWindow;
-pub mod lyapunov;
-pub mod theorem1;

@@ -17,7 +17,9 @@
 
 use crate::controller::ControlOutput;
 use crate::controller::UnitingController;
-use crate::error::{Input, StateError, check_vector};
+use crate::error::{
+    Input, StateError, check_length, check_square_matrix, check_time_step, check_vector,
+};
 use crate::global::GlobalController;
 use crate::model::RobotModel;
 use crate::window::AdaptiveWindow;
@@ -47,9 +49,17 @@ impl MonitorReport {
 
 /// U(t, s) = ½ sᵀ M s, equation (16).
 ///
-/// # Panics
-/// If `mass` is not `s.len() × s.len()`.
-pub fn storage(mass: &DMatrix<f64>, s: &[f64]) -> f64 {
+/// # Errors
+/// [`StateError`] if `mass` is not `s.len() × s.len()` or an entry is not finite.
+pub fn storage(mass: &DMatrix<f64>, s: &[f64]) -> Result<f64, StateError> {
+    let n = s.len();
+    check_square_matrix(Input::MassMatrix, mass, n)?;
+    check_vector(Input::Sliding, s, n)?;
+    Ok(quadratic_form(mass, s))
+}
+
+/// ½ sᵀ M s on checked inputs.
+fn quadratic_form(mass: &DMatrix<f64>, s: &[f64]) -> f64 {
     let n = s.len();
     let mut acc = 0.0;
     for i in 0..n {
@@ -67,16 +77,23 @@ pub fn storage(mass: &DMatrix<f64>, s: &[f64]) -> f64 {
 ///
 /// The tolerance is `rel_tol` times the size of the terms, Σ|s_i|(|v_i| + E_ρ,i H1,i |s_i|).
 ///
-/// # Panics
-/// If the sizes disagree.
+/// # Errors
+/// [`StateError`] if `mass`, the output's s, E_ρ, v or `damping` do not agree in size or have
+/// non-finite entries.
 // obligation: L4.decrease
 pub fn upstream_report(
     mass: &DMatrix<f64>,
     output: &ControlOutput,
     damping: &[f64],
     rel_tol: f64,
-) -> MonitorReport {
+) -> Result<MonitorReport, StateError> {
     let s = &output.s;
+    let n = s.len();
+    check_square_matrix(Input::MassMatrix, mass, n)?;
+    check_vector(Input::Sliding, s, n)?;
+    check_vector(Input::Output, &output.e_rho, n)?;
+    check_vector(Input::Output, &output.feedback, n)?;
+    check_vector(Input::Output, damping, n)?;
     let mut rate = 0.0;
     let mut bound = 0.0;
     let mut size = 0.0;
@@ -86,13 +103,13 @@ pub fn upstream_report(
         bound -= local;
         size += s[i].abs() * output.feedback[i].abs() + local;
     }
-    MonitorReport {
-        value: storage(mass, s),
+    Ok(MonitorReport {
+        value: quadratic_form(mass, s),
         rate,
         bound,
         margin: bound - rate,
         tolerance: rel_tol * size.max(f64::MIN_POSITIVE),
-    }
+    })
 }
 
 /// The constant c > 0 of (18): a lower bound of every entry of E_ρ along the upstream
@@ -100,7 +117,8 @@ pub fn upstream_report(
 /// `proofs/lemma-4.md` from U(t) ≤ U(0) and (16) (obligation `L4.uniform-c`).
 ///
 /// `lambda_min`, `lambda_max` are bounds of the eigenvalues of M over the configurations
-/// visited (for a constant M, its extreme eigenvalues).
+/// visited (for a constant M, its extreme eigenvalues). Unless 0 < λ_m ≤ λ_M are finite it
+/// returns 0, the trivial floor (E ≥ 0 always).
 // obligation: L4.uniform-c
 pub fn lemma4_window_floor(
     windows: &[AdaptiveWindow],
@@ -108,6 +126,10 @@ pub fn lemma4_window_floor(
     lambda_min: f64,
     lambda_max: f64,
 ) -> f64 {
+    let valid = lambda_min > 0.0 && lambda_min <= lambda_max && lambda_max.is_finite();
+    if !valid {
+        return 0.0;
+    }
     let s0_sq: f64 = s0.iter().map(|x| x * x).sum();
     let reach = lambda_max / lambda_min * s0_sq;
     windows
@@ -176,7 +198,7 @@ impl<R: RobotModel> UpstreamMonitor<R> {
             controller.output(),
             controller.upstream().damping(),
             self.rel_tol,
-        );
+        )?;
         let increment = self.previous.map(|u| report.value - u);
         self.previous = Some(report.value);
         self.samples += 1;
@@ -222,14 +244,21 @@ pub struct DownstreamMonitor {
 impl DownstreamMonitor {
     /// Starts at ξ̃(0) = `error0`, σ(0) = `sigma0`, s(0) = `s0`, with the σ `windows` and an
     /// absolute `tolerance` (rounding and the trapezoidal rule's error on ∫|s|).
+    ///
+    /// # Errors
+    /// [`StateError`] if a slice does not have one finite entry per window.
     pub fn new(
         windows: &[AdaptiveWindow],
         error0: &[f64],
         sigma0: &[f64],
         s0: &[f64],
         tolerance: f64,
-    ) -> Self {
-        Self {
+    ) -> Result<Self, StateError> {
+        let n = windows.len();
+        check_vector(Input::TrackingError, error0, n)?;
+        check_vector(Input::Sigma, sigma0, n)?;
+        check_vector(Input::Sliding, s0, n)?;
+        Ok(Self {
             windows: windows.to_vec(),
             initial_error: error0.iter().map(|e| e.abs()).collect(),
             initial_sigma: sigma0.iter().map(|s| s.abs()).collect(),
@@ -238,7 +267,7 @@ impl DownstreamMonitor {
             tolerance,
             violations: 0,
             worst_margin: f64::INFINITY,
-        }
+        })
     }
 
     /// Advances ∫|s| by `dt` to the new sample (ξ̃, σ, σ̇, s) and checks joint `joint`'s bounds;
@@ -282,21 +311,31 @@ impl DownstreamMonitor {
     }
 
     /// Advances ∫|s| over `dt` (trapezoid between the last and this s) and checks every joint at
-    /// the new sample of the controller's output and state; writes one report per joint.
+    /// the new sample of the controller's output and window state σ (before or after the
+    /// controller's step: both satisfy the bound); writes one report per joint.
     ///
-    /// # Panics
-    /// If the slices do not have one entry per joint.
+    /// # Errors
+    /// [`StateError`] if `dt` is not positive and finite, or the output's ξ̃, s, σ̇, `sigma` or
+    /// `reports` do not have one (finite) entry per joint; nothing is then changed.
     pub fn update(
         &mut self,
         dt: f64,
         output: &ControlOutput,
         sigma: &[f64],
         reports: &mut [DownstreamJointReport],
-    ) {
-        for j in 0..self.windows.len() {
+    ) -> Result<(), StateError> {
+        let n = self.windows.len();
+        check_time_step(dt)?;
+        check_vector(Input::TrackingError, &output.xi_tilde, n)?;
+        check_vector(Input::Sliding, &output.s, n)?;
+        check_vector(Input::Sigma, &output.sigma_dot, n)?;
+        check_vector(Input::Sigma, sigma, n)?;
+        check_length(Input::Output, reports.len(), n)?;
+        for j in 0..n {
             self.integral[j] += 0.5 * dt * (self.last_s[j].abs() + output.s[j].abs());
             self.last_s[j] = output.s[j];
             reports[j] = self.check_joint(j, output.xi_tilde[j], sigma[j], output.sigma_dot[j]);
         }
+        Ok(())
     }
 }

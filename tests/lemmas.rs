@@ -29,7 +29,7 @@ impl ODE<f64, Vec<f64>> for Unforced {
             sigma: y[n..].to_vec(),
         };
         let mut dz = DownstreamState::zeros(n);
-        self.0.unforced_derivative(&z, &mut dz);
+        self.0.unforced_derivative(&z, &mut dz).unwrap();
         dydt[..n].copy_from_slice(&dz.xi_tilde);
         dydt[n..].copy_from_slice(&dz.sigma);
     }

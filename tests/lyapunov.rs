@@ -83,7 +83,8 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
         &sigma0,
         &out0.s,
         1e-6,
-    );
+    )
+    .unwrap();
     let mut reports = vec![
         DownstreamJointReport {
             error: ava_control::lyapunov::MonitorReport {
@@ -105,7 +106,7 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
         };
         3
     ];
-    let u0 = storage(&mass, &out0.s);
+    let u0 = storage(&mass, &out0.s).unwrap();
     let mut sigma_opened = false;
     let mut sup_s = [0.0f64; 3];
     for (k, (t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
@@ -137,7 +138,7 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
             );
         }
         if k > 0 {
-            down.update(dt, &out, &y[6..9], &mut reports);
+            down.update(dt, &out, &y[6..9], &mut reports).unwrap();
             for (j, r) in reports.iter().enumerate() {
                 assert!(r.error.holds(), "t = {t}, joint {j}: {:?}", r.error);
                 assert!(r.sigma.holds(), "t = {t}, joint {j}: {:?}", r.sigma);

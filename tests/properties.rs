@@ -183,13 +183,13 @@ proptest! {
             out.feedback[j] = t.feedback;
             bound -= t.window * gains.damping()[j] * s[j] * s[j];
         }
-        let report = upstream_report(&mass, &out, gains.damping(), 1e-12);
+        let report = upstream_report(&mass, &out, gains.damping(), 1e-12).unwrap();
         let scale = sv.norm() * (sv.norm() * (mass.norm() + m_dot.norm()) + DVector::from_column_slice(&out.feedback).norm()) * mass.norm()
             / mass.symmetric_eigenvalues().min();
         prop_assert!((u_dot - report.rate).abs() <= 1e-9 * scale.max(1.0), "U_dot {u_dot} vs s.v {}", report.rate);
         prop_assert!((report.bound - bound).abs() <= 1e-12 * bound.abs().max(1.0));
         prop_assert!(report.holds() && report.margin >= 0.0, "{report:?}");
-        prop_assert!((report.value - storage(&mass, &s)).abs() == 0.0);
+        prop_assert!((report.value - storage(&mass, &s).unwrap()).abs() == 0.0);
         let _ = up.global().dof();
     }
 }

@@ -2,6 +2,7 @@
 //! by the sliding variable s of the upstream subsystem.
 
 use super::{SlidingVariable, blend};
+use crate::error::{Input, StateError, check_length, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use crate::window::AdaptiveWindow;
@@ -99,6 +100,8 @@ impl<G1: GlobalController> Downstream<G1> {
 
     /// The drift −E_σ K1 ξ̃ + (I − E_σ) v_g1(ξ̃) at one joint: (10c) without its input s, the
     /// control (2a) of Theorem 1 when v_g1 ≡ 0, and minus the offset of (6).
+    ///
+    /// The per-joint methods index by `joint` and panic if `joint ≥ dof`, like slice indexing.
     pub fn drift<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, error: D, sigma: D) -> D {
         let window = self.windows[joint].value(error, sigma);
         blend(
@@ -169,31 +172,49 @@ impl<G1: GlobalController> Downstream<G1> {
     /// The input is a [`SlidingVariable`], which only an [`super::UpstreamState`] hands out:
     /// the downstream cannot be driven by anything but the upstream's s.
     ///
-    /// # Panics
-    /// If the state, the input or `out` do not have [`Downstream::dof`] entries.
+    /// # Errors
+    /// [`StateError`] naming ξ̃, σ, s or the output if a slice does not have
+    /// [`Downstream::dof`] entries or an input entry is not finite; `out` is then unchanged.
     pub fn derivative(
         &self,
         state: &DownstreamState,
         input: SlidingVariable<'_>,
         out: &mut DownstreamState,
-    ) {
+    ) -> Result<(), StateError> {
+        self.check(state, out)?;
+        check_vector(Input::Sliding, input.0, self.dof())?;
         for j in 0..self.dof() {
             let (e, sigma) = (state.xi_tilde[j], state.sigma[j]);
             out.xi_tilde[j] = self.drift(j, e, sigma) + input.0[j];
             out.sigma[j] = self.sigma_rate(j, e, sigma);
         }
+        Ok(())
     }
 
     /// The unforced vector field (s ≡ 0) of Lemma 2 and, for one joint without global
     /// controller, of Theorem 1.
     ///
-    /// # Panics
-    /// If the state or `out` do not have [`Downstream::dof`] entries.
-    pub fn unforced_derivative(&self, state: &DownstreamState, out: &mut DownstreamState) {
+    /// # Errors
+    /// As [`Downstream::derivative`].
+    pub fn unforced_derivative(
+        &self,
+        state: &DownstreamState,
+        out: &mut DownstreamState,
+    ) -> Result<(), StateError> {
+        self.check(state, out)?;
         for j in 0..self.dof() {
             let (e, sigma) = (state.xi_tilde[j], state.sigma[j]);
             out.xi_tilde[j] = self.drift(j, e, sigma);
             out.sigma[j] = self.sigma_rate(j, e, sigma);
         }
+        Ok(())
+    }
+
+    fn check(&self, state: &DownstreamState, out: &DownstreamState) -> Result<(), StateError> {
+        let n = self.dof();
+        check_vector(Input::TrackingError, &state.xi_tilde, n)?;
+        check_vector(Input::Sigma, &state.sigma, n)?;
+        check_length(Input::Output, out.xi_tilde.len(), n)?;
+        check_length(Input::Output, out.sigma.len(), n)
     }
 }

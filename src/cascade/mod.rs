@@ -18,7 +18,7 @@
 //! use ava_control::global::NoGlobal;
 //! fn wire(d: &Downstream<NoGlobal>, z2: &DownstreamState, out: &mut DownstreamState) {
 //!     // The downstream's own error is not the upstream's s: this does not compile.
-//!     d.derivative(z2, SlidingVariable(&z2.xi_tilde), out);
+//!     let _ = d.derivative(z2, SlidingVariable(&z2.xi_tilde), out);
 //! }
 //! ```
 //!
@@ -38,8 +38,8 @@
 //! use ava_control::cascade::{Downstream, DownstreamState, UpstreamState};
 //! use ava_control::global::NoGlobal;
 //! fn wire(d: &Downstream<NoGlobal>, z1: &UpstreamState, z2: &DownstreamState,
-//!         out: &mut DownstreamState) {
-//!     d.derivative(z2, z1.sliding(), out);
+//!         out: &mut DownstreamState) -> Result<(), ava_control::error::StateError> {
+//!     d.derivative(z2, z1.sliding(), out)
 //! }
 //! ```
 
@@ -47,8 +47,9 @@ mod downstream;
 mod upstream;
 
 pub use downstream::{Downstream, DownstreamState, DownstreamTerms};
-pub use upstream::{NotPositiveDefinite, Upstream, UpstreamState, UpstreamTerms};
+pub use upstream::{Upstream, UpstreamState, UpstreamTerms};
 
+use crate::error::StateError;
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use nalgebra::DMatrix;
@@ -59,6 +60,34 @@ use num_dual::DualNum;
 /// (10c) and (6), and the feedback (9); implemented here once for all of them.
 pub fn blend<D: DualNum<Primitive = f64> + Copy>(window: D, gain: f64, x: D, global: D) -> D {
     -(window * x * gain) + (-window + 1.0) * global
+}
+
+/// Why a cascade vector field could not be evaluated.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CascadeError {
+    /// A state, matrix or buffer has the wrong size or a non-finite entry.
+    State(StateError),
+    /// The inertia matrix is not positive definite.
+    NotPositiveDefinite,
+}
+
+impl std::fmt::Display for CascadeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CascadeError::State(e) => e.fmt(f),
+            CascadeError::NotPositiveDefinite => {
+                write!(f, "the inertia matrix is not positive definite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for CascadeError {}
+
+impl From<StateError> for CascadeError {
+    fn from(e: StateError) -> Self {
+        CascadeError::State(e)
+    }
 }
 
 /// The sliding variable s as the input of the downstream subsystem; see the module docs.
@@ -125,24 +154,78 @@ impl<G1: GlobalController, G2: GlobalController> Cascade<G1, G2> {
     /// The vector field (10a)–(10d) at M = `mass`, C = `coriolis`.
     ///
     /// # Errors
-    /// [`NotPositiveDefinite`] if `mass` is not positive definite.
-    ///
-    /// # Panics
-    /// If the sizes do not match the subsystems' degrees of freedom.
+    /// As [`Upstream::derivative`] and [`Downstream::derivative`]; `out` may then be partly
+    /// written.
     pub fn derivative(
         &self,
         mass: &DMatrix<f64>,
         coriolis: &DMatrix<f64>,
         state: &CascadeState,
         out: &mut CascadeState,
-    ) -> Result<(), NotPositiveDefinite> {
+    ) -> Result<(), CascadeError> {
         self.upstream
             .derivative(mass, coriolis, &state.upstream, &mut out.upstream)?;
         self.downstream.derivative(
             &state.downstream,
             state.upstream.sliding(),
             &mut out.downstream,
-        );
+        )?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Input;
+    use crate::global::NoGlobal;
+    use crate::params::GainSpec;
+
+    fn cascade() -> Cascade<NoGlobal, NoGlobal> {
+        let gains = GainSpec {
+            k1: 1.0.into(),
+            k2: 2.0.into(),
+            k3: 1.0.into(),
+            h1: 1.0.into(),
+            h2: 2.0.into(),
+            h3: 1.0.into(),
+            sigma_bar: 1.0.into(),
+            rho_bar: 1.0.into(),
+        }
+        .validate(2)
+        .unwrap();
+        Cascade::from_gains(&gains, NoGlobal, NoGlobal)
+    }
+
+    #[test]
+    fn bad_sizes_and_matrices_are_errors() {
+        let c = cascade();
+        let z = CascadeState::zeros(2);
+        let mut dz = CascadeState::zeros(2);
+        let eye = DMatrix::identity(2, 2);
+        assert!(
+            c.derivative(&eye, &DMatrix::zeros(2, 2), &z, &mut dz)
+                .is_ok()
+        );
+        let err = c
+            .derivative(&DMatrix::identity(3, 3), &DMatrix::zeros(2, 2), &z, &mut dz)
+            .unwrap_err();
+        assert!(matches!(
+            err,
+            CascadeError::State(StateError::WrongLength {
+                input: Input::MassMatrix,
+                ..
+            })
+        ));
+        let err = c
+            .derivative(&(-eye.clone()), &DMatrix::zeros(2, 2), &z, &mut dz)
+            .unwrap_err();
+        assert_eq!(err, CascadeError::NotPositiveDefinite);
+        let mut bad = CascadeState::zeros(2);
+        bad.downstream.sigma = vec![0.0];
+        let err = c
+            .derivative(&eye, &DMatrix::zeros(2, 2), &bad, &mut dz)
+            .unwrap_err();
+        assert!(err.to_string().contains("sigma"), "{err}");
     }
 }

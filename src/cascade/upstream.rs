@@ -1,6 +1,7 @@
 //! The upstream subsystem z₁ = (s, ρ) of the cascade (12a), equations (10a)–(10b).
 
-use super::{SlidingVariable, blend};
+use super::{CascadeError, SlidingVariable, blend};
+use crate::error::{Input, check_length, check_square_matrix, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use crate::window::AdaptiveWindow;
@@ -53,18 +54,6 @@ pub struct UpstreamTerms {
     pub rho_rate: f64,
 }
 
-/// The inertia matrix handed to [`Upstream::derivative`] is not positive definite.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct NotPositiveDefinite;
-
-impl std::fmt::Display for NotPositiveDefinite {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "the inertia matrix is not positive definite")
-    }
-}
-
-impl std::error::Error for NotPositiveDefinite {}
-
 impl<G2: GlobalController> Upstream<G2> {
     /// The upstream law of validated `gains` with the global controller `global`.
     pub fn new(gains: &UnitingGains, global: G2) -> Self {
@@ -96,6 +85,9 @@ impl<G2: GlobalController> Upstream<G2> {
     }
 
     /// E_ρ, v_g2, the feedback (9) and ρ̇ (10b) at one joint.
+    ///
+    /// # Panics
+    /// If `joint ≥ dof`, like slice indexing.
     pub fn terms(&self, joint: usize, s: f64, rho: f64) -> UpstreamTerms {
         let window = &self.windows[joint];
         let value = window.value(s, rho);
@@ -116,18 +108,27 @@ impl<G2: GlobalController> Upstream<G2> {
     /// simulation in cascade coordinates, not for the control step.
     ///
     /// # Errors
-    /// [`NotPositiveDefinite`] if the factorization of `mass` fails.
-    ///
-    /// # Panics
-    /// If the matrices are not `dof × dof` or the states do not have `dof` entries.
+    /// [`CascadeError::State`] naming M, C, s, ρ or the output if a size is wrong or an input
+    /// entry is not finite; [`CascadeError::NotPositiveDefinite`] if the factorization of
+    /// `mass` fails. `out` is then unchanged.
     pub fn derivative(
         &self,
         mass: &DMatrix<f64>,
         coriolis: &DMatrix<f64>,
         state: &UpstreamState,
         out: &mut UpstreamState,
-    ) -> Result<(), NotPositiveDefinite> {
+    ) -> Result<(), CascadeError> {
         let n = self.dof();
+        check_square_matrix(Input::MassMatrix, mass, n)?;
+        check_square_matrix(Input::CoriolisMatrix, coriolis, n)?;
+        check_vector(Input::Sliding, &state.s, n)?;
+        check_vector(Input::Rho, &state.rho, n)?;
+        check_length(Input::Output, out.s.len(), n)?;
+        check_length(Input::Output, out.rho.len(), n)?;
+        let chol = mass
+            .clone()
+            .cholesky()
+            .ok_or(CascadeError::NotPositiveDefinite)?;
         let s = DVector::from_column_slice(&state.s);
         let mut rhs = -(coriolis * &s);
         for j in 0..n {
@@ -135,7 +136,6 @@ impl<G2: GlobalController> Upstream<G2> {
             rhs[j] += t.feedback;
             out.rho[j] = t.rho_rate;
         }
-        let chol = mass.clone().cholesky().ok_or(NotPositiveDefinite)?;
         let s_dot = chol.solve(&rhs);
         out.s.copy_from_slice(s_dot.as_slice());
         Ok(())
