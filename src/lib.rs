@@ -5,5 +5,6 @@
 //! Theorem 1 as its building block, and every proof obligation of the paper tied to the code
 //! and the tests that discharge it (see `proofs/`).
 
+pub mod dynamics;
 pub mod error;
 pub mod model;

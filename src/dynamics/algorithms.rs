@@ -1,0 +1,354 @@
+//! The rigid-body algorithms on a [`TreeModel`], generic over the scalar, in place.
+//!
+//! These are the trusted kernels: they assume slices of length [`TreeModel::dof`], matrices of
+//! size `dof × dof` and a workspace made for the model (they panic otherwise; the checked entry
+//! points are the [`RobotModel`](crate::model::RobotModel) methods and
+//! [`TreeModel::inverse_dynamics`], [`TreeModel::forward_dynamics`]). None allocates.
+//!
+//! All recursions run in body frames, with the conventions of [`super::spatial`]: for body `i`
+//! with parent `λ(i)`, `X_i = X_i(q_i)` its placement in the parent frame and `S_i` its motion
+//! subspace,
+//!
+//! ```text
+//! v_i = X_i⁻¹ v_λ(i) + S_i q̇_i,                     v_base = 0
+//! a_i = X_i⁻¹ a_λ(i) + S_i q̈_i + v_i × S_i q̇_i,       a_base = −g (gravity as a fictitious
+//!                                                    upward base acceleration)
+//! f_i = I_i a_i + v_i ×* I_i v_i
+//! τ_i = S_iᵀ f_i,   f_λ(i) += X_i f_i               (backward)
+//! ```
+//!
+//! # The fused Christoffel pass
+//!
+//! Write h(q, v) = RNEA(q, v, 0) − g(q) for the velocity-product torque. Every velocity product
+//! in the recursion above is a bilinear form b(v, v) of the joint velocities (the body velocity
+//! v_i is linear in v), and the accelerations, forces and torques depend linearly on them, so h
+//! is a quadratic form in v: h(v) = B(v, v) for the unique symmetric bilinear map B obtained by
+//! replacing each product b(v, v) by ½(b(v, w) + b(w, v)) (polarization:
+//! B(v, w) = ½(h(v + w) − h(v) − h(w))).
+//!
+//! The Christoffel-consistent Coriolis matrix, C_ij(q, v) = Σ_k Γ_ijk v_k with
+//! Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), is the one whose bilinear map
+//! (x, y) ↦ C(q, x) y is symmetric (Γ_ijk = Γ_ikj) and satisfies C(q, v) v = h(q, v). A symmetric
+//! bilinear map is determined by its quadratic form, so C(q, v) w = B(v, w): the torque
+//! M a_r + C(q, v) v_r + g is the recursion with
+//!
+//! ```text
+//! w_i = X_i⁻¹ w_λ(i) + S_i q̇r_i                                     (velocities from v_r)
+//! a_i = X_i⁻¹ a_λ(i) + S_i q̈r_i + ½(v_i × S_i q̇r_i + w_i × S_i q̇_i)
+//! f_i = I_i a_i + ½(v_i ×* I_i w_i + w_i ×* I_i v_i)
+//! ```
+//!
+//! ([`passivity_torque`]); with v_r = v, a_r = a it is the RNEA. Ṁ = C + Cᵀ holds for this C
+//! (obligation: M.passivity), the property the controller's Lyapunov argument uses.
+
+// The recursions address bodies by index (a parent is a smaller index), so index loops are
+// the natural form here.
+#![allow(clippy::needless_range_loop)]
+
+use super::spatial::{ArticulatedInertia, Force, Motion, Scalar};
+use super::tree::{TreeModel, TreeWorkspace, half};
+use nalgebra::DMatrix;
+
+/// Fills `ws.x` with X_i(q) and returns nothing; the first step of every algorithm.
+#[inline(always)]
+fn placements<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[T]) {
+    for ((x, j), &qi) in ws.x.iter_mut().zip(&model.joints).zip(q) {
+        *x = j.transform(qi);
+    }
+}
+
+#[inline(always)]
+fn base_acceleration<T: Scalar>(model: &TreeModel<T>) -> Motion<T> {
+    Motion::new(-model.gravity, nalgebra::Vector3::zeros())
+}
+
+/// Backward sweep: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
+#[inline(always)]
+fn backward<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, tau: &mut [T]) {
+    let n = model.joints.len();
+    for i in (0..n).rev() {
+        let j = &model.joints[i];
+        let fi = ws.f[i];
+        tau[i] = j.project(&fi);
+        if let Some(p) = j.parent {
+            let fp = ws.x[i].act_force(&fi);
+            ws.f[p] += fp;
+        }
+    }
+}
+
+/// The fused passivity torque `τ = M(q) a_r + C(q, v) v_r + g(q)` of the control law (8), with
+/// the Christoffel-consistent C, in one O(n) pass (see the [module docs](self) for the
+/// derivation).
+///
+/// Equals [`rnea`] when `v_r = v` and `a_r = a`; equals [`gravity`] when `v = v_r = a_r = 0`.
+///
+/// # Panics
+/// If a slice is shorter than `model.dof()` or the workspace is too small.
+pub fn passivity_torque<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    v_r: &[T],
+    a_r: &[T],
+    tau: &mut [T],
+) {
+    // obligation: M.christoffel (C(q,x)y = C(q,y)x and C(q,v)v = h make C v_r the polarization)
+    let h = half::<T>();
+    let a0 = base_acceleration(model);
+    let n = model.joints.len();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        let vj = j.motion(v[i]);
+        let wj = j.motion(v_r[i]);
+        let (vi, wi, ai) = match j.parent {
+            Some(p) => (
+                x.inv_act_motion(&ws.v[p]) + vj,
+                x.inv_act_motion(&ws.w[p]) + wj,
+                x.inv_act_motion(&ws.a[p]),
+            ),
+            None => (vj, wj, x.inv_act_motion(&a0)),
+        };
+        let ai = ai + j.motion(a_r[i]) + (vi.cross_motion(&wj) + wi.cross_motion(&vj)) * h;
+        let inertia = &j.inertia;
+        let fi = inertia.mul_motion(&ai)
+            + (vi.cross_force(&inertia.mul_motion(&wi)) + wi.cross_force(&inertia.mul_motion(&vi)))
+                * h;
+        ws.x[i] = x;
+        ws.v[i] = vi;
+        ws.w[i] = wi;
+        ws.a[i] = ai;
+        ws.f[i] = fi;
+    }
+    backward(model, ws, tau);
+}
+
+/// Inverse dynamics by the recursive Newton–Euler algorithm (RNEA):
+/// `τ = M(q) a + C(q, v) v + g(q)`, O(n).
+///
+/// Equals [`passivity_torque`] with `v_r = v`, `a_r = a`.
+///
+/// # Panics
+/// If a slice is shorter than `model.dof()` or the workspace is too small.
+pub fn rnea<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    tau: &mut [T],
+) {
+    let a0 = base_acceleration(model);
+    let n = model.joints.len();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        let vj = j.motion(v[i]);
+        let (vi, ai) = match j.parent {
+            Some(p) => (x.inv_act_motion(&ws.v[p]) + vj, x.inv_act_motion(&ws.a[p])),
+            None => (vj, x.inv_act_motion(&a0)),
+        };
+        let ai = ai + j.motion(a[i]) + vi.cross_motion(&vj);
+        let inertia = &j.inertia;
+        let fi = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
+        ws.x[i] = x;
+        ws.v[i] = vi;
+        ws.a[i] = ai;
+        ws.f[i] = fi;
+    }
+    backward(model, ws, tau);
+}
+
+/// The gravity torque `g(q)` (the RNEA with v = a = 0), O(n).
+///
+/// # Panics
+/// If a slice is shorter than `model.dof()` or the workspace is too small.
+pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[T], g: &mut [T]) {
+    let a0 = base_acceleration(model);
+    let n = model.joints.len();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        let ai = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.a[p]),
+            None => x.inv_act_motion(&a0),
+        };
+        ws.x[i] = x;
+        ws.a[i] = ai;
+        ws.f[i] = j.inertia.mul_motion(&ai);
+    }
+    backward(model, ws, g);
+}
+
+/// The mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA), O(n·depth); both
+/// triangles are written.
+///
+/// # Panics
+/// If `q` is shorter than `model.dof()`, `mass` is not `dof × dof`, or the workspace is too
+/// small.
+pub fn crba<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    mass: &mut DMatrix<T>,
+) {
+    placements(model, ws, q);
+    for (ic, j) in ws.ic.iter_mut().zip(&model.joints) {
+        *ic = j.inertia;
+    }
+    mass.fill(T::zero());
+    let n = model.joints.len();
+    for i in (0..n).rev() {
+        let j = &model.joints[i];
+        let mut f = ws.ic[i].mul_motion(&j.motion(T::one()));
+        mass[(i, i)] = j.project(&f);
+        let mut k = i;
+        while let Some(p) = model.joints[k].parent {
+            f = ws.x[k].act_force(&f);
+            k = p;
+            let mki = model.joints[k].project(&f);
+            mass[(k, i)] = mki;
+            mass[(i, k)] = mki;
+        }
+        if let Some(p) = j.parent {
+            let moved = ws.x[i].act_inertia(&ws.ic[i]);
+            ws.ic[p] += moved;
+        }
+    }
+}
+
+/// The Christoffel-consistent Coriolis matrix `C(q, v)`, O(n²): column `k` is the polarized
+/// pass of [`passivity_torque`] with `v_r = e_k`, `a_r = 0` and no gravity, so that
+/// `C(q, v) v_r` equals the velocity part of [`passivity_torque`], `C(q, v) v = h(q, v)`, and
+/// `Ṁ = C + Cᵀ`.
+///
+/// # Panics
+/// If a slice is shorter than `model.dof()`, `coriolis` is not `dof × dof`, or the workspace is
+/// too small.
+pub fn coriolis_matrix<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    coriolis: &mut DMatrix<T>,
+) {
+    // obligation: M.christoffel (column k is C(q, v) e_k = B(v, e_k))
+    let h = half::<T>();
+    let n = model.joints.len();
+    // Kinematics from v, once.
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        let vj = j.motion(v[i]);
+        ws.v[i] = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.v[p]) + vj,
+            None => vj,
+        };
+        ws.x[i] = x;
+    }
+    let zero = Motion::zero();
+    for k in 0..n {
+        // Bodies before k are not in k's subtree: their w, a and own force vanish.
+        for f in &mut ws.f[..k] {
+            *f = Force::zero();
+        }
+        for i in k..n {
+            let j = &model.joints[i];
+            let x = &ws.x[i];
+            let (wp, ap) = match j.parent {
+                Some(p) if p >= k => (ws.w[p], ws.a[p]),
+                _ => (zero, zero),
+            };
+            let wj = if i == k { j.motion(T::one()) } else { zero };
+            let vj = j.motion(v[i]);
+            let vi = ws.v[i];
+            let wi = x.inv_act_motion(&wp) + wj;
+            let ai = x.inv_act_motion(&ap) + (vi.cross_motion(&wj) + wi.cross_motion(&vj)) * h;
+            let inertia = &j.inertia;
+            ws.f[i] = inertia.mul_motion(&ai)
+                + (vi.cross_force(&inertia.mul_motion(&wi))
+                    + wi.cross_force(&inertia.mul_motion(&vi)))
+                    * h;
+            ws.w[i] = wi;
+            ws.a[i] = ai;
+        }
+        for i in (0..n).rev() {
+            let j = &model.joints[i];
+            let fi = ws.f[i];
+            coriolis[(i, k)] = j.project(&fi);
+            if let Some(p) = j.parent {
+                let fp = ws.x[i].act_force(&fi);
+                ws.f[p] += fp;
+            }
+        }
+    }
+}
+
+/// Forward dynamics by the articulated-body algorithm (ABA), O(n): the acceleration `a` with
+/// `M(q) a + C(q, v) v + g(q) = τ`, i.e. the inverse of [`rnea`] in its last argument.
+///
+/// # Panics
+/// If a slice is shorter than `model.dof()` or the workspace is too small. A body whose
+/// articulated inertia about its joint vanishes (a joint moving no mass) gives non-finite
+/// accelerations; M is then singular.
+pub fn aba<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    a: &mut [T],
+) {
+    let n = model.joints.len();
+    // Pass 1: velocities, bias accelerations c_i (in ws.a), articulated inertias and bias
+    // forces p_i (in ws.f).
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        let vj = j.motion(v[i]);
+        let vi = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.v[p]) + vj,
+            None => vj,
+        };
+        ws.x[i] = x;
+        ws.v[i] = vi;
+        ws.a[i] = vi.cross_motion(&vj);
+        ws.ia[i] = ArticulatedInertia::from_rigid(&j.inertia);
+        ws.f[i] = vi.cross_force(&j.inertia.mul_motion(&vi));
+    }
+    // Pass 2: articulated inertias, children first.
+    for i in (0..n).rev() {
+        let j = &model.joints[i];
+        let u = ws.ia[i].mul_motion(&j.motion(T::one()));
+        let inv_d = T::one() / j.project(&u);
+        let ui = tau[i] - j.project(&ws.f[i]);
+        ws.u[i] = u;
+        ws.inv_d[i] = inv_d;
+        ws.uu[i] = ui;
+        if let Some(p) = j.parent {
+            let mut ia = ws.ia[i];
+            ia.sub_rank_one(&u, inv_d);
+            let pa = ws.f[i] + ia.mul_motion(&ws.a[i]) + u * (ui * inv_d);
+            let x = &ws.x[i];
+            let ia_p = ia.act(x);
+            let pa_p = x.act_force(&pa);
+            ws.ia[p] += ia_p;
+            ws.f[p] += pa_p;
+        }
+    }
+    // Pass 3: accelerations, parents first.
+    let a0 = base_acceleration(model);
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = &ws.x[i];
+        let ap = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.a[p]),
+            None => x.inv_act_motion(&a0),
+        } + ws.a[i];
+        let qdd = (ws.uu[i] - ap.dot(&ws.u[i])) * ws.inv_d[i];
+        a[i] = qdd;
+        ws.a[i] = ap + j.motion(qdd);
+    }
+}

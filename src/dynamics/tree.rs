@@ -1,0 +1,580 @@
+//! The kinematic tree: an immutable, validated model ([`TreeModel`]) built by a
+//! [`TreeBuilder`], and its preallocated workspace ([`TreeWorkspace`]).
+//!
+//! Body `i` is the rigid body moved by joint `i`, which has one degree of freedom, coordinate
+//! `q[i]`. Its parent is a body of smaller index, or the fixed base (`None`), so that a forward
+//! sweep `0..n` visits parents before children and a backward sweep visits children first.
+//!
+//! The frame of body `i` is the joint frame after the joint motion: its placement in the parent
+//! body's frame is `X_i(q_i) = X_placement,i ∘ X_J(q_i)`, with `X_J` the rotation by `q_i` about
+//! the joint axis `u_i` (revolute) or the translation `q_i u_i` (prismatic). The axis is
+//! expressed in the joint frame, which equals the body frame along it, so the motion subspace is
+//! constant in the body frame: `S_i = [0; u_i]` (revolute) or `[u_i; 0]` (prismatic).
+
+use super::spatial::{Force, Inertia, Motion, Scalar, Transform, c};
+use crate::model::MatrixScratch;
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use std::fmt;
+
+/// The kind of a one-degree-of-freedom joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis; the coordinate is the angle (rad). URDF `revolute` and
+    /// `continuous` joints.
+    Revolute,
+    /// Translation along the axis; the coordinate is the displacement (m).
+    Prismatic,
+}
+
+/// The joint axis, specialized when it is a coordinate axis (most robots), so that the joint
+/// transform costs a few multiplications.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Axis<T> {
+    X,
+    Y,
+    Z,
+    General(Vector3<T>),
+}
+
+impl<T: Scalar> Axis<T> {
+    fn classify(u: &Vector3<T>) -> Self {
+        let (o, z) = (T::one(), T::zero());
+        if *u == Vector3::new(o, z, z) {
+            Axis::X
+        } else if *u == Vector3::new(z, o, z) {
+            Axis::Y
+        } else if *u == Vector3::new(z, z, o) {
+            Axis::Z
+        } else {
+            Axis::General(*u)
+        }
+    }
+}
+
+/// Position, velocity and effort limits of a joint, `None` where absent.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLimits {
+    /// `(lower, upper)` position limits (rad or m).
+    pub position: Option<(f64, f64)>,
+    /// Velocity limit (rad/s or m/s), positive.
+    pub velocity: Option<f64>,
+    /// Effort limit (N·m or N), positive.
+    pub effort: Option<f64>,
+}
+
+/// One joint of the tree and the body it moves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint<T = f64> {
+    pub(crate) name: String,
+    pub(crate) kind: JointKind,
+    pub(crate) axis: Vector3<T>,
+    pub(crate) axis_kind: Axis<T>,
+    pub(crate) parent: Option<usize>,
+    pub(crate) placement: Transform<T>,
+    pub(crate) inertia: Inertia<T>,
+    pub(crate) limits: JointLimits,
+}
+
+impl<T: Scalar> Joint<T> {
+    /// The joint's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Revolute or prismatic.
+    pub fn kind(&self) -> JointKind {
+        self.kind
+    }
+    /// The unit axis, in the joint (= body) frame.
+    pub fn axis(&self) -> Vector3<T> {
+        self.axis
+    }
+    /// The parent body, `None` for the fixed base.
+    pub fn parent(&self) -> Option<usize> {
+        self.parent
+    }
+    /// The joint frame's placement in the parent body's frame (at q = 0).
+    pub fn placement(&self) -> &Transform<T> {
+        &self.placement
+    }
+    /// The inertia of the body moved by the joint, in the body frame.
+    pub fn inertia(&self) -> &Inertia<T> {
+        &self.inertia
+    }
+    /// The limits.
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+
+    /// The placement `X_i(q) = X_placement ∘ X_J(q)` of the body frame in the parent's frame.
+    #[inline(always)]
+    pub(crate) fn transform(&self, q: T) -> Transform<T> {
+        let p = &self.placement;
+        match self.kind {
+            JointKind::Revolute => {
+                let (s, co) = q.sin_cos();
+                let r = &p.rotation;
+                let rotation = match self.axis_kind {
+                    // R_p Rx(q): columns (r0, c r1 + s r2, −s r1 + c r2).
+                    Axis::X => {
+                        let (c1, c2) = (r.column(1), r.column(2));
+                        Matrix3::from_columns(&[
+                            r.column(0).into_owned(),
+                            c1 * co + c2 * s,
+                            c2 * co - c1 * s,
+                        ])
+                    }
+                    // R_p Ry(q): columns (c r0 − s r2, r1, s r0 + c r2).
+                    Axis::Y => {
+                        let (c0, c2) = (r.column(0), r.column(2));
+                        Matrix3::from_columns(&[
+                            c0 * co - c2 * s,
+                            r.column(1).into_owned(),
+                            c0 * s + c2 * co,
+                        ])
+                    }
+                    // R_p Rz(q): columns (c r0 + s r1, −s r0 + c r1, r2).
+                    Axis::Z => {
+                        let (c0, c1) = (r.column(0), r.column(1));
+                        Matrix3::from_columns(&[
+                            c0 * co + c1 * s,
+                            c1 * co - c0 * s,
+                            r.column(2).into_owned(),
+                        ])
+                    }
+                    Axis::General(u) => {
+                        let ux = super::spatial::skew(&u);
+                        let rj =
+                            Matrix3::identity() * co + ux * s + u * u.transpose() * (T::one() - co);
+                        r * rj
+                    }
+                };
+                Transform::new(rotation, p.translation)
+            }
+            JointKind::Prismatic => {
+                Transform::new(p.rotation, p.translation + p.rotation * (self.axis * q))
+            }
+        }
+    }
+
+    /// `S q̇`: the joint's motion subspace times a joint rate.
+    #[inline(always)]
+    pub(crate) fn motion(&self, qd: T) -> Motion<T> {
+        match self.kind {
+            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis * qd),
+            JointKind::Prismatic => Motion::new(self.axis * qd, Vector3::zeros()),
+        }
+    }
+
+    /// `Sᵀ f`: the generalized force of a spatial force.
+    #[inline(always)]
+    pub(crate) fn project(&self, f: &Force<T>) -> T {
+        match self.kind {
+            JointKind::Revolute => self.axis.dot(&f.angular),
+            JointKind::Prismatic => self.axis.dot(&f.linear),
+        }
+    }
+}
+
+impl Joint<f64> {
+    fn cast<U: Scalar>(&self) -> Joint<U> {
+        let axis: Vector3<U> = self.axis.cast();
+        Joint {
+            name: self.name.clone(),
+            kind: self.kind,
+            axis,
+            axis_kind: Axis::classify(&axis),
+            parent: self.parent,
+            placement: self.placement.cast(),
+            inertia: self.inertia.cast(),
+            limits: self.limits,
+        }
+    }
+}
+
+/// A fixed-base kinematic tree of revolute and prismatic joints: immutable and validated
+/// (made by [`TreeBuilder`] or [`TreeModel::from_urdf_str`](crate::dynamics::TreeModel::from_urdf_str)).
+///
+/// The scalar `T` is `f64` for control; [`TreeModel::cast`] gives the same model over dual
+/// numbers, for exact derivatives of the algorithms in [`crate::dynamics::algorithms`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TreeModel<T = f64> {
+    pub(crate) name: String,
+    pub(crate) joints: Vec<Joint<T>>,
+    pub(crate) gravity: Vector3<T>,
+}
+
+impl<T: Scalar> TreeModel<T> {
+    /// Degrees of freedom n (= number of joints = number of moving bodies).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The joints, in the order of the coordinates.
+    pub fn joints(&self) -> &[Joint<T>] {
+        &self.joints
+    }
+    /// The joint names, in the order of the coordinates.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.joints.iter().map(|j| j.name.as_str())
+    }
+    /// The gravity acceleration in the base frame (default `(0, 0, −9.81)` m/s²).
+    pub fn gravity_vector(&self) -> Vector3<T> {
+        self.gravity
+    }
+
+    /// A workspace for this model: every buffer the algorithms need, sized once. Allocates;
+    /// call it once, outside the control loop.
+    pub fn new_workspace(&self) -> TreeWorkspace<T> {
+        TreeWorkspace::new(self.dof())
+    }
+}
+
+impl TreeModel<f64> {
+    /// The same model over another scalar (e.g. `num_dual::Dual64`). Allocates.
+    pub fn cast<U: Scalar>(&self) -> TreeModel<U> {
+        TreeModel {
+            name: self.name.clone(),
+            joints: self.joints.iter().map(Joint::cast).collect(),
+            gravity: self.gravity.cast(),
+        }
+    }
+}
+
+/// The preallocated scratch memory of the tree algorithms (Pinocchio's `Data`): per-body
+/// transforms, motions, forces and inertias, and the [`MatrixScratch`] the
+/// [`RobotModel`](crate::model::RobotModel) trait asks for. Made by
+/// [`TreeModel::new_workspace`]; no algorithm allocates.
+#[derive(Clone, Debug)]
+pub struct TreeWorkspace<T = f64> {
+    /// X_i(q): body frame in parent frame.
+    pub(crate) x: Vec<Transform<T>>,
+    /// Body velocities from v.
+    pub(crate) v: Vec<Motion<T>>,
+    /// Body velocities from v_r.
+    pub(crate) w: Vec<Motion<T>>,
+    /// Body accelerations.
+    pub(crate) a: Vec<Motion<T>>,
+    /// Body forces.
+    pub(crate) f: Vec<Force<T>>,
+    /// Composite rigid-body inertias (CRBA).
+    pub(crate) ic: Vec<Inertia<T>>,
+    /// Articulated inertias (ABA).
+    pub(crate) ia: Vec<super::spatial::ArticulatedInertia<T>>,
+    /// U_i = IA_i S_i (ABA).
+    pub(crate) u: Vec<Force<T>>,
+    /// 1 / D_i and u_i (ABA).
+    pub(crate) inv_d: Vec<T>,
+    pub(crate) uu: Vec<T>,
+    pub(crate) scratch: MatrixScratch,
+}
+
+impl<T: Scalar> TreeWorkspace<T> {
+    /// Buffers for `dof` bodies.
+    pub fn new(dof: usize) -> Self {
+        Self {
+            x: vec![Transform::identity(); dof],
+            v: vec![Motion::zero(); dof],
+            w: vec![Motion::zero(); dof],
+            a: vec![Motion::zero(); dof],
+            f: vec![Force::zero(); dof],
+            ic: vec![Inertia::zero(); dof],
+            ia: vec![
+                super::spatial::ArticulatedInertia {
+                    ll: Matrix3::zeros(),
+                    la: Matrix3::zeros(),
+                    aa: Matrix3::zeros(),
+                };
+                dof
+            ],
+            u: vec![Force::zero(); dof],
+            inv_d: vec![T::zero(); dof],
+            uu: vec![T::zero(); dof],
+            scratch: MatrixScratch::new(dof),
+        }
+    }
+
+    /// The number of bodies the workspace is sized for.
+    pub fn dof(&self) -> usize {
+        self.x.len()
+    }
+}
+
+impl<T> AsMut<MatrixScratch> for TreeWorkspace<T> {
+    fn as_mut(&mut self) -> &mut MatrixScratch {
+        &mut self.scratch
+    }
+}
+
+/// Why a [`TreeBuilder`] refused a joint or a model. Each variant names the joint.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    /// Two joints have the same name.
+    DuplicateJoint {
+        /// The repeated name.
+        joint: String,
+    },
+    /// The parent is not a body added before this joint.
+    InvalidParent {
+        /// The joint.
+        joint: String,
+        /// The parent index given.
+        parent: usize,
+    },
+    /// The axis is zero (cannot be normalized).
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// A number is NaN or infinite.
+    NonFinite {
+        /// The joint.
+        joint: String,
+        /// Which quantity (`"axis"`, `"placement"`, `"mass"`, `"inertia"`, `"gravity"`, ...).
+        what: &'static str,
+    },
+    /// The placement's rotation is not orthonormal with determinant 1 (to 1e-9).
+    NotARotation {
+        /// The joint.
+        joint: String,
+    },
+    /// The body's mass is negative.
+    NegativeMass {
+        /// The joint moving the body.
+        joint: String,
+        /// The mass.
+        mass: f64,
+    },
+    /// The body's rotational inertia about its centre of mass is not symmetric positive
+    /// semidefinite.
+    InertiaNotPositiveSemidefinite {
+        /// The joint moving the body.
+        joint: String,
+        /// The smallest principal moment.
+        min_moment: f64,
+    },
+    /// The model has no joint.
+    Empty,
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::DuplicateJoint { joint } => write!(f, "joint `{joint}` is defined twice"),
+            Self::InvalidParent { joint, parent } => write!(
+                f,
+                "joint `{joint}`: parent body {parent} does not exist (parents come first)"
+            ),
+            Self::ZeroAxis { joint } => write!(f, "joint `{joint}` has a zero axis"),
+            Self::NonFinite { joint, what } => {
+                write!(f, "joint `{joint}`: {what} has a non-finite entry")
+            }
+            Self::NotARotation { joint } => {
+                write!(f, "joint `{joint}`: placement rotation is not a rotation")
+            }
+            Self::NegativeMass { joint, mass } => {
+                write!(f, "body of joint `{joint}` has negative mass {mass}")
+            }
+            Self::InertiaNotPositiveSemidefinite { joint, min_moment } => write!(
+                f,
+                "body of joint `{joint}`: rotational inertia is not positive semidefinite \
+                 (smallest principal moment {min_moment})"
+            ),
+            Self::Empty => write!(f, "the model has no joint"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+/// A joint to add to a [`TreeBuilder`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSpec {
+    /// Unique name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Axis in the joint frame; any nonzero vector, normalized by the builder.
+    pub axis: Vector3<f64>,
+    /// Parent body (an index returned by an earlier [`TreeBuilder::add_joint`]), or `None` for
+    /// the fixed base.
+    pub parent: Option<usize>,
+    /// Placement of the joint frame in the parent body's frame (at q = 0).
+    pub placement: Transform<f64>,
+    /// Mass of the body moved by the joint (kg), non-negative.
+    pub mass: f64,
+    /// Its centre of mass in the body frame (m).
+    pub com: Vector3<f64>,
+    /// Its rotational inertia about the centre of mass (kg·m²), symmetric positive
+    /// semidefinite.
+    pub inertia_com: Matrix3<f64>,
+    /// Limits.
+    pub limits: JointLimits,
+}
+
+impl JointSpec {
+    /// A joint with unit mass at the joint origin, unit inertia, identity placement and no
+    /// limits; set the fields you need.
+    pub fn new(name: impl Into<String>, kind: JointKind, parent: Option<usize>) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            axis: Vector3::z(),
+            parent,
+            placement: Transform::identity(),
+            mass: 1.0,
+            com: Vector3::zeros(),
+            inertia_com: Matrix3::identity(),
+            limits: JointLimits::default(),
+        }
+    }
+}
+
+/// Builds a [`TreeModel`] joint by joint, validating each one.
+#[derive(Clone, Debug)]
+pub struct TreeBuilder {
+    name: String,
+    joints: Vec<Joint<f64>>,
+    gravity: Vector3<f64>,
+}
+
+impl Default for TreeBuilder {
+    fn default() -> Self {
+        Self::new("robot")
+    }
+}
+
+impl TreeBuilder {
+    /// An empty tree with gravity `(0, 0, −9.81)` m/s².
+    pub fn new(name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            joints: Vec::new(),
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+        }
+    }
+
+    /// Sets the gravity acceleration in the base frame.
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
+        self.gravity = gravity;
+        self
+    }
+
+    /// The number of joints added so far.
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Whether no joint was added yet.
+    pub fn is_empty(&self) -> bool {
+        self.joints.is_empty()
+    }
+
+    /// Adds a joint and the body it moves; returns the body's index (= the coordinate index).
+    ///
+    /// # Errors
+    /// [`ModelError`] naming the joint: duplicate name, parent not yet added, non-finite number,
+    /// zero axis, placement rotation not a rotation, negative mass, rotational inertia not
+    /// symmetric positive semidefinite (principal moments ≥ −1e-12·(1 + trace)).
+    pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize, ModelError> {
+        let joint = spec.name.clone();
+        if self.joints.iter().any(|j| j.name == joint) {
+            return Err(ModelError::DuplicateJoint { joint });
+        }
+        if let Some(p) = spec.parent
+            && p >= self.joints.len()
+        {
+            return Err(ModelError::InvalidParent { joint, parent: p });
+        }
+        let finite = |what, ok: bool| {
+            if ok {
+                Ok(())
+            } else {
+                Err(ModelError::NonFinite {
+                    joint: spec.name.clone(),
+                    what,
+                })
+            }
+        };
+        finite("axis", spec.axis.iter().all(|x| x.is_finite()))?;
+        finite(
+            "placement",
+            spec.placement.rotation.iter().all(|x| x.is_finite())
+                && spec.placement.translation.iter().all(|x| x.is_finite()),
+        )?;
+        finite("mass", spec.mass.is_finite())?;
+        finite("center of mass", spec.com.iter().all(|x| x.is_finite()))?;
+        finite("inertia", spec.inertia_com.iter().all(|x| x.is_finite()))?;
+        let norm = spec.axis.norm();
+        if norm == 0.0 {
+            return Err(ModelError::ZeroAxis { joint });
+        }
+        let r = &spec.placement.rotation;
+        if (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
+            || (r.determinant() - 1.0).abs() > 1e-9
+        {
+            return Err(ModelError::NotARotation { joint });
+        }
+        if spec.mass < 0.0 {
+            return Err(ModelError::NegativeMass {
+                joint,
+                mass: spec.mass,
+            });
+        }
+        let min_moment = min_principal_moment(&spec.inertia_com);
+        let scale = 1.0 + spec.inertia_com.trace().abs();
+        if (spec.inertia_com - spec.inertia_com.transpose()).amax() > 1e-12 * scale
+            || min_moment < -1e-12 * scale
+        {
+            return Err(ModelError::InertiaNotPositiveSemidefinite { joint, min_moment });
+        }
+        let axis = spec.axis / norm;
+        self.joints.push(Joint {
+            name: spec.name,
+            kind: spec.kind,
+            axis,
+            axis_kind: Axis::classify(&axis),
+            parent: spec.parent,
+            placement: spec.placement,
+            inertia: Inertia::from_com(spec.mass, spec.com, spec.inertia_com),
+            limits: spec.limits,
+        });
+        Ok(self.joints.len() - 1)
+    }
+
+    /// The validated model.
+    ///
+    /// # Errors
+    /// [`ModelError::Empty`] without joints; [`ModelError::NonFinite`] (joint `"gravity"`) for
+    /// a non-finite gravity vector.
+    pub fn build(self) -> Result<TreeModel, ModelError> {
+        if self.joints.is_empty() {
+            return Err(ModelError::Empty);
+        }
+        if !self.gravity.iter().all(|x| x.is_finite()) {
+            return Err(ModelError::NonFinite {
+                joint: "gravity".into(),
+                what: "gravity",
+            });
+        }
+        Ok(TreeModel {
+            name: self.name,
+            joints: self.joints,
+            gravity: self.gravity,
+        })
+    }
+}
+
+/// The smallest eigenvalue of the symmetric part of a 3×3 matrix.
+pub(crate) fn min_principal_moment(i: &Matrix3<f64>) -> f64 {
+    let sym = (i + i.transpose()) * 0.5;
+    SymmetricEigen::new(sym).eigenvalues.min()
+}
+
+/// Half of a value in the scalar type (used by the polarized recursion).
+#[inline(always)]
+pub(crate) fn half<T: Scalar>() -> T {
+    c(0.5)
+}
