@@ -1,0 +1,333 @@
+//! Property tests of the tree algorithms on random kinematic trees (1..=12 joints, random
+//! parents, revolute and prismatic joints with arbitrary or coordinate axes, random placements,
+//! masses and physically consistent inertias: positive definite, principal moments satisfying
+//! the triangle inequality). Seeded: the runs are deterministic.
+//!
+//! Tolerances are written next to each check, relative to the size of the numbers compared
+//! (`scale` below is max(1, the largest magnitude among the quantities involved)).
+
+use ava_control::dynamics::{
+    JointKind, JointSpec, TreeBuilder, TreeModel, algorithms, eigen_bounds, spatial::Transform,
+};
+use ava_control::model::RobotModel;
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use num_dual::Dual64;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
+
+/// SplitMix64: a small deterministic generator for the robot's parameters, seeded by proptest.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    fn vector(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
+        Vector3::new(
+            self.uniform(lo, hi),
+            self.uniform(lo, hi),
+            self.uniform(lo, hi),
+        )
+    }
+    fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(lo, hi)).collect()
+    }
+    fn rotation(&mut self) -> Matrix3<f64> {
+        let pi = std::f64::consts::PI;
+        Transform::from_xyz_rpy(
+            [0.0; 3],
+            [
+                self.uniform(-pi, pi),
+                self.uniform(-pi / 2.0, pi / 2.0),
+                self.uniform(-pi, pi),
+            ],
+        )
+        .rotation
+    }
+}
+
+/// A random tree with `n` joints.
+fn random_tree(seed: u64, n: usize) -> TreeModel {
+    let mut rng = Rng(seed);
+    let mut b = TreeBuilder::new(format!("random-{seed}-{n}"));
+    for i in 0..n {
+        let parent = if i == 0 || rng.unit() < 0.15 {
+            None
+        } else if rng.unit() < 0.6 {
+            Some(i - 1)
+        } else {
+            Some(rng.below(i))
+        };
+        let kind = if rng.unit() < 0.7 {
+            JointKind::Revolute
+        } else {
+            JointKind::Prismatic
+        };
+        let mut spec = JointSpec::new(format!("j{i}"), kind, parent);
+        spec.axis = if rng.unit() < 0.4 {
+            // A coordinate axis, possibly negative, exercising the specialized transforms.
+            let mut a = Vector3::zeros();
+            a[rng.below(3)] = if rng.unit() < 0.5 { 1.0 } else { -1.0 };
+            a
+        } else {
+            rng.vector(-1.0, 1.0) * 3.0 // not normalized: the builder normalizes
+        };
+        spec.placement = Transform::new(rng.rotation(), rng.vector(-0.4, 0.4));
+        spec.mass = rng.uniform(0.3, 3.0);
+        spec.com = rng.vector(-0.2, 0.2);
+        // A solid box of random size: principal moments m(b²+c²)/12, ... satisfy the triangle
+        // inequality; rotated to random principal axes.
+        let s = rng.vector(0.05, 0.5);
+        let m = spec.mass;
+        let d = Matrix3::from_diagonal(&Vector3::new(
+            m * (s.y * s.y + s.z * s.z) / 12.0,
+            m * (s.x * s.x + s.z * s.z) / 12.0,
+            m * (s.x * s.x + s.y * s.y) / 12.0,
+        ));
+        let r = rng.rotation();
+        spec.inertia_com = r * d * r.transpose();
+        b.add_joint(spec).expect("a valid random joint");
+    }
+    b.build().expect("a valid random tree")
+}
+
+/// A random state (q, v, and two more vectors) for the tree.
+fn random_state(seed: u64, n: usize) -> [Vec<f64>; 4] {
+    let mut rng = Rng(seed ^ 0xA5A5_5A5A_DEAD_BEEF);
+    [
+        rng.vec(n, -2.0, 2.0),
+        rng.vec(n, -1.5, 1.5),
+        rng.vec(n, -1.5, 1.5),
+        rng.vec(n, -2.0, 2.0),
+    ]
+}
+
+fn config(cases: u32) -> Config {
+    Config {
+        cases,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x00A7_A0D7),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+fn mass(model: &TreeModel, q: &[f64]) -> DMatrix<f64> {
+    let n = model.dof();
+    let mut ws = model.workspace();
+    let mut m = DMatrix::zeros(n, n);
+    model.mass_matrix(&mut ws, q, &mut m).unwrap();
+    m
+}
+
+fn coriolis(model: &TreeModel, q: &[f64], v: &[f64]) -> DMatrix<f64> {
+    let n = model.dof();
+    let mut ws = model.workspace();
+    let mut c = DMatrix::zeros(n, n);
+    model.coriolis_matrix(&mut ws, q, v, &mut c).unwrap();
+    c
+}
+
+/// Ṁ(q, v) = d/dt M(q + t v) at t = 0, exactly, by running the CRBA over dual numbers.
+fn mass_dot(model: &TreeModel, q: &[f64], v: &[f64]) -> DMatrix<f64> {
+    let n = model.dof();
+    let dual = model.cast::<Dual64>();
+    let mut ws = dual.new_workspace();
+    let qd: Vec<Dual64> = q
+        .iter()
+        .zip(v)
+        .map(|(&x, &dx)| Dual64::new(x, dx))
+        .collect();
+    let mut m = DMatrix::from_element(n, n, Dual64::from(0.0));
+    algorithms::crba(&dual, &mut ws, &qd, &mut m);
+    m.map(|x| x.eps)
+}
+
+fn max_abs(m: &DMatrix<f64>) -> f64 {
+    m.amax()
+}
+
+fn scale_of(xs: &[&[f64]]) -> f64 {
+    xs.iter()
+        .flat_map(|x| x.iter())
+        .fold(1.0_f64, |acc, x| acc.max(x.abs()))
+}
+
+fn tree_strategy() -> impl Strategy<Value = (u64, usize)> {
+    (any::<u64>(), 1usize..=12)
+}
+
+proptest! {
+    #![proptest_config(config(96))]
+
+    /// obligation: M.spd — M(q) is symmetric (both triangles written from one value) and
+    /// positive definite (Cholesky succeeds; smallest eigenvalue > 0).
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, ..] = random_state(seed, n);
+        let m = mass(&model, &q);
+        prop_assert_eq!(&m, &m.transpose());
+        prop_assert!(m.clone().cholesky().is_some(), "Cholesky failed: {m}");
+        prop_assert!(eigen_bounds(&m).min > 0.0);
+    }
+
+    /// obligation: M.eigen-bounds — λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
+    /// 0 < λ_m ≤ λ_M (tolerance 1e-12 · λ_M |x|² for the rounding of the quadratic form).
+    #[test]
+    fn eigen_bounds_bound_the_quadratic_form((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, x, y, _] = random_state(seed, n);
+        let mut ws = model.workspace();
+        let bounds = model.mass_eigen_bounds(&mut ws, &q).unwrap();
+        prop_assert!(0.0 < bounds.min && bounds.min <= bounds.max);
+        let m = mass(&model, &q);
+        for z in [&x, &y] {
+            let z = nalgebra::DVector::from_column_slice(z);
+            let quad = (z.transpose() * &m * &z)[(0, 0)];
+            let zz = z.norm_squared();
+            let tol = 1e-12 * bounds.max * zz;
+            prop_assert!(bounds.min * zz <= quad + tol, "{} > {}", bounds.min * zz, quad);
+            prop_assert!(quad <= bounds.max * zz + tol, "{} > {}", quad, bounds.max * zz);
+        }
+    }
+
+    /// obligation: M.passivity — Ṁ = C + Cᵀ, with Ṁ taken exactly by dual numbers (CRBA at
+    /// q + ε v). Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) entrywise.
+    #[test]
+    fn mass_derivative_is_c_plus_c_transpose((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let md = mass_dot(&model, &q, &v);
+        let c = coriolis(&model, &q, &v);
+        let residual = &md - (&c + c.transpose());
+        let scale = 1f64.max(max_abs(&md)).max(max_abs(&c));
+        prop_assert!(max_abs(&residual) <= 1e-12 * scale,
+            "max |Ṁ − C − Cᵀ| = {:e}, scale {scale}", max_abs(&residual));
+    }
+
+    /// obligation: M.skew — sᵀ(Ṁ − 2C)s = 0 for random s (Ṁ exact by dual numbers).
+    /// Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) · |s|².
+    #[test]
+    fn mass_derivative_minus_twice_c_is_skew((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, s, _] = random_state(seed, n);
+        let md = mass_dot(&model, &q, &v);
+        let c = coriolis(&model, &q, &v);
+        let s = nalgebra::DVector::from_column_slice(&s);
+        let form = (s.transpose() * (&md - &c * 2.0) * &s)[(0, 0)];
+        let scale = 1f64.max(max_abs(&md)).max(max_abs(&c));
+        prop_assert!(form.abs() <= 1e-12 * scale * s.norm_squared(), "sᵀ(Ṁ−2C)s = {form:e}");
+    }
+
+    /// obligation: M.christoffel — C(q, x) y = C(q, y) x and C(q, v) v = RNEA(q, v, 0) − g(q).
+    /// Tolerance 1e-12 · max(1, the largest |entry| of the vectors compared) per entry.
+    #[test]
+    fn coriolis_is_christoffel((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, x, y, _] = random_state(seed, n);
+        let cx = coriolis(&model, &q, &x);
+        let cy = coriolis(&model, &q, &y);
+        let cxy = &cx * nalgebra::DVector::from_column_slice(&y);
+        let cyx = &cy * nalgebra::DVector::from_column_slice(&x);
+        let scale = scale_of(&[cxy.as_slice(), cyx.as_slice()]);
+        prop_assert!((&cxy - &cyx).amax() <= 1e-12 * scale, "C(x)y − C(y)x = {:e}", (&cxy - &cyx).amax());
+
+        let mut ws = model.workspace();
+        let zero = vec![0.0; n];
+        let mut h = vec![0.0; n];
+        let mut g = vec![0.0; n];
+        model.inverse_dynamics(&mut ws, &q, &x, &zero, &mut h).unwrap();
+        model.gravity(&mut ws, &q, &mut g).unwrap();
+        let cxx = &cx * nalgebra::DVector::from_column_slice(&x);
+        let scale = scale_of(&[&h, &g, cxx.as_slice()]);
+        for k in 0..n {
+            prop_assert!((cxx[k] - (h[k] - g[k])).abs() <= 1e-12 * scale,
+                "C(q,v)v − h at {k}: {:e}", cxx[k] - (h[k] - g[k]));
+        }
+    }
+
+    /// The fused pass equals M a_r + C v_r + g from the matrices (tolerance
+    /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
+    /// symmetrized products ½(x + x) are exact in floating point).
+    #[test]
+    fn fused_passivity_torque_equals_matrix_path((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, v_r, a_r] = random_state(seed, n);
+        let mut ws = model.workspace();
+        let mut fused = vec![0.0; n];
+        model.passivity_torque(&mut ws, &q, &v, &v_r, &a_r, &mut fused).unwrap();
+        let m = mass(&model, &q);
+        let c = coriolis(&model, &q, &v);
+        let mut g = vec![0.0; n];
+        model.gravity(&mut ws, &q, &mut g).unwrap();
+        let mar = &m * nalgebra::DVector::from_column_slice(&a_r);
+        let cvr = &c * nalgebra::DVector::from_column_slice(&v_r);
+        let scale = scale_of(&[mar.as_slice(), cvr.as_slice(), &g, &fused]);
+        for k in 0..n {
+            let expected = mar[k] + cvr[k] + g[k];
+            prop_assert!((fused[k] - expected).abs() <= 1e-13 * scale,
+                "joint {k}: fused {} vs matrices {expected}", fused[k]);
+        }
+        let mut tau = vec![0.0; n];
+        model.inverse_dynamics(&mut ws, &q, &v, &a_r, &mut tau).unwrap();
+        model.passivity_torque(&mut ws, &q, &v, &v, &a_r, &mut fused).unwrap();
+        prop_assert_eq!(&fused, &tau);
+    }
+
+    /// ABA inverts the RNEA: a = ABA(q, v, RNEA(q, v, a)). Tolerance
+    /// 1e-9 · max(1, |a|) · (λ_M / λ_m): the error of solving with M grows with its condition
+    /// number.
+    #[test]
+    fn aba_inverts_rnea((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, a, _] = random_state(seed, n);
+        let mut ws = model.workspace();
+        let mut tau = vec![0.0; n];
+        model.inverse_dynamics(&mut ws, &q, &v, &a, &mut tau).unwrap();
+        let mut a2 = vec![0.0; n];
+        model.forward_dynamics(&mut ws, &q, &v, &tau, &mut a2).unwrap();
+        let bounds = eigen_bounds(&mass(&model, &q));
+        let kappa = bounds.max / bounds.min;
+        let scale = scale_of(&[&a]);
+        for k in 0..n {
+            prop_assert!((a2[k] - a[k]).abs() <= 1e-13 * kappa * scale,
+                "joint {k}: {} vs {} (κ = {kappa:e})", a2[k], a[k]);
+        }
+    }
+}
+
+/// The dual-number machinery itself: Ṁ from dual numbers agrees with a central difference
+/// of M (step 1e-6, truncation error O(h²) ≈ 1e-12; tolerance 1e-7 · scale for the rounding
+/// error of the difference quotient), so that the exact checks above test the right Ṁ.
+#[test]
+fn dual_mass_derivative_agrees_with_central_difference() {
+    for (seed, n) in [(1u64, 3usize), (7, 7), (42, 12)] {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let h = 1e-6;
+        let plus: Vec<f64> = q.iter().zip(&v).map(|(x, d)| x + h * d).collect();
+        let minus: Vec<f64> = q.iter().zip(&v).map(|(x, d)| x - h * d).collect();
+        let fd = (mass(&model, &plus) - mass(&model, &minus)) / (2.0 * h);
+        let md = mass_dot(&model, &q, &v);
+        let scale = 1f64.max(max_abs(&md));
+        assert!(
+            (&fd - &md).amax() <= 1e-7 * scale,
+            "seed {seed}: |fd − dual| = {:e}",
+            (&fd - &md).amax()
+        );
+    }
+}
