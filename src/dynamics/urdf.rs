@@ -191,8 +191,11 @@ impl TreeModel<f64> {
     /// negative mass, inertia not positive semidefinite or violating the triangle inequality,
     /// non-finite numbers.
     pub fn from_urdf_str(urdf: &str) -> Result<Self, UrdfError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| UrdfError::Parse {
-            message: e.to_string(),
+        let robot = urdf_rs::read_from_string(urdf).map_err(|e| {
+            // urdf-rs reports an unknown joint type without the joint's name: find it.
+            unknown_joint_type(urdf).unwrap_or(UrdfError::Parse {
+                message: e.to_string(),
+            })
         })?;
         from_robot(&robot)
     }
@@ -209,6 +212,67 @@ impl TreeModel<f64> {
         })?;
         Self::from_urdf_str(&text)
     }
+}
+
+/// The first `<joint name=.. type=..>` start tag whose type is not a URDF joint type.
+fn unknown_joint_type(text: &str) -> Option<UrdfError> {
+    const KNOWN: [&str; 7] = [
+        "revolute",
+        "continuous",
+        "prismatic",
+        "fixed",
+        "floating",
+        "planar",
+        "spherical",
+    ];
+    let mut rest = text;
+    let mut clean = String::with_capacity(text.len());
+    // Drop comments.
+    while let Some(start) = rest.find("<!--") {
+        clean.push_str(&rest[..start]);
+        rest = match rest[start..].find("-->") {
+            Some(end) => &rest[start + end + 3..],
+            None => "",
+        };
+    }
+    clean.push_str(rest);
+    let attr = |tag: &str, key: &str| -> Option<String> {
+        let mut from = 0;
+        while let Some(k) = tag[from..].find(key) {
+            let at = from + k;
+            let before_ok = at == 0 || tag.as_bytes()[at - 1].is_ascii_whitespace();
+            let after = tag[at + key.len()..].trim_start();
+            if before_ok && let Some(after) = after.strip_prefix('=') {
+                let after = after.trim_start();
+                let quote = after.chars().next()?;
+                if quote == '"' || quote == '\'' {
+                    let body = &after[1..];
+                    return body.find(quote).map(|e| body[..e].to_string());
+                }
+            }
+            from = at + key.len();
+        }
+        None
+    };
+    let mut from = 0;
+    while let Some(k) = clean[from..].find("<joint") {
+        let start = from + k;
+        let end = clean[start..].find('>').map_or(clean.len(), |e| start + e);
+        let tag = &clean[start + "<joint".len()..end];
+        from = end;
+        if !tag.starts_with(|c: char| c.is_ascii_whitespace()) {
+            continue;
+        }
+        if let Some(kind) = attr(tag, "type")
+            && !KNOWN.contains(&kind.as_str())
+        {
+            return Some(UrdfError::UnsupportedJoint {
+                joint: attr(tag, "name").unwrap_or_default(),
+                kind,
+            });
+        }
+    }
+    None
 }
 
 fn finite3(x: &[f64; 3]) -> bool {
