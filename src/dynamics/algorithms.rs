@@ -49,14 +49,6 @@ use super::spatial::{ArticulatedInertia, Force, Motion, Scalar};
 use super::tree::{TreeModel, TreeWorkspace, half};
 use nalgebra::DMatrix;
 
-/// Fills `ws.x` with X_i(q) and returns nothing; the first step of every algorithm.
-#[inline(always)]
-fn placements<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[T]) {
-    for ((x, j), &qi) in ws.x.iter_mut().zip(&model.joints).zip(q) {
-        *x = j.transform(qi);
-    }
-}
-
 #[inline(always)]
 fn base_acceleration<T: Scalar>(model: &TreeModel<T>) -> Motion<T> {
     Motion::new(-model.gravity, nalgebra::Vector3::zeros())
@@ -185,6 +177,11 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
 /// The mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA), O(n·depth); both
 /// triangles are written.
 ///
+/// In body frames: the composite inertia `I^c_i` of the subtree of `i` (accumulated children
+/// first, `I^c_λ(i) += X_i I^c_i`) gives the force `F = I^c_i S_i`, carried up to each ancestor
+/// `j` (`F ← X F`), where `M_ji = S_jᵀ F`; the other pairs are 0. (A base-frame variant, as in
+/// Pinocchio, measured no faster here.)
+///
 /// # Panics
 /// If `q` is shorter than `model.dof()`, `mass` is not `dof × dof`, or the workspace is too
 /// small.
@@ -194,9 +191,14 @@ pub fn crba<T: Scalar>(
     q: &[T],
     mass: &mut DMatrix<T>,
 ) {
-    placements(model, ws, q);
-    for (ic, j) in ws.ic.iter_mut().zip(&model.joints) {
+    for (((x, ic), j), &qi) in
+        ws.x.iter_mut()
+            .zip(ws.ic.iter_mut())
+            .zip(&model.joints)
+            .zip(q)
+    {
         *ic = j.inertia;
+        *x = j.transform(qi);
     }
     mass.fill(T::zero());
     let n = model.joints.len();
@@ -250,15 +252,22 @@ pub fn coriolis_matrix<T: Scalar>(
     }
     let zero = Motion::zero();
     for k in 0..n {
-        // Bodies before k are not in k's subtree: their w, a and own force vanish.
-        for f in &mut ws.f[..k] {
-            *f = Force::zero();
-        }
+        // Column k: w = velocities of v_r = e_k. Only the subtree of k (indices ≥ k) moves,
+        // accelerates or carries its own force; the rest of the column comes from the forces
+        // the subtree transmits up to the ancestors of k.
         for i in k..n {
             let j = &model.joints[i];
+            let parent_in = matches!(j.parent, Some(p) if p >= k && ws.in_subtree[p]);
+            let inside = i == k || parent_in;
+            ws.in_subtree[i] = inside;
+            if !inside {
+                ws.f[i] = Force::zero();
+                coriolis[(i, k)] = T::zero();
+                continue;
+            }
             let x = &ws.x[i];
             let (wp, ap) = match j.parent {
-                Some(p) if p >= k => (ws.w[p], ws.a[p]),
+                Some(p) if parent_in => (ws.w[p], ws.a[p]),
                 _ => (zero, zero),
             };
             let wj = if i == k { j.motion(T::one()) } else { zero };
@@ -274,7 +283,11 @@ pub fn coriolis_matrix<T: Scalar>(
             ws.w[i] = wi;
             ws.a[i] = ai;
         }
-        for i in (0..n).rev() {
+        // Backward over the subtree (children before parents) ...
+        for i in (k + 1..n).rev() {
+            if !ws.in_subtree[i] {
+                continue;
+            }
             let j = &model.joints[i];
             let fi = ws.f[i];
             coriolis[(i, k)] = j.project(&fi);
@@ -282,6 +295,18 @@ pub fn coriolis_matrix<T: Scalar>(
                 let fp = ws.x[i].act_force(&fi);
                 ws.f[p] += fp;
             }
+        }
+        // ... then up the ancestors of k; the other bodies before k get zero.
+        for i in 0..k {
+            coriolis[(i, k)] = T::zero();
+        }
+        let mut f = ws.f[k];
+        coriolis[(k, k)] = model.joints[k].project(&f);
+        let mut i = k;
+        while let Some(p) = model.joints[i].parent {
+            f = ws.x[i].act_force(&f);
+            i = p;
+            coriolis[(i, k)] = model.joints[i].project(&f);
         }
     }
 }

@@ -261,21 +261,42 @@ impl<T: Scalar> Transform<T> {
         )
     }
 
-    /// A body inertia expressed in `b`, expressed in `a` (same body, other frame).
+    /// A body inertia expressed in `b`, expressed in `a` (same body, other frame):
+    /// `m' = m`, `h' = R h + m p` and, with `[x]×[y]× = y xᵀ − (x·y) 1`,
+    /// `I_O' = R I_O Rᵀ − [h̃]×[p]× − [p]×[h̃]× − m [p]×²
+    ///       = R I_O Rᵀ + (2 h̃·p + m |p|²) 1 − (p h̃ᵀ + h̃ pᵀ) − m p pᵀ`, `h̃ = R h`.
     #[inline(always)]
     pub fn act_inertia(&self, i: &Inertia<T>) -> Inertia<T> {
         let r = &self.rotation;
         let p = &self.translation;
         let h = r * i.first_moment;
-        let rot = r * i.rotational * r.transpose();
-        // I_O' = R I_O Rᵀ − [h]×[p]× − [p]×[h]× − m [p]×², h' = R h + m p.
-        let sp = skew(p);
-        let sh = skew(&h);
-        let rotational = rot - sh * sp - sp * sh - sp * sp * i.mass;
+        let m = i.mass;
+        // R I Rᵀ, symmetric: the upper triangle of (R I) Rᵀ.
+        let ri = r * i.rotational;
+        let mut rot = Matrix3::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                let x = ri[(a, 0)] * r[(b, 0)] + ri[(a, 1)] * r[(b, 1)] + ri[(a, 2)] * r[(b, 2)];
+                rot[(a, b)] = x;
+                rot[(b, a)] = x;
+            }
+        }
+        let mp = p * m;
+        let diag = (h.dot(p) + h.dot(p)) + mp.dot(p);
+        // − (p hᵀ + h pᵀ) − m p pᵀ = − p (h + m p)ᵀ − h pᵀ
+        let hp = h + mp;
+        for a in 0..3 {
+            for b in a..3 {
+                let x = rot[(a, b)] - p[a] * hp[b] - h[a] * p[b];
+                let x = if a == b { x + diag } else { x };
+                rot[(a, b)] = x;
+                rot[(b, a)] = x;
+            }
+        }
         Inertia {
-            mass: i.mass,
-            first_moment: h + p * i.mass,
-            rotational,
+            mass: m,
+            first_moment: hp,
+            rotational: rot,
         }
     }
 }

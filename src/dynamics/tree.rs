@@ -268,6 +268,8 @@ pub struct TreeWorkspace<T = f64> {
     /// 1 / D_i and u_i (ABA).
     pub(crate) inv_d: Vec<T>,
     pub(crate) uu: Vec<T>,
+    /// Membership in the subtree of the current column (Coriolis matrix).
+    pub(crate) in_subtree: Vec<bool>,
     pub(crate) scratch: MatrixScratch,
 }
 
@@ -292,6 +294,7 @@ impl<T: Scalar> TreeWorkspace<T> {
             u: vec![Force::zero(); dof],
             inv_d: vec![T::zero(); dof],
             uu: vec![T::zero(); dof],
+            in_subtree: vec![false; dof],
             scratch: MatrixScratch::new(dof),
         }
     }
