@@ -12,7 +12,8 @@
 //! | [`params`] | validated gains: every hypothesis of Theorems 1 and 2 holds by construction |
 //! | [`window`] | the adaptive Gaussian window (3), (5) and its adaptation law, for σ and ρ |
 //! | [`global`] | global controllers v_g1, v_g2 and the sector-condition checkers |
-//! | [`model`] | the [`RobotModel`] trait (M, C, g, the fused passivity torque) |
+//! | [`model`] | the [`RobotModel`] trait (M, C, g, the fused passivity torque) and a constant-inertia plant |
+//! | [`dynamics`] | kinematic trees from URDF or code, with O(n) recursions (RNEA, the fused Christoffel passivity torque, CRBA, Coriolis, gravity, ABA) |
 //! | [`cascade`] | the closed loop (10) as typed upstream (s, ρ) and downstream (ξ̃, σ) subsystems |
 //! | [`controller`] | the torque (8)–(9) on measured states, allocation-free |
 //! | [`lyapunov`] | Lemma 4's U and the downstream bounds as runtime monitors |
@@ -23,6 +24,7 @@
 
 pub mod cascade;
 pub mod controller;
+pub mod dynamics;
 pub mod error;
 pub mod global;
 pub mod lyapunov;
