@@ -17,6 +17,7 @@
 mod common;
 
 use ava_control::cascade::{Cascade, CascadeState};
+use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::{ConstantInertia, Desired, GainSpec, RobotModel};
 use common::*;
@@ -133,6 +134,36 @@ fn check_identity<R: RobotModel>(
         );
     }
     Ok(())
+}
+
+/// The shipped URDF robots (Coriolis and gravity of real arms, and a tree: panda's fingers).
+fn urdf_robot() -> impl Strategy<Value = TreeModel> {
+    prop_oneof![
+        Just("panda.urdf"),
+        Just("ur5_robot.urdf"),
+        Just("double_pendulum.urdf")
+    ]
+    .prop_map(|f| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/reference")
+            .join(f);
+        TreeModel::from_urdf_file(path).unwrap()
+    })
+}
+
+proptest! {
+    #![proptest_config(config(96, 0xC45C_ADE2))]
+
+    /// `C.closed-loop` on real arms (C ≠ 0, configuration-dependent M and g).
+    #[test]
+    fn closed_loop_equals_cascade_urdf_robots(
+        (model, spec, g1, g2, traj, c) in urdf_robot().prop_flat_map(|m| {
+            let n = m.dof();
+            (Just(m), gain_spec(n), global_spec(n), global_spec(n), sinusoid(n), case(n))
+        })
+    ) {
+        check_identity::<TreeModel>(model, &spec, &g1, &g2, &traj, &c)?;
+    }
 }
 
 proptest! {

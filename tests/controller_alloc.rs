@@ -112,7 +112,8 @@ impl RobotModel for MatrixPath {
     }
 }
 
-/// `C.no-alloc` on the constant-inertia model and on the trait's default matrix path.
+/// `C.no-alloc` on the constant-inertia model, on the trait's default matrix path, and on a
+/// URDF arm (panda, 9 dof, a tree) with the fused O(n) passivity torque.
 #[test]
 fn control_step_allocates_nothing() {
     let m = DMatrix::from_fn(7, 7, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
@@ -123,6 +124,10 @@ fn control_step_allocates_nothing() {
         0,
         "default matrix path allocated"
     );
+    let panda =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference/panda.urdf");
+    let panda = ava_control::dynamics::TreeModel::from_urdf_file(panda).unwrap();
+    assert_eq!(run_steps(panda), 0, "tree model path allocated");
 }
 
 /// The counter works: an allocation is seen.

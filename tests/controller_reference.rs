@@ -5,14 +5,11 @@
 //! Obligations: `C.law` (the torque (8)–(9) with (6), (7)), `C.reference-acceleration` (the
 //! closed form of ξ̈_r, against complex-step values), `W.window` (E_σ, E_ρ), `W.rate` (σ̇, ρ̇).
 
+use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::{ConstantInertia, Desired, GainSpec, RobotModel, UnitingController};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-
-/// Files whose robot is a URDF need the tree dynamics of the dynamics issue; until it lands they
-/// are named here, and any other skipped file fails the test.
-const NOT_YET_CHECKABLE: &[&str] = &["double_pendulum.json", "panda.json", "ur5.json"];
 
 /// |got − expected| ≤ TOL · max(1, |expected|), the tolerance the reference files state.
 const TOL: f64 = 1e-9;
@@ -131,8 +128,9 @@ fn check_samples<R: RobotModel>(
     Ok(file.samples.len())
 }
 
-/// Returns Ok(None) for a file that is not yet checkable.
-fn check_file(path: &Path) -> Result<Option<usize>, String> {
+/// Checks one file; returns the number of samples checked. No file is skipped: a URDF robot is
+/// loaded with the tree dynamics (the URDF it names lies beside it).
+fn check_file(path: &Path) -> Result<usize, String> {
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
     let file: ReferenceFile = serde_json::from_str(&text).map_err(|e| format!("{name}: {e}"))?;
@@ -143,13 +141,12 @@ fn check_file(path: &Path) -> Result<Option<usize>, String> {
         } => {
             let model = ConstantInertia::from_rows(mass_matrix, gravity.clone())
                 .map_err(|e| format!("{name}: {e}"))?;
-            check_samples(model, &file, &name).map(Some)
+            check_samples(model, &file, &name)
         }
         RobotSpec::Urdf { urdf } => {
-            if !path.with_file_name(urdf).exists() {
-                return Err(format!("{name}: the URDF {urdf} it names is not beside it"));
-            }
-            Ok(None)
+            let model = TreeModel::from_urdf_file(path.with_file_name(urdf))
+                .map_err(|e| format!("{name}: the URDF {urdf} it names: {e}"))?;
+            check_samples(model, &file, &name)
         }
     }
 }
@@ -171,14 +168,11 @@ fn every_reference_file_matches() {
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         match check_file(path) {
-            Ok(Some(samples)) => {
+            Ok(0) => failures.push(format!("{name} has no samples")),
+            Ok(samples) => {
                 checked += samples;
                 println!("{name}: {samples} samples match");
             }
-            Ok(None) if NOT_YET_CHECKABLE.contains(&name.as_str()) => {
-                println!("{name}: not yet checkable (URDF dynamics: the dynamics issue)");
-            }
-            Ok(None) => failures.push(format!("{name} was skipped and is not listed as pending")),
             Err(e) => failures.push(e),
         }
     }
