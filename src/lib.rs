@@ -18,12 +18,14 @@
 //! | [`controller`] | the torque (8)–(9) on measured states, allocation-free |
 //! | [`lyapunov`] | Lemma 4's U and the downstream bounds as runtime monitors |
 //! | [`theorem1`] | the scalar AVA of Section II as a reference system |
+//! | [`cost`] | what the controller costs on a given robot (`ava bench`) |
 //! | [`error`] | typed errors of the checked entry points |
 
 #![warn(missing_docs)]
 
 pub mod cascade;
 pub mod controller;
+pub mod cost;
 pub mod dynamics;
 pub mod error;
 pub mod global;
