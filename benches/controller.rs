@@ -14,8 +14,8 @@
 //! resets (σ, ρ) to their initial values once per pass through the pool (one `set_state` per 64
 //! steps, included in the time) so that the window states stay in the range a real loop sees.
 //!
-//! Run: `cargo bench --bench controller` (about a minute). Criterion writes its reports to
-//! `target/criterion/`.
+//! Run: `cargo bench --bench controller`: about 50 s of timing, plus criterion's HTML reports in
+//! `target/criterion/` (add `-- --noplot` to skip them).
 
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::window::{AdaptiveWindow, WindowRole};
