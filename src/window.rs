@@ -85,28 +85,10 @@ impl AdaptiveWindow {
         contraction: f64,
         expansion: f64,
     ) -> Result<Self, ParamError> {
-        let [pw, pc, pe] = role.parameters();
-        for (parameter, value) in [(pw, width), (pc, contraction), (pe, expansion)] {
-            if !value.is_finite() {
-                return Err(ParamError::NotFinite {
-                    parameter,
-                    joint,
-                    value,
-                });
-            }
-        }
-        for (parameter, value) in [(pw, width), (pe, expansion)] {
-            if value <= 0.0 {
-                return Err(ParamError::NotPositive {
-                    parameter,
-                    joint,
-                    value,
-                });
-            }
-        }
-        let growth_threshold = (contraction / expansion).ln();
+        let w = Self::positive(role, joint, width, contraction, expansion)?;
         // The ratio, not the difference: ln(c₂/c₃) must be a positive number for the ceiling.
-        if contraction <= expansion || growth_threshold <= 0.0 {
+        if contraction <= expansion || w.growth_threshold <= 0.0 {
+            let [_, pc, pe] = role.parameters();
             return Err(ParamError::NotGreater {
                 larger: pc,
                 smaller: pe,
@@ -115,12 +97,7 @@ impl AdaptiveWindow {
                 smaller_value: expansion,
             });
         }
-        Ok(Self {
-            width,
-            contraction,
-            expansion,
-            growth_threshold,
-        })
+        Ok(w)
     }
 
     /// A window whose rates are only checked to be finite and positive, not c₂ > c₃: the
@@ -140,26 +117,45 @@ impl AdaptiveWindow {
         contraction: f64,
         expansion: f64,
     ) -> Result<Self, ParamError> {
-        // Validate with a contraction rate that passes, then put the given one back.
-        let mut w = Self::new(role, joint, width, expansion * 2.0, expansion)?;
-        let [_, pc, _] = role.parameters();
-        if !contraction.is_finite() {
-            return Err(ParamError::NotFinite {
-                parameter: pc,
-                joint,
-                value: contraction,
-            });
+        Self::positive(role, joint, width, contraction, expansion)
+    }
+
+    /// The window, with every value checked finite and > 0 (not yet c₂ > c₃).
+    fn positive(
+        role: WindowRole,
+        joint: usize,
+        width: f64,
+        contraction: f64,
+        expansion: f64,
+    ) -> Result<Self, ParamError> {
+        let values = role
+            .parameters()
+            .into_iter()
+            .zip([width, contraction, expansion]);
+        for (parameter, value) in values.clone() {
+            if !value.is_finite() {
+                return Err(ParamError::NotFinite {
+                    parameter,
+                    joint,
+                    value,
+                });
+            }
         }
-        if contraction <= 0.0 {
-            return Err(ParamError::NotPositive {
-                parameter: pc,
-                joint,
-                value: contraction,
-            });
+        for (parameter, value) in values {
+            if value <= 0.0 {
+                return Err(ParamError::NotPositive {
+                    parameter,
+                    joint,
+                    value,
+                });
+            }
         }
-        w.contraction = contraction;
-        w.growth_threshold = (contraction / expansion).ln();
-        Ok(w)
+        Ok(Self {
+            width,
+            contraction,
+            expansion,
+            growth_threshold: (contraction / expansion).ln(),
+        })
     }
 
     /// Base width w̄ (σ̄ or ρ̄).

@@ -5,7 +5,7 @@ mod common;
 
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::model::MatrixScratch;
-use ava_control::{ConstantInertia, Desired, GainSpec, RobotModel, UnitingController};
+use ava_control::{ConstantInertia, Desired, RobotModel, UnitingController};
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -39,19 +39,6 @@ fn allocations_in(f: impl FnOnce()) -> usize {
     ALLOCATIONS.with(|c| c.get()) - before
 }
 
-fn spec() -> GainSpec {
-    GainSpec {
-        k1: 10.0.into(),
-        k2: 20.0.into(),
-        k3: 5.0.into(),
-        h1: 30.0.into(),
-        h2: 10.0.into(),
-        h3: 2.0.into(),
-        sigma_bar: 0.1.into(),
-        rho_bar: 0.5.into(),
-    }
-}
-
 fn run_steps<R: RobotModel>(model: R) -> usize {
     let n = model.dof();
     let g1 = GlobalSpec::Tanh {
@@ -63,7 +50,9 @@ fn run_steps<R: RobotModel>(model: R) -> usize {
     let g2 = GlobalSpec::Linear { gain: 5.0.into() }
         .build(GlobalRole::Upstream, n)
         .unwrap();
-    let mut ctrl = UnitingController::new(model, &spec().validate(n).unwrap(), g1, g2).unwrap();
+    let mut ctrl =
+        UnitingController::new(model, &common::example_spec().validate(n).unwrap(), g1, g2)
+            .unwrap();
     let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64).collect();
     let v: Vec<f64> = (0..n).map(|i| 0.1 - 0.05 * i as f64).collect();
     let (qd, vd, ad) = (vec![1.0; n], vec![0.2; n], vec![-0.1; n]);

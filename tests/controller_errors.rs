@@ -14,16 +14,7 @@ use proptest::prelude::*;
 fn controller(linear_gain: f64) -> UnitingController<ConstantInertia, Global, Global> {
     let n = 3;
     let model = ConstantInertia::new(DMatrix::identity(n, n) * 2.0, vec![0.1, 0.2, 0.3]).unwrap();
-    let spec = GainSpec {
-        k1: 10.0.into(),
-        k2: 20.0.into(),
-        k3: 5.0.into(),
-        h1: 30.0.into(),
-        h2: 10.0.into(),
-        h3: 2.0.into(),
-        sigma_bar: 0.1.into(),
-        rho_bar: 0.5.into(),
-    };
+    let spec = common::example_spec();
     let g1 = GlobalSpec::Linear {
         gain: linear_gain.into(),
     }

@@ -32,6 +32,20 @@ pub fn log_uniform(n: usize, lo: f64, hi: f64) -> impl Strategy<Value = Vec<f64>
         .prop_map(|v| v.into_iter().map(f64::exp).collect())
 }
 
+/// A fixed spec satisfying Theorem 2's inequalities, the same value at every joint.
+pub fn example_spec() -> GainSpec {
+    GainSpec {
+        k1: 10.0.into(),
+        k2: 20.0.into(),
+        k3: 5.0.into(),
+        h1: 30.0.into(),
+        h2: 10.0.into(),
+        h3: 2.0.into(),
+        sigma_bar: 0.1.into(),
+        rho_bar: 0.5.into(),
+    }
+}
+
 /// Random gains satisfying Theorem 2's inequalities, as a spec.
 pub fn gain_spec(n: usize) -> impl Strategy<Value = GainSpec> {
     (
