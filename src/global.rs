@@ -17,6 +17,9 @@ use std::fmt;
 /// `value` is generic over the scalar so that dual numbers flow through it: the tests take
 /// exact derivatives of the control law, and [`check_slope`] compares `slope` with the exact
 /// derivative of `value`.
+///
+/// The methods index by `joint`; the built-ins panic if `joint ≥ dof`, like slice indexing
+/// (the controller checks the degrees of freedom once, in [`crate::UnitingController::new`]).
 pub trait GlobalController {
     /// v(x) at joint `joint`. Must satisfy x·v(x) ≤ 0 (the sector condition of Theorem 2).
     fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D;
