@@ -358,7 +358,8 @@ impl Report {
                 s.tolerance
             )?,
         }
-        if s.xi_final.abs().min(s.sigma_final.abs()) < a.ode_tol {
+        let noise = |x: f64| x != 0.0 && x.abs() < a.ode_tol;
+        if noise(s.xi_final) || noise(s.sigma_final) {
             writeln!(
                 out,
                 "  (values below the integrator's absolute tolerance {:e} are at its noise level)",
@@ -519,6 +520,8 @@ mod tests {
         simulate(&args).unwrap().write_text(&mut buf).unwrap();
         let text = String::from_utf8(buf).unwrap();
         assert!(text.contains("settling time          none"), "{text}");
+        // σ = 0 exactly is the equilibrium, not integration noise.
+        assert!(!text.contains("noise level"), "{text}");
     }
 
     #[test]
@@ -536,6 +539,10 @@ mod tests {
         ] {
             assert!(text.contains(needle), "missing {needle}:\n{text}");
         }
+        // The default run ends with ξ and σ below the integrator's tolerance: say so.
+        let mut buf = Vec::new();
+        run(&parse(&[]), &mut buf).unwrap();
+        assert!(String::from_utf8(buf).unwrap().contains("noise level"));
     }
 
     #[test]
