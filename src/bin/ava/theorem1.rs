@@ -83,12 +83,12 @@ pub struct Args {
     pub dt: f64,
 
     /// Relative and absolute tolerance of the integrator, > 0.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    #[arg(long, default_value = "1e-10", allow_negative_numbers = true)]
     pub ode_tol: f64,
 
     /// Settling band on |ξ|, > 0: the settling time is the first sample after which |ξ| stays
     /// below it until the horizon.
-    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
+    #[arg(long, default_value = "1e-6", allow_negative_numbers = true)]
     pub settling_tol: f64,
 
     /// Print one JSON object instead of the readable summary.
@@ -400,6 +400,7 @@ mod tests {
             (2.0, 4.0, 1.0, 0.1, 10.0, 0.1, 60.0, 0.01)
         );
         assert!(!a.json);
+        assert_eq!((a.ode_tol, a.settling_tol), (1e-10, 1e-6));
     }
 
     #[test]
