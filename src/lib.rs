@@ -19,6 +19,7 @@
 //! | [`lyapunov`] | Lemma 4's U and the downstream bounds as runtime monitors |
 //! | [`theorem1`] | the scalar AVA of Section II as a reference system |
 //! | [`cost`] | what the controller costs on a given robot (`ava bench`) |
+//! | [`sim`] | closed-loop simulation: plants, baselines, trajectories, scenarios, outputs, the paper's experiments |
 //! | [`error`] | typed errors of the checked entry points |
 
 #![warn(missing_docs)]
@@ -32,6 +33,7 @@ pub mod global;
 pub mod lyapunov;
 pub mod model;
 pub mod params;
+pub mod sim;
 pub mod theorem1;
 pub mod window;
 

@@ -1,0 +1,240 @@
+//! Desired trajectories ξ_d(t) with ξ̇_d and ξ̈_d: hold, step, minimum-jerk point-to-point, and
+//! a sinusoid per joint. Each value is one per joint (lists of equal length).
+
+use serde::{Deserialize, Serialize};
+
+/// A desired joint trajectory, as written in a scenario's `[trajectory]` table (`kind = ...`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Trajectory {
+    /// ξ_d ≡ `position`.
+    Hold {
+        /// The held position.
+        position: Vec<f64>,
+    },
+    /// ξ_d = `initial` before `at` and `target` from `at` on; ξ̇_d = ξ̈_d = 0.
+    Step {
+        /// Position before the step.
+        initial: Vec<f64>,
+        /// Position after the step.
+        target: Vec<f64>,
+        /// Time of the step (s); 0 makes the goal `target` from the start.
+        #[serde(default)]
+        at: f64,
+    },
+    /// Minimum-jerk point-to-point motion from `initial` (held before `start`) to `target`
+    /// (reached at `start + duration`): ξ_d = ξ_0 + Δ(10τ³ − 15τ⁴ + 6τ⁵), τ = (t − start)/duration.
+    MinimumJerk {
+        /// Start position.
+        initial: Vec<f64>,
+        /// Goal.
+        target: Vec<f64>,
+        /// Start time (s).
+        #[serde(default)]
+        start: f64,
+        /// Duration (s), > 0.
+        duration: f64,
+    },
+    /// ξ_d,i = c_i + a_i sin(2π f_i t + φ_i).
+    Sinusoid {
+        /// Centre c (rad).
+        center: Vec<f64>,
+        /// Amplitude a (rad).
+        amplitude: Vec<f64>,
+        /// Frequency f (Hz).
+        frequency: Vec<f64>,
+        /// Phase φ (rad); zero when omitted.
+        #[serde(default)]
+        phase: Option<Vec<f64>>,
+    },
+}
+
+impl Trajectory {
+    /// Checks that every list has `dof` finite entries and the duration is positive; the error
+    /// names the key.
+    ///
+    /// # Errors
+    /// A message naming the offending key (`trajectory.target`, ...).
+    pub fn validate(&self, dof: usize) -> Result<(), String> {
+        let check = |key: &str, v: &[f64]| {
+            if v.len() != dof {
+                return Err(format!(
+                    "trajectory.{key}: {} values for a robot with {dof} joints",
+                    v.len()
+                ));
+            }
+            match v.iter().position(|x| !x.is_finite()) {
+                Some(j) => Err(format!("trajectory.{key}: joint {j} is not finite")),
+                None => Ok(()),
+            }
+        };
+        let finite = |key: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("trajectory.{key}: {x} is not finite"))
+            }
+        };
+        match self {
+            Trajectory::Hold { position } => check("position", position),
+            Trajectory::Step {
+                initial,
+                target,
+                at,
+            } => {
+                check("initial", initial)?;
+                check("target", target)?;
+                finite("at", *at)
+            }
+            Trajectory::MinimumJerk {
+                initial,
+                target,
+                start,
+                duration,
+            } => {
+                check("initial", initial)?;
+                check("target", target)?;
+                finite("start", *start)?;
+                if !(duration.is_finite() && *duration > 0.0) {
+                    return Err(format!("trajectory.duration: {duration} must be > 0"));
+                }
+                Ok(())
+            }
+            Trajectory::Sinusoid {
+                center,
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                check("center", center)?;
+                check("amplitude", amplitude)?;
+                check("frequency", frequency)?;
+                if let Some(p) = phase {
+                    check("phase", p)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The number of joints of the lists (of the first list).
+    pub fn dof(&self) -> usize {
+        match self {
+            Trajectory::Hold { position } => position.len(),
+            Trajectory::Step { initial, .. } | Trajectory::MinimumJerk { initial, .. } => {
+                initial.len()
+            }
+            Trajectory::Sinusoid { center, .. } => center.len(),
+        }
+    }
+
+    /// Writes ξ_d(t), ξ̇_d(t), ξ̈_d(t). Allocates nothing.
+    ///
+    /// # Panics
+    /// If a buffer is shorter than the trajectory's lists (call [`Trajectory::validate`]).
+    pub fn sample(&self, t: f64, q: &mut [f64], v: &mut [f64], a: &mut [f64]) {
+        match self {
+            Trajectory::Hold { position } => {
+                q.copy_from_slice(position);
+                v.fill(0.0);
+                a.fill(0.0);
+            }
+            Trajectory::Step {
+                initial,
+                target,
+                at,
+            } => {
+                q.copy_from_slice(if t < *at { initial } else { target });
+                v.fill(0.0);
+                a.fill(0.0);
+            }
+            Trajectory::MinimumJerk {
+                initial,
+                target,
+                start,
+                duration,
+            } => {
+                let tau = ((t - start) / duration).clamp(0.0, 1.0);
+                let (t2, t3) = (tau * tau, tau * tau * tau);
+                let p = t3 * (10.0 - 15.0 * tau + 6.0 * t2);
+                let dp = 30.0 * t2 * (1.0 - 2.0 * tau + t2) / duration;
+                let ddp = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2) / (duration * duration);
+                for j in 0..q.len() {
+                    let d = target[j] - initial[j];
+                    q[j] = initial[j] + d * p;
+                    v[j] = d * dp;
+                    a[j] = d * ddp;
+                }
+            }
+            Trajectory::Sinusoid {
+                center,
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                for j in 0..q.len() {
+                    let w = 2.0 * std::f64::consts::PI * frequency[j];
+                    let arg = w * t + phase.as_ref().map_or(0.0, |p| p[j]);
+                    let (s, c) = arg.sin_cos();
+                    q[j] = center[j] + amplitude[j] * s;
+                    v[j] = amplitude[j] * w * c;
+                    a[j] = -amplitude[j] * w * w * s;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Velocity and acceleration are the derivatives of the position (central differences).
+    #[test]
+    fn derivatives_are_consistent() {
+        let trajectories = [
+            Trajectory::MinimumJerk {
+                initial: vec![0.0, 1.0],
+                target: vec![1.0, -1.0],
+                start: 0.2,
+                duration: 1.5,
+            },
+            Trajectory::Sinusoid {
+                center: vec![0.1, 0.0],
+                amplitude: vec![0.5, 0.2],
+                frequency: vec![0.5, 1.0],
+                phase: Some(vec![0.3, 1.0]),
+            },
+        ];
+        let h = 1e-5;
+        for tr in &trajectories {
+            for &t in &[0.5, 0.9, 1.3] {
+                let (mut q0, mut v0, mut a0) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+                let (mut qp, mut vp, mut ap) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+                let (mut qm, mut vm, mut am) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+                tr.sample(t, &mut q0, &mut v0, &mut a0);
+                tr.sample(t + h, &mut qp, &mut vp, &mut ap);
+                tr.sample(t - h, &mut qm, &mut vm, &mut am);
+                for j in 0..2 {
+                    assert!(((qp[j] - qm[j]) / (2.0 * h) - v0[j]).abs() < 1e-6, "{tr:?}");
+                    assert!(((vp[j] - vm[j]) / (2.0 * h) - a0[j]).abs() < 1e-5, "{tr:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn minimum_jerk_reaches_the_target_at_rest() {
+        let tr = Trajectory::MinimumJerk {
+            initial: vec![0.0],
+            target: vec![2.0],
+            start: 1.0,
+            duration: 2.0,
+        };
+        let (mut q, mut v, mut a) = ([0.0], [0.0], [0.0]);
+        tr.sample(0.5, &mut q, &mut v, &mut a);
+        assert_eq!((q[0], v[0], a[0]), (0.0, 0.0, 0.0));
+        tr.sample(3.5, &mut q, &mut v, &mut a);
+        assert_eq!((q[0], v[0], a[0]), (2.0, 0.0, 0.0));
+    }
+}
