@@ -13,11 +13,12 @@
 //!   the [`Summary`].
 //! - [`scenario`]: TOML scenario files.
 //! - [`output`]: `trajectory.csv`, `summary.json` and the SVG figures.
-
+//! - [`experiments`]: the paper's experiments on the UR5 and their claims ([`reproduce`]).
 //!
 //! See `docs/simulation.md` for the modes, the scenario format and the outputs.
 
 pub mod controllers;
+pub mod experiments;
 pub mod output;
 pub mod plant;
 pub mod rk4;
@@ -26,7 +27,7 @@ pub mod scenario;
 pub mod trajectory;
 
 pub use controllers::{Ava, Controller, LyapunovSample, PdGravity, SlotineLi, Switched, Telemetry};
-
+pub use experiments::{Claim, ReproduceReport, reproduce};
 pub use plant::{ForwardDynamics, Payload, Plant, PlantError, with_payload};
 pub use rk4::Rk4;
 pub use run::{LyapunovSummary, Mode, Sample, SimError, SimOptions, SimResult, Summary, simulate};
