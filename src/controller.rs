@@ -104,7 +104,8 @@ pub enum ControlError {
     /// A measured state, desired trajectory or time step is unusable.
     State(StateError),
     /// The law produced a non-finite number from finite inputs (an overflow, e.g. from
-    /// astronomically large errors); nothing was changed.
+    /// astronomically large errors). σ and ρ were not changed; the buffers of
+    /// [`UnitingController::output`] may be partly overwritten.
     NonFiniteOutput {
         /// Which quantity.
         quantity: Input,

@@ -43,8 +43,10 @@ pub enum Input {
     Output,
     /// A time step dt.
     TimeStep,
-    /// A time t.
+    /// A time t (or a horizon).
     Time,
+    /// A numerical tolerance.
+    Tolerance,
 }
 
 impl Input {
@@ -69,6 +71,7 @@ impl Input {
             Input::Output => "output",
             Input::TimeStep => "dt",
             Input::Time => "t",
+            Input::Tolerance => "tol",
         }
     }
 }

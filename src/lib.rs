@@ -39,7 +39,12 @@ pub mod window;
 
 pub use cascade::{Cascade, Downstream, Upstream};
 pub use controller::{ControlError, ControlOutput, Desired, UnitingController};
-pub use global::{Global, GlobalController, GlobalSpec, LinearGain, NoGlobal, TanhSaturation};
+pub use global::{
+    Global, GlobalController, GlobalRole, GlobalSpec, LinearGain, NoGlobal, TanhSaturation,
+};
 pub use model::{ConstantInertia, RobotModel};
+/// The dual numbers of [`GlobalController::value`], re-exported so that a user's own global
+/// controller needs no separate dependency.
+pub use num_dual;
 pub use params::{GainSpec, ParamError, Parameter, PerJoint, UnitingGains};
 pub use window::AdaptiveWindow;

@@ -12,6 +12,7 @@
 //! uniting controller.
 
 use crate::cascade::Downstream;
+use crate::error::{Input, StateError, check_vector};
 use crate::global::NoGlobal;
 use crate::params::{ParamError, Parameter, PerJoint};
 use crate::window::{AdaptiveWindow, WindowRole};
@@ -60,13 +61,21 @@ pub struct TrajectorySummary {
     pub tolerance: f64,
 }
 
-/// The integrator failed (step size or step count), with its message.
+/// Why a simulation of (1)–(3) failed.
 #[derive(Clone, Debug, PartialEq)]
-pub struct IntegrationError(pub String);
+pub enum IntegrationError {
+    /// An argument is out of its domain: the initial state, horizon, output step or tolerance.
+    Argument(StateError),
+    /// The integrator gave up (step size or step count), with its message.
+    Solver(String),
+}
 
 impl fmt::Display for IntegrationError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "integration failed: {}", self.0)
+        match self {
+            IntegrationError::Argument(e) => e.fmt(f),
+            IntegrationError::Solver(m) => write!(f, "integration failed: {m}"),
+        }
     }
 }
 
@@ -136,8 +145,12 @@ impl ScalarAva {
     /// Integrates (1)–(3) from (ξ0, σ0) over [0, horizon] with the adaptive Dormand–Prince
     /// method (relative and absolute tolerance `tol`), sampled every `output_dt`.
     ///
+    /// The samples are at k·`output_dt` and at the horizon; a last sample closer than
+    /// 1e-9·`output_dt` to the one before (a rounding artifact of the sampling) is dropped.
+    ///
     /// # Errors
-    /// [`IntegrationError`] if the integrator gives up.
+    /// [`IntegrationError::Argument`] unless ξ0, σ0 are finite and horizon, output_dt, tol are
+    /// finite and > 0; [`IntegrationError::Solver`] if the integrator gives up.
     pub fn simulate(
         &self,
         xi0: f64,
@@ -146,6 +159,22 @@ impl ScalarAva {
         output_dt: f64,
         tol: f64,
     ) -> Result<Trajectory, IntegrationError> {
+        let positive = |input, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(IntegrationError::Argument(StateError::OutOfDomain {
+                    input,
+                    value,
+                    condition: "finite and > 0",
+                }))
+            }
+        };
+        check_vector(Input::TrackingError, &[xi0], 1).map_err(IntegrationError::Argument)?;
+        check_vector(Input::Sigma, &[sigma0], 1).map_err(IntegrationError::Argument)?;
+        positive(Input::Time, horizon)?;
+        positive(Input::TimeStep, output_dt)?;
+        positive(Input::Tolerance, tol)?;
         let solution = IVP::ode(self, 0.0, horizon, [xi0, sigma0])
             .method(
                 ExplicitRungeKutta::dopri5()
@@ -155,22 +184,34 @@ impl ScalarAva {
             )
             .even(output_dt)
             .solve()
-            .map_err(|e| IntegrationError(format!("{e:?}")))?;
-        Ok(Trajectory {
+            .map_err(|e| IntegrationError::Solver(format!("{e:?}")))?;
+        let mut trajectory = Trajectory {
             xi: solution.y.iter().map(|y| y[0]).collect(),
             sigma: solution.y.iter().map(|y| y[1]).collect(),
             t: solution.t,
-        })
+        };
+        let k = trajectory.t.len();
+        if k >= 2 && trajectory.t[k - 1] - trajectory.t[k - 2] < 1e-9 * output_dt {
+            // Keep the sample at the horizon itself.
+            trajectory.t.remove(k - 2);
+            trajectory.xi.remove(k - 2);
+            trajectory.sigma.remove(k - 2);
+        }
+        Ok(trajectory)
     }
 
     /// The summary of a trajectory of this system, with settling tolerance `tolerance` on |ξ|.
     pub fn summarize(&self, trajectory: &Trajectory, tolerance: f64) -> TrajectorySummary {
         let (t, xi, sigma) = (&trajectory.t, &trajectory.xi, &trajectory.sigma);
-        let (peak_index, &sigma_peak) = sigma
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap_or((0, &0.0));
+        // The first of equal maxima: a constant σ peaks at t = 0.
+        let (peak_index, sigma_peak) =
+            sigma
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |best, (k, &s)| {
+                    if s > best.1 { (k, s) } else { best }
+                });
+        let sigma_peak = if sigma.is_empty() { 0.0 } else { sigma_peak };
         let settled_from = xi.iter().rposition(|x| x.abs() >= tolerance);
         let settling_time = match settled_from {
             None => t.first().copied(),

@@ -39,7 +39,8 @@ fn converges_from_far_away_and_window_closes() {
         sum.sigma_final
     );
     assert!(sum.settling_time.is_some());
-    // Without adaptation the gain at ξ0 would be k1·exp(−5000) = 0: the window is what moves ξ.
+    // Without adaptation the gain at ξ0 would be k1·exp(−ξ0²/(2(σ̄² + σ0²))) = k1·exp(−2500) = 0
+    // in floating point: the window is what moves ξ.
     assert!(ava.window().value(xi0, sigma0) == 0.0);
 }
 
@@ -114,4 +115,29 @@ proptest! {
             }
         }
     }
+}
+
+/// Arguments out of their domain are errors, not panics or hangs; the peak of a constant σ is
+/// at t = 0; the horizon is sampled once.
+#[test]
+fn simulate_checks_its_arguments_and_samples_cleanly() {
+    let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
+    for (h, dt, tol) in [
+        (-1.0, 0.01, 1e-9),
+        (1.0, -0.01, 1e-9),
+        (1.0, 0.01, 0.0),
+        (f64::NAN, 0.01, 1e-9),
+    ] {
+        assert!(
+            ava.simulate(1.0, 0.1, h, dt, tol).is_err(),
+            "{h} {dt} {tol}"
+        );
+    }
+    assert!(ava.simulate(f64::INFINITY, 0.1, 1.0, 0.01, 1e-9).is_err());
+    let traj = ava.simulate(5.0, 0.0, 60.0, 0.01, ODE_TOL).unwrap();
+    let sum = ava.summarize(&traj, 1e-6);
+    assert_eq!(sum.sigma_peak_time, 0.0);
+    let k = traj.t.len();
+    assert_eq!(traj.t[k - 1], 60.0);
+    assert!(traj.t[k - 1] - traj.t[k - 2] > 0.5 * 0.01);
 }

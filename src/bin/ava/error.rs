@@ -18,6 +18,9 @@ pub enum CliError {
         /// The condition it must satisfy.
         condition: &'static str,
     },
+    /// An input file is unreadable or invalid (exit code 2); the message names the file and
+    /// the element.
+    Input(String),
     /// A computation failed (exit code 1), e.g. the integrator gave up.
     Computation(String),
     /// Writing the output failed (exit code 1).
@@ -28,7 +31,7 @@ impl CliError {
     /// The process exit code: 2 for invalid input (as clap uses for usage errors), 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::Param(_) | CliError::Argument { .. } => 2,
+            CliError::Param(_) | CliError::Argument { .. } | CliError::Input(_) => 2,
             CliError::Computation(_) | CliError::Output(_) => 1,
         }
     }
@@ -43,7 +46,7 @@ impl fmt::Display for CliError {
                 value,
                 condition,
             } => write!(f, "{flag} = {value} violates {condition}"),
-            CliError::Computation(message) => f.write_str(message),
+            CliError::Input(message) | CliError::Computation(message) => f.write_str(message),
             CliError::Output(e) => write!(f, "cannot write the output: {e}"),
         }
     }

@@ -5,6 +5,7 @@
 //! [`CliError`] into a message on stderr and an exit code. Adding a subcommand is a module, a
 //! variant of [`Command`] and an arm in [`dispatch`].
 
+mod bench;
 mod error;
 mod theorem1;
 
@@ -38,12 +39,16 @@ pub enum Command {
     /// trajectory.
     #[command(long_about = theorem1::LONG_ABOUT)]
     Theorem1(theorem1::Args),
+    /// Time the dynamics recursions and one control step on a URDF robot (median ns per call).
+    #[command(long_about = bench::LONG_ABOUT)]
+    Bench(bench::Args),
 }
 
 /// Runs a parsed command, writing its normal output to `out`.
 fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
     match command {
         Command::Theorem1(args) => theorem1::run(args, out),
+        Command::Bench(args) => bench::run(args, out),
     }
 }
 

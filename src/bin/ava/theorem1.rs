@@ -380,6 +380,7 @@ mod tests {
         let argv = ["ava", "theorem1"].iter().chain(extra).copied();
         match Cli::try_parse_from(argv).unwrap().command {
             Command::Theorem1(args) => args,
+            other => panic!("parsed as another subcommand: {other:?}"),
         }
     }
 
