@@ -1,0 +1,65 @@
+//! The sampled mode's plant step allocates nothing: RK4 on the UR5 with a payload and
+//! friction, and the saturation, with a global allocator counting this thread's allocations
+//! only (the test harness's threads may allocate meanwhile).
+
+use ava_control::sim::scenario::shipped_robot;
+use ava_control::sim::{Payload, Plant, Rk4, with_payload};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static CALLS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn calls() -> usize {
+    CALLS.with(Cell::get)
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = CALLS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+#[test]
+fn rk4_step_and_saturation_allocate_nothing() {
+    let model = shipped_robot("ur5").unwrap();
+    let payload = Payload {
+        joint: "wrist_3_joint".into(),
+        mass: 1.0,
+        offset: [0.0, 0.0, 0.1],
+    };
+    let plant = Plant::new(with_payload(&model, &payload).unwrap())
+        .with_friction(vec![0.3; 6])
+        .unwrap()
+        .with_torque_limit(Some(vec![150.0, 150.0, 150.0, 28.0, 28.0, 28.0]))
+        .unwrap();
+    let mut rk4 = Rk4::new(&plant);
+    let mut q = vec![0.0, -1.0, 1.0, -1.5, -1.5, 0.0];
+    let mut v = vec![0.1; 6];
+    let cmd = vec![10.0, -200.0, 5.0, 1.0, 40.0, 0.0];
+    let mut applied = vec![0.0; 6];
+    let before = calls();
+    let mut clipped = 0;
+    for _ in 0..100 {
+        clipped |= plant.saturate(&cmd, &mut applied);
+        rk4.step(&plant, &mut q, &mut v, &applied, 1e-3);
+    }
+    let after = calls();
+    assert_eq!(after - before, 0, "allocations in 100 steps");
+    assert_eq!(clipped, 0b10010, "joints 1 and 4 saturate");
+    assert!(q.iter().all(|x| x.is_finite()));
+    // The counter works.
+    let before = calls();
+    std::hint::black_box(vec![0u8; 16]);
+    assert!(calls() > before);
+}
