@@ -135,22 +135,20 @@ const MAX_POINTS: usize = 2000;
 
 /// Draws line groups (first group solid, second dashed, same colour per index) into an SVG.
 fn plot(path: &Path, caption: &str, groups: &[Lines]) -> Result<(), Box<dyn std::error::Error>> {
-    let finite = groups
-        .iter()
-        .flatten()
-        .flat_map(|(_, pts)| pts.iter())
-        .filter(|(_, y)| y.is_finite());
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    for (x, y) in finite {
+    // The time axis spans the whole run, also where a quantity is absent (NaN).
+    for (x, y) in groups.iter().flatten().flat_map(|(_, pts)| pts.iter()) {
         x0 = x0.min(*x);
         x1 = x1.max(*x);
-        y0 = y0.min(*y);
-        y1 = y1.max(*y);
+        if y.is_finite() {
+            y0 = y0.min(*y);
+            y1 = y1.max(*y);
+        }
     }
     let root = SVGBackend::new(path, (1000, 600)).into_drawing_area();
     root.fill(&WHITE)?;
