@@ -7,6 +7,8 @@
 
 mod bench;
 mod error;
+mod reproduce;
+mod simulate;
 mod theorem1;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Re-run the paper's two experiments on the UR5 in simulation: figures, and the table of
+    /// the paper's claims, each held or not with the measured figure.
+    #[command(long_about = reproduce::LONG_ABOUT)]
+    Reproduce(reproduce::Args),
+    /// Simulate a scenario file (TOML) and write trajectory.csv, summary.json and SVG figures.
+    #[command(long_about = simulate::LONG_ABOUT)]
+    Simulate(simulate::Args),
     /// Simulate the scalar AVA of Theorem 1 on the integrator ξ̇ = v and summarize the
     /// trajectory.
     #[command(long_about = theorem1::LONG_ABOUT)]
@@ -47,6 +56,8 @@ pub enum Command {
 /// Runs a parsed command, writing its normal output to `out`.
 fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
     match command {
+        Command::Reproduce(args) => reproduce::run(args, out),
+        Command::Simulate(args) => simulate::run(args, out),
         Command::Theorem1(args) => theorem1::run(args, out),
         Command::Bench(args) => bench::run(args, out),
     }
@@ -103,6 +114,7 @@ mod tests {
     #[test]
     fn a_subcommand_is_required() {
         assert!(Cli::try_parse_from(["ava"]).is_err());
-        assert!(Cli::try_parse_from(["ava", "reproduce"]).is_err());
+        assert!(Cli::try_parse_from(["ava", "frobnicate"]).is_err());
+        assert!(Cli::try_parse_from(["ava", "reproduce"]).is_ok());
     }
 }
