@@ -231,9 +231,10 @@ impl AdaptiveWindow {
         // quotients are built from 2V to avoid squaring w̄² + w² (which may overflow).
         let spread = self.width * self.width + state * state;
         let (d_error, d_state) = if spread.is_normal() {
+            let inverse = spread.recip();
             (
-                -value * error / spread,
-                value * (2.0 * energy) * (state / spread),
+                -value * error * inverse,
+                value * (2.0 * energy) * (state * inverse),
             )
         } else {
             let scale = state.abs().max(self.width);
@@ -296,12 +297,13 @@ impl AdaptiveWindow {
             return state;
         }
         let ceiling = self.ceiling(error);
-        let grown = if exponent >= ceiling.ln() - magnitude.ln() {
+        let grown = if exponent < 700.0 {
+            // exp cannot overflow here; a product past f64::MAX is +∞, which the ceiling caps.
+            (magnitude * exponent.exp()).min(ceiling)
+        } else if exponent >= ceiling.ln() - magnitude.ln() {
+            // Compared in the log domain: exp alone would overflow.
             ceiling
-        } else if exponent < 700.0 {
-            magnitude * exponent.exp()
         } else {
-            // exp alone would overflow although the product is below the ceiling.
             (exponent + magnitude.ln()).exp()
         };
         // Rounding in the ceiling must not turn a growing window into a shrinking one.
