@@ -93,17 +93,19 @@ pub fn passivity_torque<T: Scalar>(
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform(q[i]);
-        let vj = j.motion(v[i]);
-        let wj = j.motion(v_r[i]);
-        let (vi, wi, ai) = match j.parent {
+        let (qd, qrd) = (v[i], v_r[i]);
+        let (vp, wp, ap) = match j.parent {
             Some(p) => (
-                x.inv_act_motion(&ws.v[p]) + vj,
-                x.inv_act_motion(&ws.w[p]) + wj,
+                x.inv_act_motion(&ws.v[p]),
+                x.inv_act_motion(&ws.w[p]),
                 x.inv_act_motion(&ws.a[p]),
             ),
-            None => (vj, wj, x.inv_act_motion(&a0)),
+            None => (Motion::zero(), Motion::zero(), x.inv_act_motion(&a0)),
         };
-        let ai = ai + j.motion(a_r[i]) + (vi.cross_motion(&wj) + wi.cross_motion(&vj)) * h;
+        let vi = j.add_motion(vp, qd);
+        let wi = j.add_motion(wp, qrd);
+        // ½(v_i × S q̇r + w_i × S q̇) = (½(q̇r v_i + q̇ w_i)) × S.
+        let ai = j.add_motion(ap, a_r[i]) + j.cross_subspace(&((vi * qrd + wi * qd) * h));
         let inertia = &j.inertia;
         let fi = inertia.mul_motion(&ai)
             + (vi.cross_force(&inertia.mul_motion(&wi)) + wi.cross_force(&inertia.mul_motion(&vi)))
@@ -137,12 +139,14 @@ pub fn rnea<T: Scalar>(
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform(q[i]);
-        let vj = j.motion(v[i]);
-        let (vi, ai) = match j.parent {
-            Some(p) => (x.inv_act_motion(&ws.v[p]) + vj, x.inv_act_motion(&ws.a[p])),
-            None => (vj, x.inv_act_motion(&a0)),
+        let qd = v[i];
+        let (vp, ap) = match j.parent {
+            Some(p) => (x.inv_act_motion(&ws.v[p]), x.inv_act_motion(&ws.a[p])),
+            None => (Motion::zero(), x.inv_act_motion(&a0)),
         };
-        let ai = ai + j.motion(a[i]) + vi.cross_motion(&vj);
+        let vi = j.add_motion(vp, qd);
+        // v_i × S q̇ = (q̇ v_i) × S.
+        let ai = j.add_motion(ap, a[i]) + j.cross_subspace(&(vi * qd));
         let inertia = &j.inertia;
         let fi = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
         ws.x[i] = x;
@@ -204,7 +208,7 @@ pub fn crba<T: Scalar>(
     let n = model.joints.len();
     for i in (0..n).rev() {
         let j = &model.joints[i];
-        let mut f = ws.ic[i].mul_motion(&j.motion(T::one()));
+        let mut f = j.inertia_subspace(&ws.ic[i]);
         mass[(i, i)] = j.project(&f);
         let mut k = i;
         while let Some(p) = model.joints[k].parent {
@@ -243,11 +247,11 @@ pub fn coriolis_matrix<T: Scalar>(
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform(q[i]);
-        let vj = j.motion(v[i]);
-        ws.v[i] = match j.parent {
-            Some(p) => x.inv_act_motion(&ws.v[p]) + vj,
-            None => vj,
+        let vp = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.v[p]),
+            None => Motion::zero(),
         };
+        ws.v[i] = j.add_motion(vp, v[i]);
         ws.x[i] = x;
     }
     let zero = Motion::zero();
@@ -270,11 +274,19 @@ pub fn coriolis_matrix<T: Scalar>(
                 Some(p) if parent_in => (ws.w[p], ws.a[p]),
                 _ => (zero, zero),
             };
-            let wj = if i == k { j.motion(T::one()) } else { zero };
-            let vj = j.motion(v[i]);
             let vi = ws.v[i];
-            let wi = x.inv_act_motion(&wp) + wj;
-            let ai = x.inv_act_motion(&ap) + (vi.cross_motion(&wj) + wi.cross_motion(&vj)) * h;
+            let (wi, ai) = if i == k {
+                // q̇r = 1 at joint k: ½(v_i × S + w_i × S q̇) = (½(v_i + q̇ w_i)) × S.
+                let wi = j.add_motion(x.inv_act_motion(&wp), T::one());
+                let bias = j.cross_subspace(&((vi + wi * v[i]) * h));
+                (wi, x.inv_act_motion(&ap) + bias)
+            } else {
+                let wi = x.inv_act_motion(&wp);
+                (
+                    wi,
+                    x.inv_act_motion(&ap) + j.cross_subspace(&(wi * (v[i] * h))),
+                )
+            };
             let inertia = &j.inertia;
             ws.f[i] = inertia.mul_motion(&ai)
                 + (vi.cross_force(&inertia.mul_motion(&wi))
@@ -332,14 +344,14 @@ pub fn aba<T: Scalar>(
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform(q[i]);
-        let vj = j.motion(v[i]);
-        let vi = match j.parent {
-            Some(p) => x.inv_act_motion(&ws.v[p]) + vj,
-            None => vj,
+        let vp = match j.parent {
+            Some(p) => x.inv_act_motion(&ws.v[p]),
+            None => Motion::zero(),
         };
+        let vi = j.add_motion(vp, v[i]);
         ws.x[i] = x;
         ws.v[i] = vi;
-        ws.a[i] = vi.cross_motion(&vj);
+        ws.a[i] = j.cross_subspace(&(vi * v[i]));
         ws.ia[i] = ArticulatedInertia::from_rigid(&j.inertia);
         ws.f[i] = vi.cross_force(&j.inertia.mul_motion(&vi));
     }
@@ -374,6 +386,6 @@ pub fn aba<T: Scalar>(
         } + ws.a[i];
         let qdd = (ws.uu[i] - ap.dot(&ws.u[i])) * ws.inv_d[i];
         a[i] = qdd;
-        ws.a[i] = ap + j.motion(qdd);
+        ws.a[i] = j.add_motion(ap, qdd);
     }
 }

@@ -165,6 +165,43 @@ impl<T: Scalar> Joint<T> {
         }
     }
 
+    /// `m + S q̇`, touching only the part the joint moves.
+    #[inline(always)]
+    pub(crate) fn add_motion(&self, mut m: Motion<T>, qd: T) -> Motion<T> {
+        match self.kind {
+            JointKind::Revolute => m.angular += self.axis * qd,
+            JointKind::Prismatic => m.linear += self.axis * qd,
+        }
+        m
+    }
+
+    /// `z × S`, the spatial cross product with the (unit-rate) motion subspace:
+    /// `[z_lin × u; z_ang × u]` (revolute) or `[z_ang × u; 0]` (prismatic). Bilinear, so that
+    /// `v × S q̇r + w × S q̇ = (q̇r v + q̇ w) × S`: two cross products instead of eight.
+    #[inline(always)]
+    pub(crate) fn cross_subspace(&self, z: &Motion<T>) -> Motion<T> {
+        match self.kind {
+            JointKind::Revolute => {
+                Motion::new(z.linear.cross(&self.axis), z.angular.cross(&self.axis))
+            }
+            JointKind::Prismatic => Motion::new(z.angular.cross(&self.axis), Vector3::zeros()),
+        }
+    }
+
+    /// `I S`: a rigid inertia times the unit-rate motion subspace, `[u × h; I_O u]` (revolute)
+    /// or `[m u; h × u]` (prismatic).
+    #[inline(always)]
+    pub(crate) fn inertia_subspace(&self, i: &Inertia<T>) -> Force<T> {
+        match self.kind {
+            JointKind::Revolute => {
+                Force::new(self.axis.cross(&i.first_moment), i.rotational * self.axis)
+            }
+            JointKind::Prismatic => {
+                Force::new(self.axis * i.mass, i.first_moment.cross(&self.axis))
+            }
+        }
+    }
+
     /// `Sᵀ f`: the generalized force of a spatial force.
     #[inline(always)]
     pub(crate) fn project(&self, f: &Force<T>) -> T {
