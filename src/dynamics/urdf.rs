@@ -1,6 +1,7 @@
 //! Loading a [`TreeModel`] from a URDF (with `urdf-rs`; mesh files are never opened).
 //!
-//! - Fixed base: the root link (the one link without a parent joint) is the base.
+//! - Fixed base: the root link (the one link without a parent joint) is the base; its
+//!   inertia, and that of links welded to it by fixed joints, does not enter the dynamics.
 //! - `revolute` and `continuous` joints become [`JointKind::Revolute`], `prismatic` ones
 //!   [`JointKind::Prismatic`]; `fixed` joints merge their child link's inertia, with its
 //!   placement, into the parent body, and the child's own joints get the composed placement.
@@ -182,8 +183,25 @@ impl From<ModelError> for UrdfError {
 }
 
 impl TreeModel<f64> {
-    /// Loads a fixed-base tree from URDF text (see the [module rules](self)); gravity
-    /// `(0, 0, −9.81)`.
+    /// Loads a fixed-base tree from URDF text; gravity `(0, 0, −9.81)`. Mesh files are never
+    /// opened.
+    ///
+    /// - Fixed base: the root link (the one link without a parent joint) is the base; its
+    ///   inertia, and that of links welded to it by fixed joints, does not enter the dynamics.
+    /// - `revolute` and `continuous` joints become [`JointKind::Revolute`], `prismatic` ones
+    ///   [`JointKind::Prismatic`]; `fixed` joints merge their child link's inertia, with its
+    ///   placement, into the parent body, and the child's own joints get the composed placement.
+    ///   `floating`, `planar` and `spherical` joints are refused. Mimic tags are ignored (each joint
+    ///   is an independent coordinate, as Pinocchio's `buildModelFromUrdf`).
+    /// - The coordinates are the moving joints in depth-first (pre-)order of the link tree, the
+    ///   children of a link visited in the order of their joints' names (urdfdom keeps joints in a
+    ///   sorted map; this is the order of Pinocchio's models).
+    /// - Axes are normalized (a zero axis is an error); `<origin rpy>` is `R = Rz(y) Ry(p) Rx(r)`;
+    ///   the inertia tensor is given about the centre of mass in the `<inertial><origin>` frame.
+    /// - A link without `<inertial>` is massless.
+    /// - Limits: `(lower, upper)` when `lower < upper` for revolute and prismatic joints (none for
+    ///   continuous ones); velocity and effort when positive. urdf-rs reads an absent `<limit>` as
+    ///   zeros, so a zero value is read as "absent".
     ///
     /// # Errors
     /// [`UrdfError`] naming the joint or link: parse error, unsupported joint type, missing
