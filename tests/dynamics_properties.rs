@@ -125,18 +125,20 @@ fn config(cases: u32) -> Config {
     }
 }
 
+/// M(q), into a matrix first filled with NaN, so that an entry the CRBA fails to write shows.
 fn mass(model: &TreeModel, q: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let mut ws = model.workspace();
-    let mut m = DMatrix::zeros(n, n);
+    let mut m = DMatrix::from_element(n, n, f64::NAN);
     model.mass_matrix(&mut ws, q, &mut m).unwrap();
     m
 }
 
+/// C(q, v), into a matrix first filled with NaN (every entry must be written).
 fn coriolis(model: &TreeModel, q: &[f64], v: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let mut ws = model.workspace();
-    let mut c = DMatrix::zeros(n, n);
+    let mut c = DMatrix::from_element(n, n, f64::NAN);
     model.coriolis_matrix(&mut ws, q, v, &mut c).unwrap();
     c
 }
@@ -180,6 +182,7 @@ proptest! {
         let model = random_tree(seed, n);
         let [q, ..] = random_state(seed, n);
         let m = mass(&model, &q);
+        prop_assert!(m.iter().all(|x| x.is_finite()), "an entry of M was not written: {m}");
         prop_assert_eq!(&m, &m.transpose());
         prop_assert!(m.clone().cholesky().is_some(), "Cholesky failed: {m}");
         prop_assert!(eigen_bounds(&m).min > 0.0);
@@ -213,6 +216,7 @@ proptest! {
         let [q, v, ..] = random_state(seed, n);
         let md = mass_dot(&model, &q, &v);
         let c = coriolis(&model, &q, &v);
+        prop_assert!(c.iter().all(|x| x.is_finite()), "an entry of C was not written: {c}");
         let residual = &md - (&c + c.transpose());
         let scale = 1f64.max(max_abs(&md)).max(max_abs(&c));
         prop_assert!(max_abs(&residual) <= 1e-12 * scale,

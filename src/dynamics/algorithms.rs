@@ -204,7 +204,11 @@ pub fn crba<T: Scalar>(
         *ic = j.inertia;
         *x = j.transform(qi);
     }
-    mass.fill(T::zero());
+    // Every entry is written: the structural zeros here, the rest below.
+    for &(i, k) in &model.unrelated {
+        mass[(i, k)] = T::zero();
+        mass[(k, i)] = T::zero();
+    }
     let n = model.joints.len();
     for i in (0..n).rev() {
         let j = &model.joints[i];

@@ -238,6 +238,9 @@ pub struct TreeModel<T = f64> {
     pub(crate) name: String,
     pub(crate) joints: Vec<Joint<T>>,
     pub(crate) gravity: Vector3<T>,
+    /// The pairs (i, k), k < i, of bodies neither of which is an ancestor of the other: the
+    /// structural zeros of M, which the CRBA writes instead of clearing the whole matrix.
+    pub(crate) unrelated: Vec<(usize, usize)>,
 }
 
 impl<T: Scalar> TreeModel<T> {
@@ -276,6 +279,7 @@ impl TreeModel<f64> {
             name: self.name.clone(),
             joints: self.joints.iter().map(Joint::cast).collect(),
             gravity: self.gravity.cast(),
+            unrelated: self.unrelated.clone(),
         }
     }
 }
@@ -599,10 +603,22 @@ impl TreeBuilder {
                 what: "gravity",
             });
         }
+        let n = self.joints.len();
+        let mut unrelated = Vec::new();
+        for i in 0..n {
+            let mut ancestor = vec![false; n];
+            let mut k = i;
+            while let Some(p) = self.joints[k].parent {
+                ancestor[p] = true;
+                k = p;
+            }
+            unrelated.extend((0..i).filter(|&k| !ancestor[k]).map(|k| (i, k)));
+        }
         Ok(TreeModel {
             name: self.name,
             joints: self.joints,
             gravity: self.gravity,
+            unrelated,
         })
     }
 }
