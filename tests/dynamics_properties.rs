@@ -173,7 +173,7 @@ fn tree_strategy() -> impl Strategy<Value = (u64, usize)> {
 }
 
 proptest! {
-    #![proptest_config(config(96))]
+    #![proptest_config(config(256))]
 
     /// obligation: M.spd — M(q) is symmetric (both triangles written from one value) and
     /// positive definite (Cholesky succeeds; smallest eigenvalue > 0).
@@ -262,6 +262,33 @@ proptest! {
             prop_assert!((cxx[k] - (h[k] - g[k])).abs() <= 1e-12 * scale,
                 "C(q,v)v − h at {k}: {:e}", cxx[k] - (h[k] - g[k]));
         }
+    }
+
+    /// obligation: M.christoffel — C is built from the Christoffel symbols of M:
+    /// C_ij = Σ_k Γ_ijk v_k, Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with each ∂M/∂q_k
+    /// exact by dual numbers (CRBA at q + ε e_k). Tolerance 1e-12 · max(1, max|C|, max|∂M|·|v|).
+    #[test]
+    fn coriolis_equals_christoffel_symbols_of_mass_matrix((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let dm: Vec<DMatrix<f64>> = (0..n)
+            .map(|k| {
+                let mut e = vec![0.0; n];
+                e[k] = 1.0;
+                mass_dot(&model, &q, &e)
+            })
+            .collect();
+        let expected = DMatrix::from_fn(n, n, |i, j| {
+            (0..n)
+                .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * v[k])
+                .sum::<f64>()
+        });
+        let c = coriolis(&model, &q, &v);
+        let dm_max = dm.iter().map(max_abs).fold(0.0, f64::max);
+        let v_max = v.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let scale = 1f64.max(max_abs(&c)).max(dm_max * v_max * n as f64);
+        prop_assert!((&c - &expected).amax() <= 1e-12 * scale,
+            "max |C − Σ Γ v| = {:e}, scale {scale}", (&c - &expected).amax());
     }
 
     /// The fused pass equals M a_r + C v_r + g from the matrices (tolerance
