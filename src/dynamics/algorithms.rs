@@ -363,6 +363,7 @@ pub fn aba<T: Scalar>(
     for i in (0..n).rev() {
         let j = &model.joints[i];
         let u = ws.ia[i].mul_motion(&j.motion(T::one()));
+        // obligation: M.spd (D_i = S_iᵀ IA_i S_i > 0 when M is positive definite)
         let inv_d = T::one() / j.project(&u);
         let ui = tau[i] - j.project(&ws.f[i]);
         ws.u[i] = u;

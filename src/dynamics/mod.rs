@@ -258,6 +258,8 @@ pub struct EigenBounds {
 /// # Panics
 /// If `m` is not square.
 pub fn eigen_bounds(m: &DMatrix<f64>) -> EigenBounds {
+    // obligation: M.eigen-bounds (the extreme eigenvalues of the symmetric M bound its
+    // quadratic form)
     let sym = (m + m.transpose()) * 0.5;
     let e = SymmetricEigen::new(sym).eigenvalues;
     EigenBounds {
