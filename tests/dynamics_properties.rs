@@ -291,7 +291,8 @@ proptest! {
             "max |C − Σ Γ v| = {:e}, scale {scale}", (&c - &expected).amax());
     }
 
-    /// The fused pass equals M a_r + C v_r + g from the matrices (tolerance
+    /// obligation: M.christoffel (its consequence C(q, v) v_r = B(v, v_r), the polarization
+    /// the fused pass computes) — the fused pass equals M a_r + C v_r + g from the matrices (tolerance
     /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
     /// symmetrized products ½(x + x) are exact in floating point).
     #[test]

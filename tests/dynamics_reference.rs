@@ -54,9 +54,11 @@ fn reference_files() -> Vec<PathBuf> {
     files
 }
 
-/// Joint names in order, M (obligation: M.spd is checked on random trees; here M's values),
-/// the Christoffel C (obligation: M.christoffel, M.passivity — Pinocchio's C has Ṁ = C + Cᵀ),
-/// g, RNEA and the fused passivity torque, on every sample of every reference file.
+/// Joint names in order, then M, the Coriolis matrix, g, the RNEA and the fused passivity
+/// torque on every sample of every reference file. Pinocchio's `computeCoriolisMatrix` is the
+/// Christoffel-consistent C with Ṁ = C + Cᵀ, so matching it checks obligations M.christoffel and
+/// M.passivity on the reference robots (its `passivity_residual` records Ṁ − C − Cᵀ ≈ 1e-10
+/// by central differences).
 #[test]
 fn every_reference_file_matches_pinocchio() {
     let files = reference_files();
