@@ -6,6 +6,7 @@
 //! Tolerances are written next to each check, relative to the size of the numbers compared
 //! (`scale` below is max(1, the largest magnitude among the quantities involved)).
 
+use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
 use ava_control::dynamics::{
     JointKind, JointSpec, TreeBuilder, TreeModel, algorithms, eigen_bounds, spatial::Transform,
 };
@@ -168,6 +169,64 @@ fn scale_of(xs: &[&[f64]]) -> f64 {
         .fold(1.0_f64, |acc, x| acc.max(x.abs()))
 }
 
+/// Body placements in the base frame, computed here from the public joint data (independent of
+/// the algorithms' recursions): ⁰X_i = ⁰X_λ(i) ∘ X_placement,i ∘ X_J(q_i).
+fn world_placements<T: Scalar>(model: &TreeModel<T>, q: &[T]) -> Vec<Transform<T>> {
+    let mut out: Vec<Transform<T>> = Vec::with_capacity(q.len());
+    for (j, &qi) in model.joints().iter().zip(q) {
+        let joint = match j.kind() {
+            JointKind::Revolute => {
+                Transform::new(rotation_axis_angle(&j.axis(), qi), Vector3::zeros())
+            }
+            JointKind::Prismatic => Transform::from_translation(j.axis() * qi),
+        };
+        let local = j.placement().compose(&joint);
+        out.push(match j.parent() {
+            Some(p) => out[p].compose(&local),
+            None => local,
+        });
+    }
+    out
+}
+
+/// Potential energy U(q) = −Σ m_i g·c_i (c_i the centre of mass in the base frame).
+fn potential_energy<T: Scalar>(model: &TreeModel<T>, q: &[T]) -> T {
+    let g = model.gravity_vector();
+    world_placements(model, q)
+        .iter()
+        .zip(model.joints())
+        .map(|(x, j)| {
+            let i = j.inertia();
+            // m c = h, in the base frame: R h + m p.
+            -g.dot(&(x.rotation * i.first_moment + x.translation * i.mass))
+        })
+        .fold(T::zero(), |a, b| a + b)
+}
+
+/// Kinetic energy ½ Σ v_iᵀ I_i v_i with the body velocities computed here in the base frame:
+/// the twist of body i is the sum over its ancestors k (and itself) of ⁰X_k S_k q̇_k.
+fn kinetic_energy(model: &TreeModel, q: &[f64], v: &[f64]) -> f64 {
+    let x = world_placements(model, q);
+    let joints = model.joints();
+    let mut twist: Vec<Motion<f64>> = Vec::with_capacity(q.len());
+    let mut energy = 0.0;
+    for (i, j) in joints.iter().enumerate() {
+        let s = match j.kind() {
+            JointKind::Revolute => Motion::new(Vector3::zeros(), j.axis() * v[i]),
+            JointKind::Prismatic => Motion::new(j.axis() * v[i], Vector3::zeros()),
+        };
+        let own = x[i].act_motion(&s);
+        let t = match j.parent() {
+            Some(p) => twist[p] + own,
+            None => own,
+        };
+        twist.push(t);
+        let body = x[i].inv_act_motion(&t);
+        energy += 0.5 * body.dot(&j.inertia().mul_motion(&body));
+    }
+    energy
+}
+
 fn tree_strategy() -> impl Strategy<Value = (u64, usize)> {
     (any::<u64>(), 1usize..=12)
 }
@@ -186,6 +245,42 @@ proptest! {
         prop_assert_eq!(&m, &m.transpose());
         prop_assert!(m.clone().cholesky().is_some(), "Cholesky failed: {m}");
         prop_assert!(eigen_bounds(&m).min > 0.0);
+    }
+
+    /// M is the kinetic-energy matrix: ½ q̇ᵀ M q̇ = ½ Σ v_iᵀ I_i v_i, with the body velocities
+    /// computed independently in the test. Tolerance 1e-12 · max(1, T).
+    #[test]
+    fn mass_matrix_gives_kinetic_energy((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let m = mass(&model, &q);
+        let vv = nalgebra::DVector::from_column_slice(&v);
+        let quad = 0.5 * (vv.transpose() * &m * &vv)[(0, 0)];
+        let energy = kinetic_energy(&model, &q, &v);
+        prop_assert!((quad - energy).abs() <= 1e-12 * energy.abs().max(1.0),
+            "½ q̇ᵀMq̇ = {quad}, Σ ½ vᵀIv = {energy}");
+    }
+
+    /// g(q) = ∂U/∂q, the potential energy U computed independently in the test and
+    /// differentiated exactly by dual numbers. Tolerance 1e-12 · max(1, |g|).
+    #[test]
+    fn gravity_is_gradient_of_potential_energy((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, ..] = random_state(seed, n);
+        let mut ws = model.workspace();
+        let mut g = vec![0.0; n];
+        model.gravity(&mut ws, &q, &mut g).unwrap();
+        let dual = model.cast::<Dual64>();
+        let scale = scale_of(&[&g]);
+        for (k, &gk) in g.iter().enumerate() {
+            let qd: Vec<Dual64> = q
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| Dual64::new(x, if i == k { 1.0 } else { 0.0 }))
+                .collect();
+            let du = potential_energy(&dual, &qd).eps;
+            prop_assert!((gk - du).abs() <= 1e-12 * scale, "joint {k}: g = {gk}, ∂U = {du}");
+        }
     }
 
     /// obligation: M.eigen-bounds — λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
