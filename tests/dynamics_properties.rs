@@ -458,3 +458,48 @@ fn dual_mass_derivative_agrees_with_central_difference() {
         );
     }
 }
+
+/// Every algorithm runs over dual numbers (the scalar is generic) and its real part equals the
+/// `f64` result (tolerance 1e-14 · max(1, |x|): only the rounding of sin/cos may differ).
+#[test]
+fn algorithms_run_over_dual_numbers() {
+    for (seed, n) in [(3u64, 5usize), (11, 12)] {
+        let model = random_tree(seed, n);
+        let dual = model.cast::<Dual64>();
+        let [q, v, x, y] = random_state(seed, n);
+        let d = |z: &[f64]| -> Vec<Dual64> { z.iter().map(|&a| Dual64::new(a, 1.0)).collect() };
+        let (qd, vd, xd, yd) = (d(&q), d(&v), d(&x), d(&y));
+        let mut ws = model.new_workspace();
+        let mut dws = dual.new_workspace();
+        let close = |what: &str, a: &[f64], b: &[Dual64]| {
+            for (k, (p, r)) in a.iter().zip(b).enumerate() {
+                assert!(
+                    (p - r.re).abs() <= 1e-14 * p.abs().max(1.0),
+                    "{what}[{k}]: {p} vs {}",
+                    r.re
+                );
+            }
+        };
+        let (mut out, mut dout) = (vec![0.0; n], vec![Dual64::from(0.0); n]);
+        algorithms::passivity_torque(&model, &mut ws, &q, &v, &x, &y, &mut out);
+        algorithms::passivity_torque(&dual, &mut dws, &qd, &vd, &xd, &yd, &mut dout);
+        close("passivity_torque", &out, &dout);
+        algorithms::rnea(&model, &mut ws, &q, &v, &y, &mut out);
+        algorithms::rnea(&dual, &mut dws, &qd, &vd, &yd, &mut dout);
+        close("rnea", &out, &dout);
+        algorithms::gravity(&model, &mut ws, &q, &mut out);
+        algorithms::gravity(&dual, &mut dws, &qd, &mut dout);
+        close("gravity", &out, &dout);
+        algorithms::aba(&model, &mut ws, &q, &v, &y, &mut out);
+        algorithms::aba(&dual, &mut dws, &qd, &vd, &yd, &mut dout);
+        close("aba", &out, &dout);
+        let mut m = DMatrix::zeros(n, n);
+        let mut dm = DMatrix::from_element(n, n, Dual64::from(0.0));
+        algorithms::crba(&model, &mut ws, &q, &mut m);
+        algorithms::crba(&dual, &mut dws, &qd, &mut dm);
+        close("crba", m.as_slice(), dm.as_slice());
+        algorithms::coriolis_matrix(&model, &mut ws, &q, &v, &mut m);
+        algorithms::coriolis_matrix(&dual, &mut dws, &qd, &vd, &mut dm);
+        close("coriolis", m.as_slice(), dm.as_slice());
+    }
+}
