@@ -346,3 +346,66 @@ fn accepted_features_load_as_documented() {
     assert!((body.mass - 1.0).abs() < 1e-15);
     assert!((body.com().unwrap().z - 0.3).abs() < 1e-15);
 }
+
+/// No input makes the loader panic: the Panda URDF with random cuts, duplications and
+/// replacements (of numbers by `nan`/`-1`/`inf`, of attribute values, of tags) either loads or
+/// gives a typed error. Seeded; 300 mutated texts.
+#[test]
+fn mutated_urdf_never_panics() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/reference/panda.urdf"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut state = 0x1234_5678_9ABC_DEF0u64;
+    let mut next = |n: usize| -> usize {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    let replacements = [
+        "nan",
+        "-1",
+        "inf",
+        "0 0 0",
+        "floating",
+        "planar",
+        "",
+        "<",
+        "\"",
+        "panda_link0",
+    ];
+    let (mut loaded, mut refused) = (0, 0);
+    for _ in 0..300 {
+        let mut t = text.clone().into_bytes();
+        for _ in 0..1 + next(3) {
+            let at = next(t.len());
+            let len = 1 + next(40).min(t.len() - at - 1);
+            match next(3) {
+                0 => {
+                    t.drain(at..at + len);
+                }
+                1 => {
+                    let copy: Vec<u8> = t[at..at + len].to_vec();
+                    let to = next(t.len());
+                    t.splice(to..to, copy);
+                }
+                _ => {
+                    let r = replacements[next(replacements.len())].as_bytes();
+                    t.splice(at..at + len.min(8), r.iter().copied());
+                }
+            }
+        }
+        let mutated = String::from_utf8_lossy(&t).into_owned();
+        match std::panic::catch_unwind(|| TreeModel::from_urdf_str(&mutated)) {
+            Ok(Ok(_)) => loaded += 1,
+            Ok(Err(_)) => refused += 1,
+            Err(_) => panic!("the loader panicked on:\n{mutated}"),
+        }
+    }
+    assert!(
+        refused > 0 && loaded + refused == 300,
+        "{loaded} loaded, {refused} refused"
+    );
+}
