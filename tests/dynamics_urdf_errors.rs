@@ -342,9 +342,25 @@ fn accepted_features_load_as_documented() {
     assert!((slide.placement().translation.z - 0.4).abs() < 1e-15);
     // The body of `spin` is the massless `empty` plus l1 (mass 1, com 0.1 above its origin,
     // which is 0.2 above the spin frame).
+    // No <limit>: every limit absent.
+    assert_eq!(
+        model.joints()[2].limits(),
+        &ava_control::dynamics::JointLimits::default()
+    );
     let body = spin.inertia();
     assert!((body.mass - 1.0).abs() < 1e-15);
     assert!((body.com().unwrap().z - 0.3).abs() < 1e-15);
+
+    // The Panda's limits as written in its URDF.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/reference/panda.urdf"
+    );
+    let panda = TreeModel::from_urdf_file(path).unwrap();
+    let l = panda.joints()[0].limits();
+    assert_eq!(l.position, Some((-2.8973, 2.8973)));
+    assert_eq!(l.velocity, Some(2.175));
+    assert_eq!(l.effort, Some(87.0));
 }
 
 /// No input makes the loader panic: the Panda URDF with random cuts, duplications and

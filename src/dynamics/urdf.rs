@@ -13,9 +13,9 @@
 //! - Axes are normalized (a zero axis is an error); `<origin rpy>` is `R = Rz(y) Ry(p) Rx(r)`;
 //!   the inertia tensor is given about the centre of mass in the `<inertial><origin>` frame.
 //! - A link without `<inertial>` is massless.
-//! - Limits: `(lower, upper)` when `lower < upper` for revolute and prismatic joints (none for
-//!   continuous ones); velocity and effort when positive. urdf-rs reads an absent `<limit>` as
-//!   zeros, so a zero value is read as "absent".
+//! - Limits: `(lower, upper)` when finite with `lower < upper` for revolute and prismatic joints
+//!   (none for continuous ones); velocity and effort when positive and finite. urdf-rs reads an
+//!   absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as "absent".
 
 use super::spatial::{Inertia, Transform, rotation_rpy};
 use super::tree::{JointKind, JointLimits, JointSpec, ModelError, TreeBuilder, TreeModel};
@@ -199,9 +199,10 @@ impl TreeModel<f64> {
     /// - Axes are normalized (a zero axis is an error); `<origin rpy>` is `R = Rz(y) Ry(p) Rx(r)`;
     ///   the inertia tensor is given about the centre of mass in the `<inertial><origin>` frame.
     /// - A link without `<inertial>` is massless.
-    /// - Limits: `(lower, upper)` when `lower < upper` for revolute and prismatic joints (none for
-    ///   continuous ones); velocity and effort when positive. urdf-rs reads an absent `<limit>` as
-    ///   zeros, so a zero value is read as "absent".
+    /// - Limits: `(lower, upper)` when finite with `lower < upper` for revolute and prismatic
+    ///   joints (none for continuous ones); velocity and effort when positive and finite. urdf-rs
+    ///   reads an absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as
+    ///   "absent".
     ///
     /// # Errors
     /// [`UrdfError`] naming the joint or link: parse error, unsupported joint type, missing
@@ -506,11 +507,15 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<TreeModel<f64>, UrdfError> {
                 _ => JointKind::Revolute,
             };
             let l = &joint.limit;
+            // Absent limits: zeros (URDF < 1.2, as urdf-rs reads them) or infinities (1.2).
             let limits = JointLimits {
-                position: (joint.joint_type != J::Continuous && l.lower < l.upper)
-                    .then_some((l.lower, l.upper)),
-                velocity: (l.velocity > 0.0).then_some(l.velocity),
-                effort: (l.effort > 0.0).then_some(l.effort),
+                position: (joint.joint_type != J::Continuous
+                    && l.lower < l.upper
+                    && l.lower.is_finite()
+                    && l.upper.is_finite())
+                .then_some((l.lower, l.upper)),
+                velocity: (l.velocity > 0.0 && l.velocity.is_finite()).then_some(l.velocity),
+                effort: (l.effort > 0.0 && l.effort.is_finite()).then_some(l.effort),
             };
             let mut spec = JointSpec::new(joint.name.clone(), kind, body);
             spec.axis = Vector3::from(joint.axis.xyz.0);
