@@ -6,6 +6,7 @@
 //! Tolerances are written next to each check, relative to the size of the numbers compared
 //! (`scale` below is max(1, the largest magnitude among the quantities involved)).
 
+use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
 use ava_control::dynamics::{
     JointKind, JointSpec, TreeBuilder, TreeModel, algorithms, eigen_bounds, spatial::Transform,
 };
@@ -125,18 +126,20 @@ fn config(cases: u32) -> Config {
     }
 }
 
+/// M(q), into a matrix first filled with NaN, so that an entry the CRBA fails to write shows.
 fn mass(model: &TreeModel, q: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let mut ws = model.workspace();
-    let mut m = DMatrix::zeros(n, n);
+    let mut m = DMatrix::from_element(n, n, f64::NAN);
     model.mass_matrix(&mut ws, q, &mut m).unwrap();
     m
 }
 
+/// C(q, v), into a matrix first filled with NaN (every entry must be written).
 fn coriolis(model: &TreeModel, q: &[f64], v: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let mut ws = model.workspace();
-    let mut c = DMatrix::zeros(n, n);
+    let mut c = DMatrix::from_element(n, n, f64::NAN);
     model.coriolis_matrix(&mut ws, q, v, &mut c).unwrap();
     c
 }
@@ -166,12 +169,70 @@ fn scale_of(xs: &[&[f64]]) -> f64 {
         .fold(1.0_f64, |acc, x| acc.max(x.abs()))
 }
 
+/// Body placements in the base frame, computed here from the public joint data (independent of
+/// the algorithms' recursions): ⁰X_i = ⁰X_λ(i) ∘ X_placement,i ∘ X_J(q_i).
+fn world_placements<T: Scalar>(model: &TreeModel<T>, q: &[T]) -> Vec<Transform<T>> {
+    let mut out: Vec<Transform<T>> = Vec::with_capacity(q.len());
+    for (j, &qi) in model.joints().iter().zip(q) {
+        let joint = match j.kind() {
+            JointKind::Revolute => {
+                Transform::new(rotation_axis_angle(&j.axis(), qi), Vector3::zeros())
+            }
+            JointKind::Prismatic => Transform::from_translation(j.axis() * qi),
+        };
+        let local = j.placement().compose(&joint);
+        out.push(match j.parent() {
+            Some(p) => out[p].compose(&local),
+            None => local,
+        });
+    }
+    out
+}
+
+/// Potential energy U(q) = −Σ m_i g·c_i (c_i the centre of mass in the base frame).
+fn potential_energy<T: Scalar>(model: &TreeModel<T>, q: &[T]) -> T {
+    let g = model.gravity_vector();
+    world_placements(model, q)
+        .iter()
+        .zip(model.joints())
+        .map(|(x, j)| {
+            let i = j.inertia();
+            // m c = h, in the base frame: R h + m p.
+            -g.dot(&(x.rotation * i.first_moment + x.translation * i.mass))
+        })
+        .fold(T::zero(), |a, b| a + b)
+}
+
+/// Kinetic energy ½ Σ v_iᵀ I_i v_i with the body velocities computed here in the base frame:
+/// the twist of body i is the sum over its ancestors k (and itself) of ⁰X_k S_k q̇_k.
+fn kinetic_energy(model: &TreeModel, q: &[f64], v: &[f64]) -> f64 {
+    let x = world_placements(model, q);
+    let joints = model.joints();
+    let mut twist: Vec<Motion<f64>> = Vec::with_capacity(q.len());
+    let mut energy = 0.0;
+    for (i, j) in joints.iter().enumerate() {
+        let s = match j.kind() {
+            JointKind::Revolute => Motion::new(Vector3::zeros(), j.axis() * v[i]),
+            JointKind::Prismatic => Motion::new(j.axis() * v[i], Vector3::zeros()),
+        };
+        let own = x[i].act_motion(&s);
+        let t = match j.parent() {
+            Some(p) => twist[p] + own,
+            None => own,
+        };
+        twist.push(t);
+        let body = x[i].inv_act_motion(&t);
+        energy += 0.5 * body.dot(&j.inertia().mul_motion(&body));
+    }
+    energy
+}
+
 fn tree_strategy() -> impl Strategy<Value = (u64, usize)> {
     (any::<u64>(), 1usize..=12)
 }
 
 proptest! {
-    #![proptest_config(config(96))]
+    #![proptest_config(config(256))]
 
     /// obligation: M.spd — M(q) is symmetric (both triangles written from one value) and
     /// positive definite (Cholesky succeeds; smallest eigenvalue > 0).
@@ -180,9 +241,46 @@ proptest! {
         let model = random_tree(seed, n);
         let [q, ..] = random_state(seed, n);
         let m = mass(&model, &q);
+        prop_assert!(m.iter().all(|x| x.is_finite()), "an entry of M was not written: {m}");
         prop_assert_eq!(&m, &m.transpose());
         prop_assert!(m.clone().cholesky().is_some(), "Cholesky failed: {m}");
         prop_assert!(eigen_bounds(&m).min > 0.0);
+    }
+
+    /// M is the kinetic-energy matrix: ½ q̇ᵀ M q̇ = ½ Σ v_iᵀ I_i v_i, with the body velocities
+    /// computed independently in the test. Tolerance 1e-12 · max(1, T).
+    #[test]
+    fn mass_matrix_gives_kinetic_energy((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let m = mass(&model, &q);
+        let vv = nalgebra::DVector::from_column_slice(&v);
+        let quad = 0.5 * (vv.transpose() * &m * &vv)[(0, 0)];
+        let energy = kinetic_energy(&model, &q, &v);
+        prop_assert!((quad - energy).abs() <= 1e-12 * energy.abs().max(1.0),
+            "½ q̇ᵀMq̇ = {quad}, Σ ½ vᵀIv = {energy}");
+    }
+
+    /// g(q) = ∂U/∂q, the potential energy U computed independently in the test and
+    /// differentiated exactly by dual numbers. Tolerance 1e-12 · max(1, |g|).
+    #[test]
+    fn gravity_is_gradient_of_potential_energy((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, ..] = random_state(seed, n);
+        let mut ws = model.workspace();
+        let mut g = vec![0.0; n];
+        model.gravity(&mut ws, &q, &mut g).unwrap();
+        let dual = model.cast::<Dual64>();
+        let scale = scale_of(&[&g]);
+        for (k, &gk) in g.iter().enumerate() {
+            let qd: Vec<Dual64> = q
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| Dual64::new(x, if i == k { 1.0 } else { 0.0 }))
+                .collect();
+            let du = potential_energy(&dual, &qd).eps;
+            prop_assert!((gk - du).abs() <= 1e-12 * scale, "joint {k}: g = {gk}, ∂U = {du}");
+        }
     }
 
     /// obligation: M.eigen-bounds — λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
@@ -213,6 +311,7 @@ proptest! {
         let [q, v, ..] = random_state(seed, n);
         let md = mass_dot(&model, &q, &v);
         let c = coriolis(&model, &q, &v);
+        prop_assert!(c.iter().all(|x| x.is_finite()), "an entry of C was not written: {c}");
         let residual = &md - (&c + c.transpose());
         let scale = 1f64.max(max_abs(&md)).max(max_abs(&c));
         prop_assert!(max_abs(&residual) <= 1e-12 * scale,
@@ -260,7 +359,35 @@ proptest! {
         }
     }
 
-    /// The fused pass equals M a_r + C v_r + g from the matrices (tolerance
+    /// obligation: M.christoffel — C is built from the Christoffel symbols of M:
+    /// C_ij = Σ_k Γ_ijk v_k, Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with each ∂M/∂q_k
+    /// exact by dual numbers (CRBA at q + ε e_k). Tolerance 1e-12 · max(1, max|C|, max|∂M|·|v|).
+    #[test]
+    fn coriolis_equals_christoffel_symbols_of_mass_matrix((seed, n) in tree_strategy()) {
+        let model = random_tree(seed, n);
+        let [q, v, ..] = random_state(seed, n);
+        let dm: Vec<DMatrix<f64>> = (0..n)
+            .map(|k| {
+                let mut e = vec![0.0; n];
+                e[k] = 1.0;
+                mass_dot(&model, &q, &e)
+            })
+            .collect();
+        let expected = DMatrix::from_fn(n, n, |i, j| {
+            (0..n)
+                .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * v[k])
+                .sum::<f64>()
+        });
+        let c = coriolis(&model, &q, &v);
+        let dm_max = dm.iter().map(max_abs).fold(0.0, f64::max);
+        let v_max = v.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let scale = 1f64.max(max_abs(&c)).max(dm_max * v_max * n as f64);
+        prop_assert!((&c - &expected).amax() <= 1e-12 * scale,
+            "max |C − Σ Γ v| = {:e}, scale {scale}", (&c - &expected).amax());
+    }
+
+    /// obligation: M.christoffel (its consequence C(q, v) v_r = B(v, v_r), the polarization
+    /// the fused pass computes) — the fused pass equals M a_r + C v_r + g from the matrices (tolerance
     /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
     /// symmetrized products ½(x + x) are exact in floating point).
     #[test]
@@ -329,5 +456,50 @@ fn dual_mass_derivative_agrees_with_central_difference() {
             "seed {seed}: |fd − dual| = {:e}",
             (&fd - &md).amax()
         );
+    }
+}
+
+/// Every algorithm runs over dual numbers (the scalar is generic) and its real part equals the
+/// `f64` result (tolerance 1e-14 · max(1, |x|): only the rounding of sin/cos may differ).
+#[test]
+fn algorithms_run_over_dual_numbers() {
+    for (seed, n) in [(3u64, 5usize), (11, 12)] {
+        let model = random_tree(seed, n);
+        let dual = model.cast::<Dual64>();
+        let [q, v, x, y] = random_state(seed, n);
+        let d = |z: &[f64]| -> Vec<Dual64> { z.iter().map(|&a| Dual64::new(a, 1.0)).collect() };
+        let (qd, vd, xd, yd) = (d(&q), d(&v), d(&x), d(&y));
+        let mut ws = model.new_workspace();
+        let mut dws = dual.new_workspace();
+        let close = |what: &str, a: &[f64], b: &[Dual64]| {
+            for (k, (p, r)) in a.iter().zip(b).enumerate() {
+                assert!(
+                    (p - r.re).abs() <= 1e-14 * p.abs().max(1.0),
+                    "{what}[{k}]: {p} vs {}",
+                    r.re
+                );
+            }
+        };
+        let (mut out, mut dout) = (vec![0.0; n], vec![Dual64::from(0.0); n]);
+        algorithms::passivity_torque(&model, &mut ws, &q, &v, &x, &y, &mut out);
+        algorithms::passivity_torque(&dual, &mut dws, &qd, &vd, &xd, &yd, &mut dout);
+        close("passivity_torque", &out, &dout);
+        algorithms::rnea(&model, &mut ws, &q, &v, &y, &mut out);
+        algorithms::rnea(&dual, &mut dws, &qd, &vd, &yd, &mut dout);
+        close("rnea", &out, &dout);
+        algorithms::gravity(&model, &mut ws, &q, &mut out);
+        algorithms::gravity(&dual, &mut dws, &qd, &mut dout);
+        close("gravity", &out, &dout);
+        algorithms::aba(&model, &mut ws, &q, &v, &y, &mut out);
+        algorithms::aba(&dual, &mut dws, &qd, &vd, &yd, &mut dout);
+        close("aba", &out, &dout);
+        let mut m = DMatrix::zeros(n, n);
+        let mut dm = DMatrix::from_element(n, n, Dual64::from(0.0));
+        algorithms::crba(&model, &mut ws, &q, &mut m);
+        algorithms::crba(&dual, &mut dws, &qd, &mut dm);
+        close("crba", m.as_slice(), dm.as_slice());
+        algorithms::coriolis_matrix(&model, &mut ws, &q, &v, &mut m);
+        algorithms::coriolis_matrix(&dual, &mut dws, &qd, &vd, &mut dm);
+        close("coriolis", m.as_slice(), dm.as_slice());
     }
 }
