@@ -1,36 +1,45 @@
 //! No dynamics call allocates: a counting global allocator records the allocations made by
 //! each algorithm on the Panda model (9 joints, a tree) after one warm-up call.
 //!
-//! One test function only, so that no other test thread allocates while we count.
+//! The counters are per thread: the test harness's own threads allocate while we count (a
+//! global counter made this test flaky), and only this thread's allocations are the calls'.
 
 use ava_control::dynamics::{TreeModel, algorithms};
 use ava_control::model::RobotModel;
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::cell::Cell;
 
 struct Counting;
 
-static CALLS: AtomicUsize = AtomicUsize::new(0);
-static BYTES: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static CALLS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
+}
+
+fn record(bytes: usize) {
+    CALLS.with(|c| c.set(c.get() + 1));
+    BYTES.with(|b| b.set(b.get() + bytes));
+}
+
+fn counts() -> (usize, usize) {
+    (CALLS.with(Cell::get), BYTES.with(Cell::get))
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        CALLS.fetch_add(1, Relaxed);
-        BYTES.fetch_add(layout.size(), Relaxed);
+        record(layout.size());
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        CALLS.fetch_add(1, Relaxed);
-        BYTES.fetch_add(layout.size(), Relaxed);
+        record(layout.size());
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        CALLS.fetch_add(1, Relaxed);
-        BYTES.fetch_add(new_size, Relaxed);
+        record(new_size);
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -41,11 +50,12 @@ static ALLOCATOR: Counting = Counting;
 /// Calls `f` once to warm up, then counts the allocations of ten more calls.
 fn allocations(mut f: impl FnMut()) -> (usize, usize) {
     f();
-    let (c0, b0) = (CALLS.load(Relaxed), BYTES.load(Relaxed));
+    let (c0, b0) = counts();
     for _ in 0..10 {
         f();
     }
-    (CALLS.load(Relaxed) - c0, BYTES.load(Relaxed) - b0)
+    let (c1, b1) = counts();
+    (c1 - c0, b1 - b0)
 }
 
 #[test]
