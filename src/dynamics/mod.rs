@@ -130,98 +130,11 @@ impl RobotModel for TreeModel<f64> {
         algorithms::passivity_torque(self, ws, q, v, v_r, a_r, torque);
     }
 
-    // The checked entry points, as the trait's defaults plus a check that the workspace is
-    // one made for a model of this size (a foreign one would make a kernel panic).
-
-    /// M(q), checked; see [`RobotModel::mass_matrix`].
-    ///
-    /// # Errors
-    /// [`StateError`] for a wrongly sized or non-finite `q`, a `mass` that is not `dof × dof`,
-    /// or a workspace made for another number of joints (`Input::Output`).
-    fn mass_matrix(
-        &self,
-        ws: &mut TreeWorkspace<f64>,
-        q: &[f64],
-        mass: &mut DMatrix<f64>,
-    ) -> Result<(), StateError> {
-        let n = self.dof();
-        check_workspace(ws, n)?;
-        check_vector(Input::Position, q, n)?;
-        check_square(mass, n)?;
-        self.do_mass_matrix(ws, q, mass);
-        Ok(())
+    /// The workspace must be one made for a model of this size: a foreign one would make a
+    /// kernel panic. The trait's checked entry points call this first.
+    fn check_workspace(&self, ws: &TreeWorkspace<f64>) -> Result<(), StateError> {
+        check_length(Input::Output, ws.dof(), self.dof())
     }
-
-    /// C(q, v), checked; see [`RobotModel::coriolis_matrix`].
-    ///
-    /// # Errors
-    /// [`StateError`] for wrongly sized or non-finite `q`, `v`, a `coriolis` that is not
-    /// `dof × dof`, or a workspace made for another number of joints.
-    fn coriolis_matrix(
-        &self,
-        ws: &mut TreeWorkspace<f64>,
-        q: &[f64],
-        v: &[f64],
-        coriolis: &mut DMatrix<f64>,
-    ) -> Result<(), StateError> {
-        let n = self.dof();
-        check_workspace(ws, n)?;
-        check_vector(Input::Position, q, n)?;
-        check_vector(Input::Velocity, v, n)?;
-        check_square(coriolis, n)?;
-        self.do_coriolis_matrix(ws, q, v, coriolis);
-        Ok(())
-    }
-
-    /// g(q), checked; see [`RobotModel::gravity`].
-    ///
-    /// # Errors
-    /// [`StateError`] for a wrongly sized or non-finite `q`, a `gravity` not of length `dof`,
-    /// or a workspace made for another number of joints.
-    fn gravity(
-        &self,
-        ws: &mut TreeWorkspace<f64>,
-        q: &[f64],
-        gravity: &mut [f64],
-    ) -> Result<(), StateError> {
-        let n = self.dof();
-        check_workspace(ws, n)?;
-        check_vector(Input::Position, q, n)?;
-        check_length(Input::Output, gravity.len(), n)?;
-        self.do_gravity(ws, q, gravity);
-        Ok(())
-    }
-
-    /// M(q) a_r + C(q, v) v_r + g(q) by the fused pass, checked; see
-    /// [`RobotModel::passivity_torque`].
-    ///
-    /// # Errors
-    /// [`StateError`] for a wrongly sized or non-finite input, a `torque` not of length `dof`,
-    /// or a workspace made for another number of joints.
-    fn passivity_torque(
-        &self,
-        ws: &mut TreeWorkspace<f64>,
-        q: &[f64],
-        v: &[f64],
-        v_r: &[f64],
-        a_r: &[f64],
-        torque: &mut [f64],
-    ) -> Result<(), StateError> {
-        let n = self.dof();
-        check_workspace(ws, n)?;
-        check_vector(Input::Position, q, n)?;
-        check_vector(Input::Velocity, v, n)?;
-        check_vector(Input::ReferenceVelocity, v_r, n)?;
-        check_vector(Input::ReferenceAcceleration, a_r, n)?;
-        check_length(Input::Output, torque.len(), n)?;
-        self.do_passivity_torque(ws, q, v, v_r, a_r, torque);
-        Ok(())
-    }
-}
-
-fn check_square(m: &DMatrix<f64>, n: usize) -> Result<(), StateError> {
-    check_length(Input::Output, m.nrows(), n)?;
-    check_length(Input::Output, m.ncols(), n)
 }
 
 impl TreeModel<f64> {
@@ -239,7 +152,7 @@ impl TreeModel<f64> {
         tau: &mut [f64],
     ) -> Result<(), StateError> {
         let n = self.dof();
-        check_workspace(ws, n)?;
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::Acceleration, a, n)?;
@@ -263,7 +176,7 @@ impl TreeModel<f64> {
         a: &mut [f64],
     ) -> Result<(), StateError> {
         let n = self.dof();
-        check_workspace(ws, n)?;
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::Torque, tau, n)?;
@@ -287,11 +200,6 @@ impl TreeModel<f64> {
         self.mass_matrix(ws, q, &mut m)?;
         Ok(eigen_bounds(&m))
     }
-}
-
-/// The workspace is one made for a model of this size (a wrong one would panic in a kernel).
-fn check_workspace(ws: &TreeWorkspace<f64>, n: usize) -> Result<(), StateError> {
-    check_length(Input::Output, ws.dof(), n)
 }
 
 /// The extreme eigenvalues of a symmetric matrix, here the mass matrix:

@@ -124,11 +124,22 @@ pub trait RobotModel {
         *ws.as_mut() = scratch;
     }
 
+    /// Checks that `ws` is usable by this model's kernels (for instance, made for a model of
+    /// the same size). Every checked entry point below calls it first. The default accepts
+    /// every workspace: override it where a foreign workspace would make a kernel panic.
+    ///
+    /// # Errors
+    /// [`StateError`] naming the workspace (`Input::Output`).
+    fn check_workspace(&self, ws: &Self::Workspace) -> Result<(), StateError> {
+        let _ = ws;
+        Ok(())
+    }
+
     /// M(q), checked.
     ///
     /// # Errors
-    /// [`StateError`] if `q` is not of length `dof` with finite entries, or `mass` is not
-    /// `dof × dof`.
+    /// [`StateError`] if the workspace is refused by [`RobotModel::check_workspace`], `q` is not
+    /// of length `dof` with finite entries, or `mass` is not `dof × dof`.
     fn mass_matrix(
         &self,
         ws: &mut Self::Workspace,
@@ -136,6 +147,7 @@ pub trait RobotModel {
         mass: &mut DMatrix<f64>,
     ) -> Result<(), StateError> {
         let n = self.dof();
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_square(mass, n)?;
         self.do_mass_matrix(ws, q, mass);
@@ -145,8 +157,8 @@ pub trait RobotModel {
     /// C(q, v), checked.
     ///
     /// # Errors
-    /// [`StateError`] if `q` or `v` is not of length `dof` with finite entries, or `coriolis` is
-    /// not `dof × dof`.
+    /// [`StateError`] if the workspace is refused, `q` or `v` is not of length `dof` with finite
+    /// entries, or `coriolis` is not `dof × dof`.
     fn coriolis_matrix(
         &self,
         ws: &mut Self::Workspace,
@@ -155,6 +167,7 @@ pub trait RobotModel {
         coriolis: &mut DMatrix<f64>,
     ) -> Result<(), StateError> {
         let n = self.dof();
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_vector(Input::Velocity, v, n)?;
         check_square(coriolis, n)?;
@@ -165,8 +178,8 @@ pub trait RobotModel {
     /// g(q), checked.
     ///
     /// # Errors
-    /// [`StateError`] if `q` is not of length `dof` with finite entries, or `gravity` is not of
-    /// length `dof`.
+    /// [`StateError`] if the workspace is refused, `q` is not of length `dof` with finite
+    /// entries, or `gravity` is not of length `dof`.
     fn gravity(
         &self,
         ws: &mut Self::Workspace,
@@ -174,6 +187,7 @@ pub trait RobotModel {
         gravity: &mut [f64],
     ) -> Result<(), StateError> {
         let n = self.dof();
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_length(Input::Output, gravity.len(), n)?;
         self.do_gravity(ws, q, gravity);
@@ -183,8 +197,8 @@ pub trait RobotModel {
     /// M(q) a_r + C(q, v) v_r + g(q), checked; the model term of the control law (8).
     ///
     /// # Errors
-    /// [`StateError`] if an input is not of length `dof` with finite entries, or `torque` is not
-    /// of length `dof`.
+    /// [`StateError`] if the workspace is refused, an input is not of length `dof` with finite
+    /// entries, or `torque` is not of length `dof`.
     fn passivity_torque(
         &self,
         ws: &mut Self::Workspace,
@@ -195,6 +209,7 @@ pub trait RobotModel {
         torque: &mut [f64],
     ) -> Result<(), StateError> {
         let n = self.dof();
+        self.check_workspace(ws)?;
         check_vector(Input::Position, q, n)?;
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::ReferenceVelocity, v_r, n)?;
