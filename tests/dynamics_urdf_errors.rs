@@ -425,3 +425,23 @@ fn mutated_urdf_never_panics() {
         "{loaded} loaded, {refused} refused"
     );
 }
+
+/// `M.spd`: a moving joint whose child link has no `<inertial>` (and nothing beyond it) moves
+/// no inertia, so M would be singular at every q; it is refused, naming the joint.
+#[test]
+fn massless_moving_joint_is_refused() {
+    let inertia = r#"ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01""#;
+    let err = load(&[
+        link("base"),
+        link_with("arm", "1", inertia),
+        r#"<link name="sensor"/>"#.to_string(),
+        joint("j1", "revolute", "base", "arm", ""),
+        joint("j2", "revolute", "arm", "sensor", ""),
+    ])
+    .unwrap_err();
+    assert_eq!(
+        err,
+        UrdfError::Model(ava_control::dynamics::ModelError::NoInertia { joint: "j2".into() })
+    );
+    assert!(err.to_string().contains("j2"), "{err}");
+}

@@ -13,7 +13,7 @@
 
 use super::spatial::{Force, Inertia, Motion, Scalar, Transform, c};
 use crate::model::MatrixScratch;
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, Matrix3, SymmetricEigen, Vector3};
 use std::fmt;
 
 /// The kind of a one-degree-of-freedom joint.
@@ -399,6 +399,13 @@ pub enum ModelError {
         /// The smallest principal moment.
         min_moment: f64,
     },
+    /// The joint moves no inertia: M(0) has a zero (or negative) diagonal entry there, so M is
+    /// singular and the hypothesis `M.spd` fails (a moving joint whose subtree is massless, or a
+    /// revolute joint whose subtree's inertia about its axis vanishes).
+    NoInertia {
+        /// The joint.
+        joint: String,
+    },
     /// The model has no joint.
     Empty,
 }
@@ -410,6 +417,10 @@ impl fmt::Display for ModelError {
             Self::InvalidParent { joint, parent } => write!(
                 f,
                 "joint `{joint}`: parent body {parent} does not exist (parents come first)"
+            ),
+            Self::NoInertia { joint } => write!(
+                f,
+                "joint `{joint}` moves no inertia: the mass matrix would be singular"
             ),
             Self::ZeroAxis { joint } => write!(f, "joint `{joint}` has a zero axis"),
             Self::NonFinite { joint, what } => {
@@ -614,12 +625,24 @@ impl TreeBuilder {
             }
             unrelated.extend((0..i).filter(|&k| !ancestor[k]).map(|k| (i, k)));
         }
-        Ok(TreeModel {
+        let model = TreeModel {
             name: self.name,
             joints: self.joints,
             gravity: self.gravity,
             unrelated,
-        })
+        };
+        // obligation: M.spd (a joint that moves nothing makes M singular at every q)
+        let mut ws = model.new_workspace();
+        let mut mass = DMatrix::zeros(n, n);
+        crate::dynamics::algorithms::crba(&model, &mut ws, &vec![0.0; n], &mut mass);
+        if let Some(i) =
+            (0..n).find(|&i| mass[(i, i)].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+        {
+            return Err(ModelError::NoInertia {
+                joint: model.joints[i].name.clone(),
+            });
+        }
+        Ok(model)
     }
 }
 
