@@ -122,7 +122,8 @@ impl GlobalController for TanhSaturation {
     }
 
     fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
-        let t = (x * self.ratio[joint]).tanh();
+        // The same tanh as `value` (one exp, cheaper than libm's tanh on the control path).
+        let t = stable_tanh(x * self.ratio[joint]);
         (-self.bound[joint] * t, -self.gain[joint] * (1.0 - t * t))
     }
 
