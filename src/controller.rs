@@ -67,7 +67,8 @@ pub struct ControlOutput {
 }
 
 impl ControlOutput {
-    fn zeros(n: usize) -> Self {
+    /// Buffers for `n` joints, all zero (allocates; for controllers and tests that fill them).
+    pub fn zeros(n: usize) -> Self {
         let z = || vec![0.0; n];
         Self {
             xi_tilde: z(),

@@ -317,21 +317,11 @@ impl<R: RobotModel> SlotineLi<R> {
                 });
             }
         }
-        let z = || vec![0.0; n];
+        // The windows held open: E_σ = E_ρ = 1.
         let out = ControlOutput {
-            xi_tilde: z(),
             e_sigma: vec![1.0; n],
             e_rho: vec![1.0; n],
-            v_g1: z(),
-            v_g2: z(),
-            s: z(),
-            v_r: z(),
-            a_r: z(),
-            model_torque: z(),
-            feedback: z(),
-            torque: z(),
-            sigma_dot: z(),
-            rho_dot: z(),
+            ..ControlOutput::zeros(n)
         };
         Ok(Self {
             name: name.into(),
