@@ -152,7 +152,7 @@ fn urdf_robot() -> impl Strategy<Value = TreeModel> {
 }
 
 proptest! {
-    #![proptest_config(config(96, 0xC45C_ADE2))]
+    #![proptest_config(config(384, 0xC45C_ADE2))]
 
     /// `C.closed-loop` on real arms (C ≠ 0, configuration-dependent M and g).
     #[test]
@@ -167,7 +167,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(128, 0xC45C_ADE1))]
+    #![proptest_config(config(1024, 0xC45C_ADE1))]
 
     /// `C.closed-loop` on constant-inertia plants (C = 0) with condition numbers up to 1e3.
     #[test]

@@ -181,7 +181,7 @@ fn dof_mismatch_is_refused() {
 }
 
 proptest! {
-    #![proptest_config(common::config(256, 0xBAD1))]
+    #![proptest_config(common::config(2048, 0xBAD1))]
 
     /// No input reachable from the API panics or returns a non-finite torque: every call either
     /// succeeds with finite outputs, or fails and leaves (σ, ρ) unchanged.

@@ -36,7 +36,7 @@ impl ODE<f64, Vec<f64>> for Unforced {
 }
 
 proptest! {
-    #![proptest_config(config(32, 0x1E44A2))]
+    #![proptest_config(config(128, 0x1E44A2))]
 
     /// `L2.zero-gas`: from errors up to 20 σ̄ (where the window starts nearly closed) the
     /// unforced downstream converges with tanh or linear v_g1, |ξ̃_i| never grows and σ_i stays

@@ -96,7 +96,7 @@ fn zero_sigma_never_opens_the_window() {
 }
 
 proptest! {
-    #![proptest_config(config(48, 0x7E01))]
+    #![proptest_config(config(256, 0x7E01))]
 
     /// `T1.error-monotone`, `T1.sigma-bound`, finiteness, on random gains and initial states.
     #[test]
