@@ -21,6 +21,7 @@
 //! | [`cost`] | what the controller costs on a given robot (`ava bench`) |
 //! | [`sim`] | closed-loop simulation: plants, baselines, trajectories, scenarios, outputs, the paper's experiments |
 //! | [`error`] | typed errors of the checked entry points |
+//! | `strategies` | proptest strategies for property tests of one's own (cargo feature `strategies`) |
 
 #![warn(missing_docs)]
 
@@ -34,6 +35,11 @@ pub mod lyapunov;
 pub mod model;
 pub mod params;
 pub mod sim;
+/// Proptest strategies for property tests of one's own (random trees, inertia matrices, gains,
+/// global controllers, initial conditions, desired trajectories). Needs the cargo feature
+/// `strategies`.
+#[cfg(feature = "strategies")]
+pub mod strategies;
 pub mod theorem1;
 pub mod window;
 
