@@ -58,7 +58,7 @@ fn check_identity<R: RobotModel>(
     spec: &GainSpec,
     g1: &GlobalSpec,
     g2: &GlobalSpec,
-    traj: &Sinusoid,
+    traj: &Trajectory,
     c: &Case,
 ) -> Result<(), TestCaseError> {
     let n = model.dof();

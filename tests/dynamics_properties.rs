@@ -1,119 +1,53 @@
 //! Property tests of the tree algorithms on random kinematic trees (1..=12 joints, random
 //! parents, revolute and prismatic joints with arbitrary or coordinate axes, random placements,
 //! masses and physically consistent inertias: positive definite, principal moments satisfying
-//! the triangle inequality). Seeded: the runs are deterministic.
+//! the triangle inequality), drawn by the public strategy
+//! `ava_control::strategies::kinematic_tree`. Seeded: the runs are deterministic.
 //!
 //! Tolerances are written next to each check, relative to the size of the numbers compared
 //! (`scale` below is max(1, the largest magnitude among the quantities involved)).
 
 use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
-use ava_control::dynamics::{
-    JointKind, JointSpec, TreeBuilder, TreeModel, algorithms, eigen_bounds, spatial::Transform,
-};
+use ava_control::dynamics::{JointKind, TreeModel, algorithms, eigen_bounds, spatial::Transform};
 use ava_control::model::RobotModel;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use ava_control::strategies::kinematic_tree;
+use nalgebra::{DMatrix, Vector3};
 use num_dual::Dual64;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
+use proptest::strategy::ValueTree;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRunner};
+use std::ops::RangeInclusive;
 
-/// SplitMix64: a small deterministic generator for the robot's parameters, seeded by proptest.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    fn vector(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(lo, hi),
-            self.uniform(lo, hi),
-            self.uniform(lo, hi),
-        )
-    }
-    fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-    fn rotation(&mut self) -> Matrix3<f64> {
-        let pi = std::f64::consts::PI;
-        Transform::from_xyz_rpy(
-            [0.0; 3],
-            [
-                self.uniform(-pi, pi),
-                self.uniform(-pi / 2.0, pi / 2.0),
-                self.uniform(-pi, pi),
-            ],
-        )
-        .rotation
-    }
+/// A random state (q, v, and two more vectors) for `n` joints: q and the last vector in
+/// [−2, 2], the middle two in [−1.5, 1.5].
+fn state(n: usize) -> impl Strategy<Value = [Vec<f64>; 4]> {
+    (
+        prop::collection::vec(-2.0f64..2.0, n),
+        prop::collection::vec(-1.5f64..1.5, n),
+        prop::collection::vec(-1.5f64..1.5, n),
+        prop::collection::vec(-2.0f64..2.0, n),
+    )
+        .prop_map(|(a, b, c, d)| [a, b, c, d])
 }
 
-/// A random tree with `n` joints.
-fn random_tree(seed: u64, n: usize) -> TreeModel {
-    let mut rng = Rng(seed);
-    let mut b = TreeBuilder::new(format!("random-{seed}-{n}"));
-    for i in 0..n {
-        let parent = if i == 0 || rng.unit() < 0.15 {
-            None
-        } else if rng.unit() < 0.6 {
-            Some(i - 1)
-        } else {
-            Some(rng.below(i))
-        };
-        let kind = if rng.unit() < 0.7 {
-            JointKind::Revolute
-        } else {
-            JointKind::Prismatic
-        };
-        let mut spec = JointSpec::new(format!("j{i}"), kind, parent);
-        spec.axis = if rng.unit() < 0.4 {
-            // A coordinate axis, possibly negative, exercising the specialized transforms.
-            let mut a = Vector3::zeros();
-            a[rng.below(3)] = if rng.unit() < 0.5 { 1.0 } else { -1.0 };
-            a
-        } else {
-            rng.vector(-1.0, 1.0) * 3.0 // not normalized: the builder normalizes
-        };
-        spec.placement = Transform::new(rng.rotation(), rng.vector(-0.4, 0.4));
-        spec.mass = rng.uniform(0.3, 3.0);
-        spec.com = rng.vector(-0.2, 0.2);
-        // A solid box of random size: principal moments m(b²+c²)/12, ... satisfy the triangle
-        // inequality; rotated to random principal axes.
-        let s = rng.vector(0.05, 0.5);
-        let m = spec.mass;
-        let d = Matrix3::from_diagonal(&Vector3::new(
-            m * (s.y * s.y + s.z * s.z) / 12.0,
-            m * (s.x * s.x + s.z * s.z) / 12.0,
-            m * (s.x * s.x + s.y * s.y) / 12.0,
-        ));
-        let r = rng.rotation();
-        spec.inertia_com = r * d * r.transpose();
-        b.add_joint(spec).expect("a valid random joint");
-    }
-    b.build().expect("a valid random tree")
+/// A random tree (the public `kinematic_tree` strategy) with `dof` joints and a random state.
+fn tree_and_state(dof: RangeInclusive<usize>) -> impl Strategy<Value = (TreeModel, [Vec<f64>; 4])> {
+    kinematic_tree(dof).prop_flat_map(|model| {
+        let n = model.dof();
+        (Just(model), state(n))
+    })
 }
 
-/// A random state (q, v, and two more vectors) for the tree.
-fn random_state(seed: u64, n: usize) -> [Vec<f64>; 4] {
-    let mut rng = Rng(seed ^ 0xA5A5_5A5A_DEAD_BEEF);
-    [
-        rng.vec(n, -2.0, 2.0),
-        rng.vec(n, -1.5, 1.5),
-        rng.vec(n, -1.5, 1.5),
-        rng.vec(n, -2.0, 2.0),
-    ]
+/// The tree and state that a runner seeded with `seed` draws first, with exactly `n` joints.
+fn fixed_case(seed: u64, n: usize) -> (TreeModel, [Vec<f64>; 4]) {
+    let mut runner = TestRunner::new(Config {
+        rng_seed: RngSeed::Fixed(seed),
+        ..config(1)
+    });
+    tree_and_state(n..=n)
+        .new_tree(&mut runner)
+        .expect("a tree strategy never rejects")
+        .current()
 }
 
 fn config(cases: u32) -> Config {
@@ -227,8 +161,8 @@ fn kinetic_energy(model: &TreeModel, q: &[f64], v: &[f64]) -> f64 {
     energy
 }
 
-fn tree_strategy() -> impl Strategy<Value = (u64, usize)> {
-    (any::<u64>(), 1usize..=12)
+fn tree_strategy() -> impl Strategy<Value = (TreeModel, [Vec<f64>; 4])> {
+    tree_and_state(1..=12)
 }
 
 proptest! {
@@ -237,9 +171,7 @@ proptest! {
     /// obligation: M.spd — M(q) is symmetric (both triangles written from one value) and
     /// positive definite (Cholesky succeeds; smallest eigenvalue > 0).
     #[test]
-    fn mass_matrix_is_symmetric_positive_definite((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, ..] = random_state(seed, n);
+    fn mass_matrix_is_symmetric_positive_definite((model, [q, ..]) in tree_strategy()) {
         let m = mass(&model, &q);
         prop_assert!(m.iter().all(|x| x.is_finite()), "an entry of M was not written: {m}");
         prop_assert_eq!(&m, &m.transpose());
@@ -250,9 +182,7 @@ proptest! {
     /// M is the kinetic-energy matrix: ½ q̇ᵀ M q̇ = ½ Σ v_iᵀ I_i v_i, with the body velocities
     /// computed independently in the test. Tolerance 1e-12 · max(1, T).
     #[test]
-    fn mass_matrix_gives_kinetic_energy((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, ..] = random_state(seed, n);
+    fn mass_matrix_gives_kinetic_energy((model, [q, v, ..]) in tree_strategy()) {
         let m = mass(&model, &q);
         let vv = nalgebra::DVector::from_column_slice(&v);
         let quad = 0.5 * (vv.transpose() * &m * &vv)[(0, 0)];
@@ -264,9 +194,8 @@ proptest! {
     /// g(q) = ∂U/∂q, the potential energy U computed independently in the test and
     /// differentiated exactly by dual numbers. Tolerance 1e-12 · max(1, |g|).
     #[test]
-    fn gravity_is_gradient_of_potential_energy((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, ..] = random_state(seed, n);
+    fn gravity_is_gradient_of_potential_energy((model, [q, ..]) in tree_strategy()) {
+        let n = model.dof();
         let mut ws = model.workspace();
         let mut g = vec![0.0; n];
         model.gravity(&mut ws, &q, &mut g).unwrap();
@@ -286,9 +215,7 @@ proptest! {
     /// obligation: M.eigen-bounds — λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
     /// 0 < λ_m ≤ λ_M (tolerance 1e-12 · λ_M |x|² for the rounding of the quadratic form).
     #[test]
-    fn eigen_bounds_bound_the_quadratic_form((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, x, y, _] = random_state(seed, n);
+    fn eigen_bounds_bound_the_quadratic_form((model, [q, x, y, _]) in tree_strategy()) {
         let mut ws = model.workspace();
         let bounds = model.mass_eigen_bounds(&mut ws, &q).unwrap();
         prop_assert!(0.0 < bounds.min && bounds.min <= bounds.max);
@@ -306,9 +233,7 @@ proptest! {
     /// obligation: M.passivity — Ṁ = C + Cᵀ, with Ṁ taken exactly by dual numbers (CRBA at
     /// q + ε v). Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) entrywise.
     #[test]
-    fn mass_derivative_is_c_plus_c_transpose((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, ..] = random_state(seed, n);
+    fn mass_derivative_is_c_plus_c_transpose((model, [q, v, ..]) in tree_strategy()) {
         let md = mass_dot(&model, &q, &v);
         let c = coriolis(&model, &q, &v);
         prop_assert!(c.iter().all(|x| x.is_finite()), "an entry of C was not written: {c}");
@@ -321,9 +246,7 @@ proptest! {
     /// obligation: M.skew — sᵀ(Ṁ − 2C)s = 0 for random s (Ṁ exact by dual numbers).
     /// Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) · |s|².
     #[test]
-    fn mass_derivative_minus_twice_c_is_skew((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, s, _] = random_state(seed, n);
+    fn mass_derivative_minus_twice_c_is_skew((model, [q, v, s, _]) in tree_strategy()) {
         let md = mass_dot(&model, &q, &v);
         let c = coriolis(&model, &q, &v);
         let s = nalgebra::DVector::from_column_slice(&s);
@@ -335,9 +258,8 @@ proptest! {
     /// obligation: M.christoffel — C(q, x) y = C(q, y) x and C(q, v) v = RNEA(q, v, 0) − g(q).
     /// Tolerance 1e-12 · max(1, the largest |entry| of the vectors compared) per entry.
     #[test]
-    fn coriolis_is_christoffel((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, x, y, _] = random_state(seed, n);
+    fn coriolis_is_christoffel((model, [q, x, y, _]) in tree_strategy()) {
+        let n = model.dof();
         let cx = coriolis(&model, &q, &x);
         let cy = coriolis(&model, &q, &y);
         let cxy = &cx * nalgebra::DVector::from_column_slice(&y);
@@ -363,9 +285,8 @@ proptest! {
     /// C_ij = Σ_k Γ_ijk v_k, Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with each ∂M/∂q_k
     /// exact by dual numbers (CRBA at q + ε e_k). Tolerance 1e-12 · max(1, max|C|, max|∂M|·|v|).
     #[test]
-    fn coriolis_equals_christoffel_symbols_of_mass_matrix((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, ..] = random_state(seed, n);
+    fn coriolis_equals_christoffel_symbols_of_mass_matrix((model, [q, v, ..]) in tree_strategy()) {
+        let n = model.dof();
         let dm: Vec<DMatrix<f64>> = (0..n)
             .map(|k| {
                 let mut e = vec![0.0; n];
@@ -391,9 +312,8 @@ proptest! {
     /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
     /// symmetrized products ½(x + x) are exact in floating point).
     #[test]
-    fn fused_passivity_torque_equals_matrix_path((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, v_r, a_r] = random_state(seed, n);
+    fn fused_passivity_torque_equals_matrix_path((model, [q, v, v_r, a_r]) in tree_strategy()) {
+        let n = model.dof();
         let mut ws = model.workspace();
         let mut fused = vec![0.0; n];
         model.passivity_torque(&mut ws, &q, &v, &v_r, &a_r, &mut fused).unwrap();
@@ -419,9 +339,8 @@ proptest! {
     /// 1e-9 · max(1, |a|) · (λ_M / λ_m): the error of solving with M grows with its condition
     /// number.
     #[test]
-    fn aba_inverts_rnea((seed, n) in tree_strategy()) {
-        let model = random_tree(seed, n);
-        let [q, v, a, _] = random_state(seed, n);
+    fn aba_inverts_rnea((model, [q, v, a, _]) in tree_strategy()) {
+        let n = model.dof();
         let mut ws = model.workspace();
         let mut tau = vec![0.0; n];
         model.inverse_dynamics(&mut ws, &q, &v, &a, &mut tau).unwrap();
@@ -443,8 +362,7 @@ proptest! {
 #[test]
 fn dual_mass_derivative_agrees_with_central_difference() {
     for (seed, n) in [(1u64, 3usize), (7, 7), (42, 12)] {
-        let model = random_tree(seed, n);
-        let [q, v, ..] = random_state(seed, n);
+        let (model, [q, v, ..]) = fixed_case(seed, n);
         let h = 1e-6;
         let plus: Vec<f64> = q.iter().zip(&v).map(|(x, d)| x + h * d).collect();
         let minus: Vec<f64> = q.iter().zip(&v).map(|(x, d)| x - h * d).collect();
@@ -464,9 +382,8 @@ fn dual_mass_derivative_agrees_with_central_difference() {
 #[test]
 fn algorithms_run_over_dual_numbers() {
     for (seed, n) in [(3u64, 5usize), (11, 12)] {
-        let model = random_tree(seed, n);
+        let (model, [q, v, x, y]) = fixed_case(seed, n);
         let dual = model.cast::<Dual64>();
-        let [q, v, x, y] = random_state(seed, n);
         let d = |z: &[f64]| -> Vec<Dual64> { z.iter().map(|&a| Dual64::new(a, 1.0)).collect() };
         let (qd, vd, xd, yd) = (d(&q), d(&v), d(&x), d(&y));
         let mut ws = model.new_workspace();

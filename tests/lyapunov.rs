@@ -41,7 +41,7 @@ fn spec() -> GainSpec {
 }
 
 /// Runs the closed loop from q0 with v0 = 0 and checks every monitor at every sample.
-fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
+fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     let gains = spec().validate(3).unwrap();
     let g1 = GlobalSpec::Tanh {
         bound: [1.0, 0.8, 1.5].into(),
@@ -170,16 +170,27 @@ fn run(q0: [f64; 3], trajectory: Sinusoid, horizon: f64) {
 
 #[test]
 fn monitors_hold_from_a_large_step() {
-    run([2.0, -1.5, 1.0], Sinusoid::hold(vec![0.0, 0.5, -0.3]), 20.0);
+    run(
+        [2.0, -1.5, 1.0],
+        Trajectory::Hold {
+            position: vec![0.0, 0.5, -0.3],
+        },
+        20.0,
+    );
 }
 
 #[test]
 fn monitors_hold_along_a_moving_target() {
-    let traj = Sinusoid {
+    // Angular frequencies 1, 2 and 0.5 rad/s.
+    let omega = [1.0, 2.0, 0.5];
+    let traj = Trajectory::Sinusoid {
         center: vec![0.2, -0.1, 0.0],
         amplitude: vec![0.5, 0.3, 0.2],
-        omega: vec![1.0, 2.0, 0.5],
-        phase: vec![0.0, 1.0, 2.0],
+        frequency: omega
+            .iter()
+            .map(|w| w / (2.0 * std::f64::consts::PI))
+            .collect(),
+        phase: Some(vec![0.0, 1.0, 2.0]),
     };
     run([1.5, 1.0, -1.0], traj, 20.0);
 }
