@@ -41,3 +41,31 @@ fn ci_runs_the_readme_test_command() {
         ".ci/run does not run `{command}`"
     );
 }
+
+/// The guide's example of the public strategies is the test `a_step_from_anywhere_is_finite`
+/// of `tests/strategies.rs` (from its `proptest!` on, but for the test's doc comment), so the
+/// example compiles and passes.
+#[test]
+fn the_guide_strategies_example_is_a_test() {
+    let guide = read("docs/guide.md");
+    let section = &guide[guide
+        .find("## Property tests of your own")
+        .expect("guide has the section")..];
+    let start = section.find("```rust\n").expect("section has a Rust block") + "```rust\n".len();
+    let block = &section[start..start + section[start..].find("```").expect("closed block")];
+    let example = &block[block.find("proptest! {").expect("a proptest! block")..];
+    let tests = read("tests/strategies.rs");
+    let at = tests
+        .find("fn a_step_from_anywhere_is_finite")
+        .expect("the test exists");
+    let test = &tests[tests[..at].rfind("proptest! {").expect("inside proptest!")..];
+    let test: Vec<&str> = test
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("///"))
+        .collect();
+    assert_eq!(
+        example.trim(),
+        test.join("\n").trim(),
+        "the guide's example and tests/strategies.rs differ"
+    );
+}
