@@ -7,7 +7,7 @@
 //! `tests/controller_alloc.rs`). A failed call leaves σ and ρ exactly as they were.
 
 use crate::cascade::{Downstream, Upstream};
-use crate::error::{Input, StateError, check_time_step, check_vector};
+use crate::error::{DofMismatch, Input, StateError, check_dof, check_time_step, check_vector};
 use crate::global::{Global, GlobalController};
 use crate::model::RobotModel;
 use crate::params::{ParamError, Parameter, UnitingGains, check_window_state};
@@ -145,6 +145,16 @@ impl From<ParamError> for ControlError {
     }
 }
 
+impl From<DofMismatch> for ControlError {
+    fn from(e: DofMismatch) -> Self {
+        ControlError::DofMismatch {
+            what: e.what,
+            expected: e.expected,
+            found: e.found,
+        }
+    }
+}
+
 impl From<StateError> for ControlError {
     fn from(e: StateError) -> Self {
         ControlError::State(e)
@@ -175,17 +185,9 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// number of joints than the model has.
     pub fn new(model: R, gains: &UnitingGains, g1: G1, g2: G2) -> Result<Self, ControlError> {
         let n = model.dof();
-        let dof_check = |what, found: Option<usize>| match found {
-            Some(found) if found != n => Err(ControlError::DofMismatch {
-                what,
-                expected: n,
-                found,
-            }),
-            _ => Ok(()),
-        };
-        dof_check("gains", Some(gains.dof()))?;
-        dof_check("downstream global controller", g1.dof())?;
-        dof_check("upstream global controller", g2.dof())?;
+        check_dof("gains", n, Some(gains.dof()))?;
+        let downstream = Downstream::new(gains, g1)?;
+        let upstream = Upstream::new(gains, g2)?;
         let sigma = gains
             .downstream_windows()
             .iter()
@@ -194,8 +196,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         let rho = gains.upstream_windows().iter().map(|w| w.width()).collect();
         let workspace = model.workspace();
         Ok(Self {
-            downstream: Downstream::new(gains, g1),
-            upstream: Upstream::new(gains, g2),
+            downstream,
+            upstream,
             sigma,
             rho,
             workspace,

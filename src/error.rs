@@ -140,6 +140,48 @@ impl fmt::Display for StateError {
 
 impl std::error::Error for StateError {}
 
+/// Two parts of a controller were made for different numbers of joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DofMismatch {
+    /// What disagrees (`"downstream global controller"`, `"downstream subsystem"`, ...).
+    pub what: &'static str,
+    /// The degrees of freedom it should have.
+    pub expected: usize,
+    /// The degrees of freedom it has.
+    pub found: usize,
+}
+
+impl fmt::Display for DofMismatch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} has {} degrees of freedom, expected {}",
+            self.what, self.found, self.expected
+        )
+    }
+}
+
+impl std::error::Error for DofMismatch {}
+
+/// Checks that a part made for `found` joints (`None`: any number) fits `expected` joints.
+///
+/// # Errors
+/// [`DofMismatch`] naming `what`.
+pub fn check_dof(
+    what: &'static str,
+    expected: usize,
+    found: Option<usize>,
+) -> Result<(), DofMismatch> {
+    match found {
+        Some(found) if found != expected => Err(DofMismatch {
+            what,
+            expected,
+            found,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Checks that `x` has `dof` entries, all finite.
 ///
 /// # Errors

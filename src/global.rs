@@ -87,7 +87,8 @@ impl TanhSaturation {
     ///
     /// # Errors
     /// [`ParamError`] naming the bound or gain of `role`, and the joint, unless every value is
-    /// finite and > 0 and the lists have `dof` entries.
+    /// finite and > 0, the ratio k/b is finite (else `NotFinite` on the gain, with the ratio as
+    /// value), and the lists have `dof` entries.
     pub fn new(
         role: GlobalRole,
         dof: usize,
@@ -97,7 +98,15 @@ impl TanhSaturation {
         let (pb, pg) = role.parameters();
         let bound = bound.expand_positive(pb, dof)?;
         let gain = gain.expand_positive(pg, dof)?;
-        let ratio = gain.iter().zip(&bound).map(|(k, b)| k / b).collect();
+        let ratio: Vec<f64> = gain.iter().zip(&bound).map(|(k, b)| k / b).collect();
+        // k/b must itself be a number: k = 1e200 with b = 1e-200 would make v(0) = 0·∞.
+        if let Some(joint) = ratio.iter().position(|r| !r.is_finite()) {
+            return Err(ParamError::NotFinite {
+                parameter: pg,
+                joint,
+                value: ratio[joint],
+            });
+        }
         Ok(Self { bound, gain, ratio })
     }
 
@@ -425,6 +434,16 @@ mod tests {
         let err = check_sector_condition(&Wrong, 3, [0.0, 1.0]).unwrap_err();
         assert_eq!((err.joint, err.x), (3, 1.0));
         assert!(check_slope(&Wrong, 0, 1.0, 1e-12).is_err());
+    }
+
+    #[test]
+    fn an_overflowing_slope_ratio_is_refused() {
+        let err = TanhSaturation::new(GlobalRole::Upstream, 1, &1e-200.into(), &1e200.into())
+            .unwrap_err();
+        assert_eq!(
+            (err.parameter(), err.joint()),
+            (Parameter::UpstreamGlobalGain, Some(0))
+        );
     }
 
     #[test]

@@ -117,8 +117,9 @@ pub fn upstream_report(
 /// `proofs/lemma-4.md` from U(t) ≤ U(0) and (16) (obligation `L4.uniform-c`).
 ///
 /// `lambda_min`, `lambda_max` are bounds of the eigenvalues of M over the configurations
-/// visited (for a constant M, its extreme eigenvalues). Unless 0 < λ_m ≤ λ_M are finite it
-/// returns 0, the trivial floor (E ≥ 0 always).
+/// visited (for a constant M, its extreme eigenvalues). Unless 0 < λ_m ≤ λ_M and every s(0)
+/// entry are finite it returns 0, the trivial floor (E ≥ 0 always), never a claim it cannot
+/// back.
 // obligation: L4.uniform-c
 pub fn lemma4_window_floor(
     windows: &[AdaptiveWindow],
@@ -126,7 +127,10 @@ pub fn lemma4_window_floor(
     lambda_min: f64,
     lambda_max: f64,
 ) -> f64 {
-    let valid = lambda_min > 0.0 && lambda_min <= lambda_max && lambda_max.is_finite();
+    let valid = lambda_min > 0.0
+        && lambda_min <= lambda_max
+        && lambda_max.is_finite()
+        && s0.iter().all(|x| x.is_finite());
     if !valid {
         return 0.0;
     }
@@ -135,7 +139,8 @@ pub fn lemma4_window_floor(
     windows
         .iter()
         .map(|w| (-reach / (2.0 * w.width() * w.width())).exp())
-        .fold(1.0, f64::min)
+        // A NaN (from an overflowing reach) must not be skipped by `min`: it gives 0.
+        .fold(1.0, |c: f64, e| if e.is_nan() { 0.0 } else { c.min(e) })
 }
 
 /// The upstream report of one sample together with the increment of U since the last one.
@@ -337,5 +342,22 @@ impl DownstreamMonitor {
             reports[j] = self.check_joint(j, output.xi_tilde[j], sigma[j], output.sigma_dot[j]);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::window::WindowRole;
+
+    /// `L4.uniform-c`: the floor is a number in (0, 1] for valid input and 0 otherwise.
+    #[test]
+    fn window_floor_never_claims_what_it_cannot_back() {
+        let w = [AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 2.0, 1.0).unwrap()];
+        let c = lemma4_window_floor(&w, &[1.0], 1.0, 2.0);
+        assert!((c - (-2.0f64 / (2.0 * 0.25)).exp()).abs() < 1e-15);
+        assert_eq!(lemma4_window_floor(&w, &[f64::NAN], 1.0, 2.0), 0.0);
+        assert_eq!(lemma4_window_floor(&w, &[1.0], 0.0, 2.0), 0.0);
+        assert_eq!(lemma4_window_floor(&w, &[1.0], 3.0, 2.0), 0.0);
     }
 }

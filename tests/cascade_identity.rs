@@ -74,7 +74,8 @@ fn check_identity<R: RobotModel>(
         &gains,
         g1.build(GlobalRole::Downstream, n).unwrap(),
         g2.build(GlobalRole::Upstream, n).unwrap(),
-    );
+    )
+    .unwrap();
 
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     traj.sample(c.t, &mut qd, &mut vd, &mut ad);

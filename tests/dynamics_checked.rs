@@ -76,3 +76,38 @@ fn checked_entry_points_refuse_bad_states() {
         }
     ));
 }
+
+/// `M.spd` at construction: a joint that moves nothing, and two coaxial joints at one origin
+/// moving one body (every diagonal of M positive, M singular), are both refused.
+#[test]
+fn builder_refuses_singular_mass_matrices() {
+    use ava_control::dynamics::{JointKind, JointSpec, ModelError, TreeBuilder};
+    use nalgebra::{Matrix3, Vector3};
+    let massless = |name: &str, parent| {
+        let mut j = JointSpec::new(name, JointKind::Revolute, parent);
+        j.mass = 0.0;
+        j.inertia_com = Matrix3::zeros();
+        j
+    };
+    let mut b = TreeBuilder::new("dead end");
+    let first = b
+        .add_joint(JointSpec::new("first", JointKind::Revolute, None))
+        .unwrap();
+    b.add_joint(massless("idle", Some(first))).unwrap();
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::NoInertia {
+            joint: "idle".into()
+        }
+    );
+
+    let mut b = TreeBuilder::new("coaxial");
+    let outer = b.add_joint(massless("outer", None)).unwrap();
+    let mut inner = JointSpec::new("inner", JointKind::Revolute, Some(outer));
+    inner.com = Vector3::new(0.3, 0.0, 0.0);
+    inner.inertia_com = Matrix3::zeros();
+    b.add_joint(inner).unwrap();
+    let err = b.build().unwrap_err();
+    assert_eq!(err, ModelError::SingularInertia);
+    assert!(err.to_string().contains("singular"), "{err}");
+}

@@ -50,7 +50,7 @@ proptest! {
         let n = xi0.len();
         let gains = spec.validate(n).unwrap();
         let g1 = g1.build(GlobalRole::Downstream, n).unwrap();
-        let down = Downstream::new(&gains, g1);
+        let down = Downstream::new(&gains, g1).unwrap();
         let xi0: Vec<f64> = xi0.iter().zip(gains.downstream_windows()).map(|(x, w)| x * w.width()).collect();
         let mut y0 = xi0.clone();
         y0.extend(&sigma0);

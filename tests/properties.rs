@@ -165,7 +165,7 @@ proptest! {
     ) {
         let n = s.len();
         let gains = spec.validate(n).unwrap();
-        let up = Upstream::new(&gains, g2.build(GlobalRole::Upstream, n).unwrap());
+        let up = Upstream::new(&gains, g2.build(GlobalRole::Upstream, n).unwrap()).unwrap();
         let coriolis = DMatrix::from_column_slice(n, n, &c_entries);
         let m_dot = &coriolis + coriolis.transpose();
         let z1 = UpstreamState { s: s.clone(), rho: rho.clone() };

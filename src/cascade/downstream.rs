@@ -2,7 +2,7 @@
 //! by the sliding variable s of the upstream subsystem.
 
 use super::{SlidingVariable, blend};
-use crate::error::{Input, StateError, check_length, check_vector};
+use crate::error::{DofMismatch, Input, StateError, check_dof, check_length, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use crate::window::AdaptiveWindow;
@@ -56,12 +56,16 @@ pub struct DownstreamTerms {
 
 impl<G1: GlobalController> Downstream<G1> {
     /// The downstream law of validated `gains` with the global controller `global`.
-    pub fn new(gains: &UnitingGains, global: G1) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`DofMismatch`] if `global` was made for another number of joints than `gains`.
+    pub fn new(gains: &UnitingGains, global: G1) -> Result<Self, DofMismatch> {
+        check_dof("downstream global controller", gains.dof(), global.dof())?;
+        Ok(Self {
             local_gain: gains.local_gain().to_vec(),
             windows: gains.downstream_windows().to_vec(),
             global,
-        }
+        })
     }
 
     /// From parts, for the scalar AVA of Theorem 1; lengths must agree.

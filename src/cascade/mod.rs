@@ -49,7 +49,7 @@ mod upstream;
 pub use downstream::{Downstream, DownstreamState, DownstreamTerms};
 pub use upstream::{Upstream, UpstreamState, UpstreamTerms};
 
-use crate::error::StateError;
+use crate::error::{DofMismatch, StateError, check_dof};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use nalgebra::DMatrix;
@@ -129,16 +129,27 @@ pub struct Cascade<G1, G2> {
 
 impl<G1: GlobalController, G2: GlobalController> Cascade<G1, G2> {
     /// Composes the two subsystems, upstream first.
-    pub fn new(upstream: Upstream<G2>, downstream: Downstream<G1>) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`DofMismatch`] if the subsystems have different numbers of joints.
+    pub fn new(upstream: Upstream<G2>, downstream: Downstream<G1>) -> Result<Self, DofMismatch> {
+        check_dof(
+            "downstream subsystem",
+            upstream.dof(),
+            Some(downstream.dof()),
+        )?;
+        Ok(Self {
             upstream,
             downstream,
-        }
+        })
     }
 
     /// The cascade of validated `gains` with the global controllers v_g1 and v_g2.
-    pub fn from_gains(gains: &UnitingGains, g1: G1, g2: G2) -> Self {
-        Self::new(Upstream::new(gains, g2), Downstream::new(gains, g1))
+    ///
+    /// # Errors
+    /// [`DofMismatch`] if a global controller was made for another number of joints.
+    pub fn from_gains(gains: &UnitingGains, g1: G1, g2: G2) -> Result<Self, DofMismatch> {
+        Self::new(Upstream::new(gains, g2)?, Downstream::new(gains, g1)?)
     }
 
     /// The upstream subsystem.
@@ -194,7 +205,35 @@ mod tests {
         }
         .validate(2)
         .unwrap();
-        Cascade::from_gains(&gains, NoGlobal, NoGlobal)
+        Cascade::from_gains(&gains, NoGlobal, NoGlobal).unwrap()
+    }
+
+    #[test]
+    fn global_controllers_for_other_joints_are_refused() {
+        let gains = GainSpec {
+            k1: 1.0.into(),
+            k2: 2.0.into(),
+            k3: 1.0.into(),
+            h1: 1.0.into(),
+            h2: 2.0.into(),
+            h3: 1.0.into(),
+            sigma_bar: 1.0.into(),
+            rho_bar: 1.0.into(),
+        }
+        .validate(3)
+        .unwrap();
+        let two = crate::global::GlobalSpec::Linear { gain: 1.0.into() }
+            .build(crate::global::GlobalRole::Upstream, 2)
+            .unwrap();
+        let err = Cascade::from_gains(&gains, NoGlobal, two).unwrap_err();
+        assert_eq!(
+            err,
+            DofMismatch {
+                what: "upstream global controller",
+                expected: 3,
+                found: 2
+            }
+        );
     }
 
     #[test]

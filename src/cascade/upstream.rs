@@ -1,7 +1,9 @@
 //! The upstream subsystem z₁ = (s, ρ) of the cascade (12a), equations (10a)–(10b).
 
 use super::{CascadeError, SlidingVariable, blend};
-use crate::error::{Input, check_length, check_square_matrix, check_vector};
+use crate::error::{
+    DofMismatch, Input, check_dof, check_length, check_square_matrix, check_vector,
+};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
 use crate::window::AdaptiveWindow;
@@ -56,12 +58,16 @@ pub struct UpstreamTerms {
 
 impl<G2: GlobalController> Upstream<G2> {
     /// The upstream law of validated `gains` with the global controller `global`.
-    pub fn new(gains: &UnitingGains, global: G2) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`DofMismatch`] if `global` was made for another number of joints than `gains`.
+    pub fn new(gains: &UnitingGains, global: G2) -> Result<Self, DofMismatch> {
+        check_dof("upstream global controller", gains.dof(), global.dof())?;
+        Ok(Self {
             damping: gains.damping().to_vec(),
             windows: gains.upstream_windows().to_vec(),
             global,
-        }
+        })
     }
 
     /// Degrees of freedom.

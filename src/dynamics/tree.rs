@@ -406,6 +406,9 @@ pub enum ModelError {
         /// The joint.
         joint: String,
     },
+    /// M(0) is not positive definite although every joint moves some inertia: the joints'
+    /// motions are dependent (for example two coaxial joints at one origin moving one body).
+    SingularInertia,
     /// The model has no joint.
     Empty,
 }
@@ -417,6 +420,10 @@ impl fmt::Display for ModelError {
             Self::InvalidParent { joint, parent } => write!(
                 f,
                 "joint `{joint}`: parent body {parent} does not exist (parents come first)"
+            ),
+            Self::SingularInertia => write!(
+                f,
+                "the mass matrix at q = 0 is singular: the joints' motions are dependent"
             ),
             Self::NoInertia { joint } => write!(
                 f,
@@ -641,6 +648,11 @@ impl TreeBuilder {
             return Err(ModelError::NoInertia {
                 joint: model.joints[i].name.clone(),
             });
+        }
+        // Positive diagonals are not enough (two coaxial joints moving one body give a rank-1
+        // block): M(0) must factor. SPD at every other q is not checked here.
+        if mass.cholesky().is_none() {
+            return Err(ModelError::SingularInertia);
         }
         Ok(model)
     }
