@@ -89,7 +89,7 @@ fn sys_q0(j: usize) -> f64 {
 
 /// The sampled loop (ZOH, RK4, exact window update) converges to the continuous loop (dopri5
 /// on plant and σ, ρ) as the rate grows: on a 2 s tracking run of the UR5 with the uniting
-/// controller the deviation is below dt·max|v| (half a period of delay at the peak speed) at
+/// controller the deviation is below dt·max|v| (one period of delay at the peak speed) at
 /// 1 kHz, and falls at least threefold from 1 kHz to 4 kHz (first order in dt, the hold).
 #[test]
 fn sampled_mode_converges_to_continuous() {

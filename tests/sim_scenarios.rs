@@ -201,3 +201,49 @@ fn io_errors_name_the_path() {
     assert!(matches!(e, ScenarioError::Io { .. }));
     assert!(e.to_string().contains("/nonexistent/scenario.toml"));
 }
+
+/// Saturation time counts the periods over which a clipped torque was held: never more than
+/// the simulated time (the last sample's torque acts over no period).
+#[test]
+fn saturation_time_counts_held_periods() {
+    let text = BASE
+        .replace(
+            "name = \"double_pendulum\"",
+            "name = \"double_pendulum\"\n[plant]\ntorque_limit = 1e-6",
+        )
+        .replace("duration = 0.1", "duration = 0.01");
+    let s = Scenario::from_toml(&text, ".")
+        .unwrap()
+        .run(None)
+        .unwrap()
+        .summary;
+    assert!(
+        (s.saturation_time - 0.01).abs() < 1e-12,
+        "{}",
+        s.saturation_time
+    );
+}
+
+/// A duration that is not a whole number of control periods, or shorter than one, is refused
+/// and names the key; so is a switch time outside the run.
+#[test]
+fn durations_and_switch_times_are_checked() {
+    let bad = BASE.replace("duration = 0.1", "duration = 0.0004");
+    assert!(
+        error_of(&bad).contains("simulation.duration"),
+        "{}",
+        error_of(&bad)
+    );
+    let bad = BASE.replace("duration = 0.1", "duration = 0.1005");
+    assert!(
+        error_of(&bad).contains("simulation.duration"),
+        "{}",
+        error_of(&bad)
+    );
+    let switch = format!("{BASE}\n[switch]\nat = -1.0\n[switch.controller]\nkind = \"ava\"\n");
+    assert!(
+        error_of(&switch).contains("switch.at"),
+        "{}",
+        error_of(&switch)
+    );
+}

@@ -5,6 +5,7 @@
 //! ([`SlotineLi`]), and a switch from one controller to another at a given time ([`Switched`]).
 
 use crate::controller::{ControlError, ControlOutput, Desired, UnitingController};
+use crate::error::{Input, check_length, check_vector};
 use crate::global::Global;
 use crate::lyapunov::{
     DownstreamJointReport, DownstreamMonitor, MonitorReport, UpstreamMonitor, upstream_report,
@@ -186,14 +187,17 @@ impl<R: RobotModel> Controller for Ava<R> {
     }
 
     fn state(&self, x: &mut [f64]) {
-        let n = self.dof();
-        x[..n].copy_from_slice(self.controller.sigma());
-        x[n..2 * n].copy_from_slice(self.controller.rho());
+        // Writes what fits: x has state_len() entries when called by the simulator.
+        let state = self.controller.sigma().iter().chain(self.controller.rho());
+        for (slot, value) in x.iter_mut().zip(state) {
+            *slot = *value;
+        }
     }
 
     fn set_state(&mut self, x: &[f64]) -> Result<(), ControlError> {
         let n = self.dof();
-        self.controller.set_state(&x[..n], &x[n..2 * n])
+        check_length(Input::Sigma, x.len(), 2 * n)?;
+        self.controller.set_state(&x[..n], &x[n..])
     }
 
     fn evaluate(
@@ -488,15 +492,27 @@ impl<R: RobotModel> PdGravity<R> {
         d: &Desired<'_>,
         torque: &mut [f64],
     ) -> Result<(), ControlError> {
+        let n = self.gravity.len();
+        check_vector(Input::Velocity, v, n)?;
+        check_vector(Input::DesiredPosition, d.position, n)?;
+        check_vector(Input::DesiredVelocity, d.velocity, n)?;
+        check_length(Input::Torque, torque.len(), n)?;
         self.model
             .gravity(&mut self.ws, q, &mut self.gravity)
             .map_err(ControlError::State)?;
-        for j in 0..self.gravity.len() {
+        for j in 0..n {
             let mut stiffness = -self.kp[j] * (q[j] - d.position[j]);
             if let Some(l) = &self.stiffness_limit {
-                stiffness = stiffness.clamp(-l[j], l[j]);
+                // max/min, not clamp: no panic for a limit a caller got wrong.
+                stiffness = stiffness.max(-l[j]).min(l[j]);
             }
             torque[j] = self.gravity[j] + stiffness - self.kd[j] * (v[j] - d.velocity[j]);
+        }
+        if let Some(joint) = torque.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::NonFiniteOutput {
+                quantity: Input::Torque,
+                joint,
+            });
         }
         Ok(())
     }

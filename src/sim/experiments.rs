@@ -148,10 +148,14 @@ pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ScenarioError> {
     let r1 = e1.run(dir("experiment1").as_deref())?;
     let r1l = local.run(dir("experiment1_local").as_deref())?;
     let r2 = e2.run(dir("experiment2").as_deref())?;
+    // The same experiment without the payload: the monitor's reference for what is the payload.
+    let mut nominal = e2.clone();
+    nominal.plant.payload = None;
+    let r2_nominal = nominal.run(None)?;
     let model = e1.robot_model()?;
     let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
     let mut claims = experiment1_claims(&e1, &r1, &r1l, &names)?;
-    claims.extend(experiment2_claims(&e2, &r2, &names)?);
+    claims.extend(experiment2_claims(&e2, &r2, &r2_nominal.summary, &names)?);
     let report = ReproduceReport {
         experiment1: r1,
         experiment1_local: r1l,
@@ -294,6 +298,7 @@ fn experiment1_claims(
 fn experiment2_claims(
     scenario: &Scenario,
     r: &SimResult,
+    nominal: &Summary,
     names: &[String],
 ) -> Result<Vec<Claim>, ScenarioError> {
     let n = names.len();
@@ -348,16 +353,16 @@ fn experiment2_claims(
             sigma_bar[elbow], rho_bar[elbow]
         ),
     });
-    let l = &s.lyapunov;
+    // Judged against the same run without the payload, so that a few false positives of the
+    // sampled check (seen on nominal runs) cannot make the claim hold.
+    let (l, l0) = (&s.lyapunov, &nominal.lyapunov);
     claims.push(Claim {
         experiment: "experiment2",
         claim: "the unmodeled payload shows as violations of the sampled decrease of U".into(),
-        held: l.decrease_violations > 0,
+        held: 2 * l.decrease_violations > l.checked && 100 * l0.decrease_violations < l0.checked,
         measured: format!(
-            "{} of {} AVA samples violate, worst margin {:.1e}",
-            l.decrease_violations,
-            l.checked,
-            l.worst_margin.unwrap_or(f64::NAN)
+            "{} of {} AVA samples violate with the payload, {} of {} without",
+            l.decrease_violations, l.checked, l0.decrease_violations, l0.checked
         ),
     });
     Ok(claims)

@@ -233,6 +233,8 @@ struct Recorder {
     prev_s: Vec<f64>,
     prev_cmd: Vec<f64>,
     prev_clipped: u64,
+    /// The saturated joints of the previous sample, whose torque acted over the period since.
+    held_clipped: u64,
     s_now: Vec<f64>,
 }
 
@@ -279,6 +281,7 @@ impl Recorder {
             prev_s: vec![0.0; n],
             prev_cmd: vec![0.0; n],
             prev_clipped: 0,
+            held_clipped: 0,
             s_now: vec![0.0; n],
         }
     }
@@ -365,14 +368,17 @@ impl Recorder {
         let get = |x: Option<&[f64]>| x.map_or_else(|| vec![f64::NAN; n], <[f64]>::to_vec);
         let storage = lyap.map_or(f64::NAN, |l| l.upstream.value);
         self.lyapunov(lyap, tel.s, commanded, clipped, self.period);
+        // A period counts as saturated when the torque held over it, the previous sample's, was
+        // clipped: the last sample's torque acts over no period and is not counted.
+        let held = std::mem::replace(&mut self.held_clipped, clipped);
         for j in 0..n {
             self.max_cmd[j] = self.max_cmd[j].max(commanded[j].abs());
             self.max_applied[j] = self.max_applied[j].max(applied[j].abs());
-            if j < 64 && clipped & (1 << j) != 0 {
+            if j < 64 && held & (1 << j) != 0 {
                 self.sat_joint[j] += self.period;
             }
         }
-        if clipped != 0 {
+        if held != 0 {
             self.sat_time += self.period;
         }
         let sample = Sample {
@@ -475,6 +481,7 @@ fn check_setup<P: ForwardDynamics>(
             options.duration
         )));
     }
+    check_periods(options.duration, options.rate).map_err(SimError::Setup)?;
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     trajectory.sample(0.0, &mut qd, &mut vd, &mut ad);
     let q0 = options.initial_position.clone().unwrap_or(qd);
@@ -512,6 +519,27 @@ pub fn simulate<P: ForwardDynamics>(
         Mode::Continuous { rtol, atol } => {
             simulate_continuous(plant, controller, trajectory, options, rtol, atol)
         }
+    }
+}
+
+/// The most control periods one run may have (the record grows with them).
+pub const MAX_PERIODS: f64 = 1e8;
+
+/// Checks that `duration` is a whole number of control periods at `rate`, between 1 and
+/// [`MAX_PERIODS`] (a fraction would silently change the simulated time).
+///
+/// # Errors
+/// A message saying which condition fails.
+pub fn check_periods(duration: f64, rate: f64) -> Result<(), String> {
+    let periods = duration * rate;
+    let whole = (periods - periods.round()).abs() <= 1e-9 * periods.max(1.0);
+    if (1.0 - 1e-9..=MAX_PERIODS).contains(&periods) && whole {
+        Ok(())
+    } else {
+        Err(format!(
+            "{duration} s at {rate} Hz is {periods} control periods: it must be a whole number \
+             from 1 to {MAX_PERIODS:e}"
+        ))
     }
 }
 

@@ -448,8 +448,14 @@ impl Scenario {
         let controller = match &self.switch {
             None => first,
             Some(sw) => {
-                if !sw.at.is_finite() {
-                    return Err(invalid("switch.at", format!("{} is not finite", sw.at)));
+                if !(sw.at.is_finite() && sw.at >= 0.0 && sw.at <= self.simulation.duration) {
+                    return Err(invalid(
+                        "switch.at",
+                        format!(
+                            "{} must lie in [0, simulation.duration = {}]",
+                            sw.at, self.simulation.duration
+                        ),
+                    ));
                 }
                 let second = build_controller(&sw.controller, &model, "switch.controller")?;
                 Box::new(Switched::new(first, second, sw.at))
@@ -472,6 +478,9 @@ impl Scenario {
         };
         positive("duration", sim.duration)?;
         positive("rate", sim.rate)?;
+        if let Err(message) = crate::sim::run::check_periods(sim.duration, sim.rate) {
+            return Err(invalid("simulation.duration", message));
+        }
         positive("convergence_tolerance", sim.convergence_tolerance)?;
         positive("lyapunov_tolerance", sim.lyapunov_tolerance)?;
         if sim.substeps == 0 {

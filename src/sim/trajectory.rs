@@ -158,7 +158,8 @@ impl Trajectory {
                 let (t2, t3) = (tau * tau, tau * tau * tau);
                 let p = t3 * (10.0 - 15.0 * tau + 6.0 * t2);
                 let dp = 30.0 * t2 * (1.0 - 2.0 * tau + t2) / duration;
-                let ddp = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2) / (duration * duration);
+                // Divided twice: duration² may underflow to 0 where the polynomial is 0 too.
+                let ddp = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2) / duration / duration;
                 for j in 0..q.len() {
                     let d = target[j] - initial[j];
                     q[j] = initial[j] + d * p;
