@@ -224,13 +224,49 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 /// A number for every joint, or a list with one value per joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// In files: `k1 = 10.0` or `k1 = [10.0, 8.0, 5.0]` (integers are accepted as numbers).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PerJoint {
     /// The same value at every joint.
     All(f64),
     /// One value per joint.
     Each(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for PerJoint {
+    /// A number or a list of numbers; anything else is an error that says so (an untagged
+    /// enum would only say that no variant matched).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = PerJoint;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number (for every joint) or a list of numbers (one per joint)")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<PerJoint, A::Error> {
+                let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                Ok(PerJoint::Each(values))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
 }
 
 impl From<f64> for PerJoint {
@@ -532,6 +568,14 @@ mod tests {
         assert_eq!(s.k2, PerJoint::Each(vec![20.0, 20.0]));
         assert!(s.validate(2).is_ok());
         assert!(serde_json::from_str::<GainSpec>(r#"{"k1": 8, "kk": 1}"#).is_err());
+        let err = serde_json::from_str::<PerJoint>(r#""a""#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("a number (for every joint) or a list of numbers"),
+            "{err}"
+        );
+        assert!(serde_json::from_str::<PerJoint>("[1, true]").is_err());
     }
 
     #[test]
