@@ -247,3 +247,22 @@ fn durations_and_switch_times_are_checked() {
         error_of(&switch)
     );
 }
+
+/// A value of the wrong type inside `[controller]` (an internally tagged table, where the TOML
+/// parser reports only the table) names its key.
+#[test]
+fn mistyped_controller_values_name_the_key() {
+    let typed = |extra: &str| {
+        let text = BASE.replace("kind = \"ava\"", &format!("kind = \"ava\"\n{extra}"));
+        error_of(&text)
+    };
+    let e = typed("sigma0 = \"a\"");
+    assert!(
+        e.contains("controller.sigma0") && e.contains("a number"),
+        "{e}"
+    );
+    let e = typed(
+        "[controller.gains]\nk1 = [1.0, true]\nk2 = 2.0\nk3 = 1.0\nh1 = 1.0\nh2 = 2.0\nh3 = 1.0\nsigma_bar = 0.1\nrho_bar = 0.1",
+    );
+    assert!(e.contains("controller.gains.k1"), "{e}");
+}

@@ -195,6 +195,46 @@ pub enum ControllerSpec {
     },
 }
 
+/// Finds a controller key whose value does not have its type (a number or list for gains and
+/// per-joint values, a global-controller table for the globals), for the error message.
+fn locate_controller_type_error(text: &str) -> Option<ScenarioError> {
+    let table: toml::Table = toml::from_str(text).ok()?;
+    let controllers = [
+        ("controller", table.get("controller")),
+        (
+            "switch.controller",
+            table.get("switch").and_then(|s| s.get("controller")),
+        ),
+    ];
+    for (prefix, controller) in controllers {
+        let Some(toml::Value::Table(c)) = controller else {
+            continue;
+        };
+        let mut entries: Vec<(String, &toml::Value)> = Vec::new();
+        for (key, value) in c {
+            match (key.as_str(), value) {
+                ("gains", toml::Value::Table(g)) => {
+                    entries.extend(g.iter().map(|(k, v)| (format!("{prefix}.gains.{k}"), v)));
+                }
+                ("kind", _) => {}
+                (k, v) => entries.push((format!("{prefix}.{k}"), v)),
+            }
+        }
+        for (key, value) in entries {
+            let global = key.ends_with("_global");
+            let result = if global {
+                value.clone().try_into::<GlobalSpec>().map(|_| ())
+            } else {
+                value.clone().try_into::<PerJoint>().map(|_| ())
+            };
+            if let Err(e) = result {
+                return Some(invalid(key, e.to_string().trim().to_owned()));
+            }
+        }
+    }
+    None
+}
+
 /// `[switch]`: hand over to another controller at a time.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -346,8 +386,12 @@ impl Scenario {
     /// [`ScenarioError::Parse`] with the parser's message (which names an unknown, missing or
     /// mistyped key and its line).
     pub fn from_toml(text: &str, base_dir: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
-        let mut s: Scenario =
-            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            // Inside an internally tagged table (`[controller]`) the parser reports the table,
+            // not the key: find the key whose value has the wrong type.
+            locate_controller_type_error(text)
+                .unwrap_or_else(|| ScenarioError::Parse(e.to_string()))
+        })?;
         s.base_dir = base_dir.into();
         Ok(s)
     }
