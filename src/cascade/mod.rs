@@ -192,8 +192,8 @@ mod tests {
     use crate::global::NoGlobal;
     use crate::params::GainSpec;
 
-    fn cascade() -> Cascade<NoGlobal, NoGlobal> {
-        let gains = GainSpec {
+    fn gains(dof: usize) -> crate::params::UnitingGains {
+        GainSpec {
             k1: 1.0.into(),
             k2: 2.0.into(),
             k3: 1.0.into(),
@@ -203,25 +203,17 @@ mod tests {
             sigma_bar: 1.0.into(),
             rho_bar: 1.0.into(),
         }
-        .validate(2)
-        .unwrap();
-        Cascade::from_gains(&gains, NoGlobal, NoGlobal).unwrap()
+        .validate(dof)
+        .unwrap()
+    }
+
+    fn cascade() -> Cascade<NoGlobal, NoGlobal> {
+        Cascade::from_gains(&gains(2), NoGlobal, NoGlobal).unwrap()
     }
 
     #[test]
     fn global_controllers_for_other_joints_are_refused() {
-        let gains = GainSpec {
-            k1: 1.0.into(),
-            k2: 2.0.into(),
-            k3: 1.0.into(),
-            h1: 1.0.into(),
-            h2: 2.0.into(),
-            h3: 1.0.into(),
-            sigma_bar: 1.0.into(),
-            rho_bar: 1.0.into(),
-        }
-        .validate(3)
-        .unwrap();
+        let gains = gains(3);
         let two = crate::global::GlobalSpec::Linear { gain: 1.0.into() }
             .build(crate::global::GlobalRole::Upstream, 2)
             .unwrap();
