@@ -5,6 +5,7 @@
 //!
 //! Run: `cargo bench --bench dynamics`. See `docs/performance.md`.
 
+use ava_control::cost::SplitMix;
 use ava_control::dynamics::{JointKind, JointSpec, TreeBuilder, TreeModel, spatial::Transform};
 use ava_control::model::RobotModel;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -12,36 +13,19 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// SplitMix64, for seeded inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-    fn vec(&mut self, n: usize) -> Vec<f64> {
-        (0..n).map(|_| self.next()).collect()
-    }
-}
-
 /// A random serial chain of `n` revolute joints with arbitrary axes and placements.
 fn random_chain(n: usize, seed: u64) -> TreeModel {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix(seed);
     let mut b = TreeBuilder::new(format!("chain{n}"));
     for i in 0..n {
         let mut j = JointSpec::new(format!("j{i}"), JointKind::Revolute, i.checked_sub(1));
-        j.axis = Vector3::new(rng.next(), rng.next(), rng.next() + 2.0);
+        j.axis = Vector3::new(rng.symmetric(), rng.symmetric(), rng.symmetric() + 2.0);
         j.placement = Transform::from_xyz_rpy(
-            [0.1 * rng.next(), 0.1 * rng.next(), 0.3],
-            [rng.next(), rng.next(), rng.next()],
+            [0.1 * rng.symmetric(), 0.1 * rng.symmetric(), 0.3],
+            [rng.symmetric(), rng.symmetric(), rng.symmetric()],
         );
-        j.mass = 1.0 + 0.5 * rng.next();
-        j.com = Vector3::new(0.05 * rng.next(), 0.05 * rng.next(), 0.15);
+        j.mass = 1.0 + 0.5 * rng.symmetric();
+        j.com = Vector3::new(0.05 * rng.symmetric(), 0.05 * rng.symmetric(), 0.15);
         j.inertia_com = Matrix3::from_diagonal(&Vector3::new(0.02, 0.02, 0.01));
         b.add_joint(j).expect("valid chain joint");
     }
@@ -52,9 +36,16 @@ const STATES: usize = 64;
 
 fn bench_model(c: &mut Criterion, label: &str, model: &TreeModel) {
     let n = model.dof();
-    let mut rng = Rng(0x5EED ^ n as u64);
+    let mut rng = SplitMix(0x5EED ^ n as u64);
     let states: Vec<[Vec<f64>; 4]> = (0..STATES)
-        .map(|_| [rng.vec(n), rng.vec(n), rng.vec(n), rng.vec(n)])
+        .map(|_| {
+            [
+                rng.vector(n, 1.0),
+                rng.vector(n, 1.0),
+                rng.vector(n, 1.0),
+                rng.vector(n, 1.0),
+            ]
+        })
         .collect();
     let mut ws = model.workspace();
     let mut out = vec![0.0; n];

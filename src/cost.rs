@@ -96,11 +96,14 @@ pub fn default_gains(model: &TreeModel) -> Result<(GainSpec, GlobalSpec, GlobalS
     Ok((spec, g1, g2))
 }
 
-/// A small deterministic generator (SplitMix64) for the random states.
-struct SplitMix(u64);
+/// A small deterministic generator (SplitMix64) for seeded inputs: the random states here and
+/// the benchmarks' inputs.
+#[derive(Clone, Debug)]
+pub struct SplitMix(pub u64);
 
 impl SplitMix {
-    fn next(&mut self) -> f64 {
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -109,10 +112,14 @@ impl SplitMix {
         (z >> 11) as f64 / (1u64 << 53) as f64
     }
 
-    fn vector(&mut self, n: usize, half_width: f64) -> Vec<f64> {
-        (0..n)
-            .map(|_| (2.0 * self.next() - 1.0) * half_width)
-            .collect()
+    /// Uniform in [−1, 1).
+    pub fn symmetric(&mut self) -> f64 {
+        2.0 * self.unit() - 1.0
+    }
+
+    /// `n` values uniform in [−half_width, half_width).
+    pub fn vector(&mut self, n: usize, half_width: f64) -> Vec<f64> {
+        (0..n).map(|_| self.symmetric() * half_width).collect()
     }
 }
 

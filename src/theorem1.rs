@@ -108,11 +108,11 @@ impl ScalarAva {
         k3: f64,
         sigma_bar: f64,
     ) -> Result<Self, ParamError> {
-        let checked = Self::new(k1, 2.0, 1.0, sigma_bar)?;
+        let k1 = PerJoint::All(k1).expand_positive(Parameter::LocalGain, 1)?;
         let window =
             AdaptiveWindow::with_unchecked_rates(WindowRole::Downstream, 0, sigma_bar, k2, k3)?;
         Ok(Self {
-            law: Downstream::from_parts(checked.law.local_gain().to_vec(), vec![window], NoGlobal),
+            law: Downstream::from_parts(k1, vec![window], NoGlobal),
         })
     }
 

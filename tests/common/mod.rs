@@ -10,9 +10,7 @@ pub use ava_control::sim::Trajectory;
 pub use ava_control::strategies::{
     constant_inertia, gain_spec, global_spec, log_uniform, sinusoid, spd_matrix,
 };
-use ava_control::{
-    Desired, GainSpec, Global, PerJoint, RobotModel, UnitingController, UnitingGains,
-};
+use ava_control::{Desired, GainSpec, Global, RobotModel, UnitingController, UnitingGains};
 use nalgebra::DMatrix;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -82,18 +80,6 @@ pub fn forward_dynamics<R: RobotModel>(
         .solve(&rhs)
         .as_slice()
         .to_vec()
-}
-
-/// The uniform value of a per-joint spec entry, for messages.
-pub fn first(p: &PerJoint) -> f64 {
-    match p {
-        PerJoint::All(v) => *v,
-        PerJoint::Each(v) => v[0],
-    }
-}
-
-pub fn desired<'a>(q: &'a [f64], v: &'a [f64], a: &'a [f64]) -> Desired<'a> {
-    Desired::new(q, v, a)
 }
 
 /// The continuous closed loop robot + controller, state [q, v, σ, ρ], for an ODE solver.
