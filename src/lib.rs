@@ -20,6 +20,7 @@
 //! | [`theorem1`] | the scalar AVA of Section II as a reference system |
 //! | [`cost`] | what the controller costs on a given robot (`ava bench`) |
 //! | [`sim`] | closed-loop simulation: plants, baselines, trajectories, scenarios, outputs, the paper's experiments |
+//! | [`verification`] | the theorems' properties checked on one closed loop against derived bounds and horizons; campaigns (feature `campaign`) |
 //! | [`error`] | typed errors of the checked entry points |
 //! | `strategies` | proptest strategies for property tests of one's own (cargo feature `strategies`) |
 
@@ -41,6 +42,7 @@ pub mod sim;
 #[cfg(feature = "strategies")]
 pub mod strategies;
 pub mod theorem1;
+pub mod verification;
 pub mod window;
 
 pub use cascade::{Cascade, Downstream, Upstream};

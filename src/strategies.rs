@@ -35,6 +35,8 @@ use crate::global::GlobalSpec;
 use crate::model::ConstantInertia;
 use crate::params::GainSpec;
 use crate::sim::Trajectory;
+pub use crate::verification::InitialCondition;
+use crate::verification::{Case, CaseModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -246,19 +248,6 @@ pub fn constant_inertia(n: usize, max_condition: f64) -> impl Strategy<Value = C
     })
 }
 
-/// An initial condition of the closed loop, one value per joint.
-#[derive(Clone, Debug, PartialEq)]
-pub struct InitialCondition {
-    /// Tracking error ξ̃(0) (rad or m).
-    pub error: Vec<f64>,
-    /// Joint velocity ξ̇(0) (rad/s or m/s).
-    pub velocity: Vec<f64>,
-    /// Downstream window state σ(0) ≥ 0.
-    pub sigma: Vec<f64>,
-    /// Upstream window state ρ(0) ≥ 0.
-    pub rho: Vec<f64>,
-}
-
 /// Random initial conditions for `n` joints:
 ///
 /// - errors ξ̃(0) with log-uniform magnitudes in [1e-6, 10] (from near the equilibrium to
@@ -288,7 +277,7 @@ pub fn initial_condition(n: usize) -> impl Strategy<Value = InitialCondition> {
 
 /// Random global-controller specs for `n` joints: a smooth saturation
 /// ([`GlobalSpec::Tanh`], bound b and slope k each log-uniform in [0.1, 100], three decades,
-/// per joint) or a linear low gain ([`GlobalSpec::Linear`], k log-uniform in [0.01, 10]),
+/// per joint) or a linear low gain ([`GlobalSpec::Linear`], k log-uniform in [0.1, 10]),
 /// each with probability 1/2. All satisfy the sector condition x·v(x) ≤ 0.
 pub fn global_spec(n: usize) -> impl Strategy<Value = GlobalSpec> {
     prop_oneof![
@@ -298,7 +287,7 @@ pub fn global_spec(n: usize) -> impl Strategy<Value = GlobalSpec> {
                 gain: k.into(),
             }
         }),
-        log_uniform(n, 0.01, 10.0).prop_map(|k| GlobalSpec::Linear { gain: k.into() }),
+        log_uniform(n, 0.1, 10.0).prop_map(|k| GlobalSpec::Linear { gain: k.into() }),
     ]
 }
 
@@ -363,4 +352,126 @@ pub fn desired_trajectory(n: usize) -> impl Strategy<Value = Trajectory> {
         1 => vec(-2.0f64..2.0, n).prop_map(|position| Trajectory::Hold { position }),
         3 => sinusoid(n),
     ]
+}
+
+/// Random closed-loop cases on constant inertias, scaled so that their time constants stay
+/// within about three decades (a campaign must finish): n joints; M = Q diag(λ) Qᵀ with the
+/// smallest eigenvalue λ_m log-uniform in [0.1, 1] and condition number log-uniform in
+/// [1, `max_condition`] (as [`spd_matrix`]); the gains of [`gain_spec`] and global controllers
+/// of [`global_spec`], with the torque-side ones (H1 and v_g2's bound and slope) multiplied
+/// by λ_M, as a designer tunes the damping to the arm's inertia; the initial condition of
+/// [`initial_condition`] and ξ_d of [`desired_trajectory`].
+///
+/// # Panics
+/// As [`spd_matrix`].
+pub fn constant_inertia_case(n: usize, max_condition: f64) -> impl Strategy<Value = Case> {
+    (
+        spd_matrix(n, max_condition),
+        log_uniform_scalar(0.1, 1.0),
+        vec(-10.0f64..=10.0, n),
+        case_parts(n),
+    )
+        .prop_map(|(m, lambda_min, g, parts)| {
+            let low = m.clone().symmetric_eigenvalues().min();
+            let m = m * (lambda_min / low);
+            let scale = m.clone().symmetric_eigenvalues().max();
+            let model = ConstantInertia::new(m, g).expect("symmetric positive definite");
+            parts.scaled(scale).into_case(CaseModel::Constant(model))
+        })
+}
+
+/// Random closed-loop cases on random kinematic trees ([`kinematic_tree`]`(dof)`), drawn as
+/// [`constant_inertia_case`] with λ_M the largest eigenvalue of M(0).
+///
+/// # Panics
+/// As [`kinematic_tree`].
+pub fn tree_case(dof: RangeInclusive<usize>) -> impl Strategy<Value = Case> {
+    kinematic_tree(dof).prop_flat_map(|tree| {
+        let n = tree.dof();
+        (Just(tree), case_parts(n)).prop_map(|(tree, parts)| {
+            let scale = largest_inertia(&tree);
+            parts.scaled(scale).into_case(CaseModel::Tree(tree))
+        })
+    })
+}
+
+/// Random closed-loop cases on a given model (a URDF robot, say), drawn as
+/// [`constant_inertia_case`] with λ_M the largest eigenvalue of M(0).
+pub fn case_on(model: CaseModel) -> impl Strategy<Value = Case> {
+    let n = model.dof();
+    let scale = match &model {
+        CaseModel::Constant(m) => m.mass().clone().symmetric_eigenvalues().max(),
+        CaseModel::Tree(t) => largest_inertia(t),
+    };
+    case_parts(n).prop_map(move |parts| parts.scaled(scale).into_case(model.clone()))
+}
+
+fn largest_inertia(tree: &TreeModel) -> f64 {
+    let n = tree.dof();
+    let mut m = DMatrix::zeros(n, n);
+    let mut ws = tree.new_workspace();
+    crate::dynamics::algorithms::crba(tree, &mut ws, &vec![0.0; n], &mut m);
+    m.symmetric_eigenvalues().max()
+}
+
+/// Everything of a case but the model.
+#[derive(Clone, Debug)]
+struct CaseParts {
+    gains: GainSpec,
+    g1: GlobalSpec,
+    g2: GlobalSpec,
+    initial: InitialCondition,
+    trajectory: Trajectory,
+}
+
+impl CaseParts {
+    /// Multiplies the torque-side gains (H1, v_g2's bound and slope) by `scale`.
+    fn scaled(mut self, scale: f64) -> Self {
+        let times = |p: &crate::params::PerJoint| -> crate::params::PerJoint {
+            match p {
+                crate::params::PerJoint::All(x) => crate::params::PerJoint::All(x * scale),
+                crate::params::PerJoint::Each(v) => {
+                    crate::params::PerJoint::Each(v.iter().map(|x| x * scale).collect())
+                }
+            }
+        };
+        self.gains.h1 = times(&self.gains.h1);
+        self.g2 = match &self.g2 {
+            GlobalSpec::Tanh { bound, gain } => GlobalSpec::Tanh {
+                bound: times(bound),
+                gain: times(gain),
+            },
+            GlobalSpec::Linear { gain } => GlobalSpec::Linear { gain: times(gain) },
+            GlobalSpec::None => GlobalSpec::None,
+        };
+        self
+    }
+
+    fn into_case(self, model: CaseModel) -> Case {
+        Case {
+            model,
+            gains: self.gains,
+            downstream_global: self.g1,
+            upstream_global: self.g2,
+            initial: self.initial,
+            trajectory: self.trajectory,
+        }
+    }
+}
+
+fn case_parts(n: usize) -> impl Strategy<Value = CaseParts> {
+    (
+        gain_spec(n),
+        global_spec(n),
+        global_spec(n),
+        initial_condition(n),
+        desired_trajectory(n),
+    )
+        .prop_map(|(gains, g1, g2, initial, trajectory)| CaseParts {
+            gains,
+            g1,
+            g2,
+            initial,
+            trajectory,
+        })
 }

@@ -157,7 +157,7 @@ proptest! {
                 prop_assert!(in_range(&values(bound, n), 0.1, 100.0));
                 prop_assert!(in_range(&values(gain, n), 0.1, 100.0));
             }
-            GlobalSpec::Linear { gain } => prop_assert!(in_range(&values(gain, n), 0.01, 10.0)),
+            GlobalSpec::Linear { gain } => prop_assert!(in_range(&values(gain, n), 0.1, 10.0)),
             GlobalSpec::None => prop_assert!(false, "a spec without a global controller"),
         }
         let points: Vec<f64> = std::iter::once(0.0)

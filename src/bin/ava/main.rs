@@ -6,6 +6,7 @@
 //! variant of [`Command`] and an arm in [`dispatch`].
 
 mod bench;
+mod campaign;
 mod error;
 mod reproduce;
 mod simulate;
@@ -51,6 +52,10 @@ pub enum Command {
     /// Time the dynamics recursions and one control step on a URDF robot (median ns per call).
     #[command(long_about = bench::LONG_ABOUT)]
     Bench(bench::Args),
+    /// Check Theorem 2 and its lemmas on many random closed loops, in parallel, and report the
+    /// worst margins per obligation, the failures with reproducing files, and a histogram.
+    #[command(long_about = campaign::LONG_ABOUT)]
+    Campaign(campaign::Args),
 }
 
 /// Runs a parsed command, writing its normal output to `out`.
@@ -60,6 +65,7 @@ fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(args) => simulate::run(args, out),
         Command::Theorem1(args) => theorem1::run(args, out),
         Command::Bench(args) => bench::run(args, out),
+        Command::Campaign(args) => campaign::run(args, out),
     }
 }
 

@@ -1,0 +1,422 @@
+//! `ava campaign`: the property checks of Theorem 2 as a Monte Carlo campaign on all cores.
+
+use crate::error::CliError;
+use ava_control::dynamics::TreeModel;
+use ava_control::sim::scenario::{SHIPPED_ROBOTS, shipped_robot};
+use ava_control::verification::CheckOptions;
+use ava_control::verification::campaign::{self, CampaignReport, CaseFile, Family, Sampler};
+use clap::Args as ClapArgs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub const LONG_ABOUT: &str = "Run the closed-loop property checks of Theorem 2 and its lemmas \
+(UGAS by a derived horizon, the UGB bounds, the decay envelopes, Lemmas 1-4, the hypotheses of \
+Theorem 3) on random cases: random gains, global controllers, initial conditions and desired \
+trajectories on constant SPD inertias (default), random kinematic trees (--trees) or one robot \
+(--robot NAME or --urdf PATH). Cases run in parallel; each is reproducible from --seed and its \
+index. Writes into --out: report.json (everything), report.md (summary), convergence.svg \
+(histogram of convergence times) and cases/case-INDEX.toml for each failed or inconclusive \
+case (replay with --replay FILE). Exit code 1 if a case failed.";
+
+/// Arguments of `ava campaign`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// A shipped robot: ur5, panda or double_pendulum.
+    #[arg(long, conflicts_with_all = ["urdf", "trees"])]
+    pub robot: Option<String>,
+    /// A URDF file.
+    #[arg(long, conflicts_with = "trees")]
+    pub urdf: Option<PathBuf>,
+    /// Random kinematic trees instead of constant inertias.
+    #[arg(long)]
+    pub trees: bool,
+    /// Fewest joints (constant inertias, trees).
+    #[arg(long, default_value_t = 1)]
+    pub dof_min: usize,
+    /// Most joints (constant inertias, trees).
+    #[arg(long, default_value_t = 4)]
+    pub dof_max: usize,
+    /// Largest condition number of the constant inertias.
+    #[arg(long, default_value_t = 100.0)]
+    pub max_condition: f64,
+    /// Number of cases.
+    #[arg(long, default_value_t = 1000)]
+    pub cases: u64,
+    /// The campaign's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The first case's index: runs cases first..first+cases, a shard of the campaign of this
+    /// seed (shards of consecutive ranges together are the whole campaign).
+    #[arg(long, default_value_t = 0)]
+    pub first_index: u64,
+    /// Simulation budget per case (s): a convergence not seen by then, with a derived horizon
+    /// beyond it, is inconclusive.
+    #[arg(long, default_value_t = 100.0)]
+    pub budget: f64,
+    /// Output directory.
+    #[arg(long, default_value = "campaign-out")]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Re-run one case from its file (cases/case-INDEX.toml) and print its outcomes.
+    #[arg(long, conflicts_with_all = ["robot", "urdf", "trees"])]
+    pub replay: Option<PathBuf>,
+    /// No progress bar on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn load_robot(source: &str) -> Result<TreeModel, CliError> {
+    if SHIPPED_ROBOTS.iter().any(|(n, _)| *n == source) {
+        shipped_robot(source).map_err(|e| CliError::Input(e.to_string()))
+    } else {
+        TreeModel::from_urdf_file(source).map_err(|e| CliError::Input(format!("{source}: {e}")))
+    }
+}
+
+fn sampler_of(family: Family) -> Result<Sampler, CliError> {
+    let robot = match &family {
+        Family::Robot { source } => Some(load_robot(source)?),
+        _ => None,
+    };
+    Sampler::new(family, robot).map_err(CliError::Input)
+}
+
+fn family(args: &Args) -> Result<Family, CliError> {
+    if let Some(name) = &args.robot {
+        if !SHIPPED_ROBOTS.iter().any(|(n, _)| n == name) {
+            let names: Vec<_> = SHIPPED_ROBOTS.iter().map(|(n, _)| *n).collect();
+            return Err(CliError::Input(format!(
+                "--robot {name}: not a shipped robot (one of {})",
+                names.join(", ")
+            )));
+        }
+        return Ok(Family::Robot {
+            source: name.clone(),
+        });
+    }
+    if let Some(path) = &args.urdf {
+        return Ok(Family::Robot {
+            source: path.display().to_string(),
+        });
+    }
+    Ok(if args.trees {
+        Family::Trees {
+            dof_min: args.dof_min,
+            dof_max: args.dof_max,
+        }
+    } else {
+        Family::Constant {
+            dof_min: args.dof_min,
+            dof_max: args.dof_max,
+            max_condition: args.max_condition,
+        }
+    })
+}
+
+fn options(args: &Args) -> Result<CheckOptions, CliError> {
+    if !(args.budget.is_finite() && args.budget > 0.0) {
+        return Err(CliError::Argument {
+            flag: "--budget",
+            value: args.budget,
+            condition: "0 < budget < inf",
+        });
+    }
+    Ok(CheckOptions {
+        max_time: args.budget,
+        ..CheckOptions::default()
+    })
+}
+
+fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Computation(format!("{}: {e}", path.display()))
+}
+
+/// Runs `ava campaign`.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let options = options(args)?;
+    if let Some(file) = &args.replay {
+        return replay(file, &options, out);
+    }
+    if args.cases == 0 {
+        return Err(CliError::Argument {
+            flag: "--cases",
+            value: 0.0,
+            condition: "cases >= 1",
+        });
+    }
+    let sampler = sampler_of(family(args)?)?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = args.threads {
+        pool = pool.num_threads(t);
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| CliError::Computation(format!("thread pool: {e}")))?;
+    let start = std::time::Instant::now();
+    let quiet = args.quiet;
+    let total = args.cases;
+    let progress = move |done: u64, failed: u64| {
+        if quiet {
+            return;
+        }
+        let elapsed = start.elapsed().as_secs_f64();
+        let eta = elapsed / done as f64 * (total - done) as f64;
+        let width = 30;
+        let filled = (done * width / total) as usize;
+        eprint!(
+            "\r[{}{}] {done}/{total} cases, {failed} failed, {elapsed:.0} s, about {eta:.0} s left ",
+            "#".repeat(filled),
+            ".".repeat(width as usize - filled)
+        );
+        if done == total {
+            eprintln!();
+        }
+    };
+    let report = pool.install(|| {
+        campaign::run(
+            &sampler,
+            args.seed,
+            args.first_index,
+            args.cases,
+            &options,
+            &progress,
+        )
+    });
+    write_outputs(&args.out, &sampler, &report)?;
+    print_summary(out, &report, &args.out)?;
+    if report.failed > 0 {
+        return Err(CliError::Computation(format!(
+            "{} of {} cases failed; see {}",
+            report.failed,
+            report.cases,
+            args.out.join("report.md").display()
+        )));
+    }
+    Ok(())
+}
+
+fn replay(file: &Path, options: &CheckOptions, out: &mut dyn Write) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| CliError::Input(format!("{}: {e}", file.display())))?;
+    let case_file: CaseFile =
+        toml::from_str(&text).map_err(|e| CliError::Input(format!("{}: {e}", file.display())))?;
+    let sampler = sampler_of(case_file.family.clone())?;
+    let regenerated = CaseFile::new(&sampler, case_file.seed, case_file.index);
+    if regenerated.drawn != case_file.drawn {
+        return Err(CliError::Input(format!(
+            "{}: the drawn values differ from what seed {} and index {} give (edited, or written by another version)",
+            file.display(),
+            case_file.seed,
+            case_file.index
+        )));
+    }
+    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, options);
+    writeln!(
+        out,
+        "case {} of seed {} ({}), {} joints",
+        record.index,
+        case_file.seed,
+        case_file.family.describe(),
+        record.dof
+    )?;
+    if let Some(e) = &record.setup_error {
+        writeln!(out, "setup error: {e}")?;
+    }
+    for o in &record.outcomes {
+        let status = if !o.holds {
+            "FAILED"
+        } else if o.inconclusive {
+            "inconclusive"
+        } else {
+            "held"
+        };
+        writeln!(
+            out,
+            "{:<20} {:<12} margin {:>10.3e} at t = {:.3} s: {}",
+            o.id, status, o.margin, o.at, o.detail
+        )?;
+    }
+    if record.holds {
+        Ok(())
+    } else {
+        Err(CliError::Computation("the case fails".into()))
+    }
+}
+
+fn print_summary(out: &mut dyn Write, r: &CampaignReport, dir: &Path) -> Result<(), CliError> {
+    writeln!(
+        out,
+        "campaign: cases {}..{} of {}, seed {}, {:.1} s",
+        r.first,
+        r.first + r.cases,
+        r.family,
+        r.seed,
+        r.elapsed
+    )?;
+    writeln!(
+        out,
+        "passed {}, failed {}, inconclusive {} (not converged within the {} s budget, derived horizon beyond it)",
+        r.passed, r.failed, r.inconclusive, r.budget
+    )?;
+    writeln!(
+        out,
+        "{:<20} {:>8} {:>12} {:>14}  worst case",
+        "obligation", "failures", "inconclusive", "worst margin"
+    )?;
+    for o in &r.obligations {
+        writeln!(
+            out,
+            "{:<20} {:>8} {:>12} {:>14.3e}  {}",
+            o.id, o.failures, o.inconclusive, o.worst_margin, o.worst_case
+        )?;
+    }
+    if let Some((median, p99, max)) = quantiles(&r.convergence_times) {
+        writeln!(
+            out,
+            "convergence time: median {median:.2} s, 99th percentile {p99:.2} s, max {max:.2} s"
+        )?;
+    }
+    if let Some((median, _, max)) = quantiles(&r.horizon_use) {
+        writeln!(
+            out,
+            "convergence time / derived horizon: median {median:.2e}, max {max:.3}"
+        )?;
+    }
+    writeln!(out, "report: {}", dir.join("report.md").display())?;
+    Ok(())
+}
+
+fn quantiles(xs: &[f64]) -> Option<(f64, f64, f64)> {
+    if xs.is_empty() {
+        return None;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    Some((at(0.5), at(0.99), at(1.0)))
+}
+
+fn write_outputs(dir: &Path, sampler: &Sampler, r: &CampaignReport) -> Result<(), CliError> {
+    let cases = dir.join("cases");
+    std::fs::create_dir_all(&cases).map_err(|e| io(&cases, e))?;
+    let json = dir.join("report.json");
+    let text = serde_json::to_string_pretty(r).map_err(|e| io(&json, e))?;
+    std::fs::write(&json, text).map_err(|e| io(&json, e))?;
+    for record in &r.flagged {
+        let path = cases.join(format!("case-{}.toml", record.index));
+        let file = CaseFile::new(sampler, r.seed, record.index);
+        let text = toml::to_string(&file).map_err(|e| io(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+    }
+    let svg = dir.join("convergence.svg");
+    histogram(
+        &svg,
+        &r.convergence_times,
+        &format!("convergence time, {} cases", r.convergence_times.len()),
+    )
+    .map_err(|e| io(&svg, e))?;
+    let md = dir.join("report.md");
+    let mut text = Vec::new();
+    writeln!(text, "# Campaign report\n")?;
+    writeln!(
+        text,
+        "- family: {}\n- seed: {}\n- cases: {} (indices from {})\n- passed: {}\n- failed: {}\n- inconclusive: {} (budget {} s)\n- wall time: {:.1} s\n",
+        r.family, r.seed, r.cases, r.first, r.passed, r.failed, r.inconclusive, r.budget, r.elapsed
+    )?;
+    writeln!(
+        text,
+        "| obligation | failures | inconclusive | worst margin | worst case | about |\n|---|---|---|---|---|---|"
+    )?;
+    for o in &r.obligations {
+        writeln!(
+            text,
+            "| `{}` | {} | {} | {:.3e} | {} | {} |",
+            o.id,
+            o.failures,
+            o.inconclusive,
+            o.worst_margin,
+            o.worst_case,
+            o.worst_detail.replace('|', "/")
+        )?;
+    }
+    if let Some((median, p99, max)) = quantiles(&r.convergence_times) {
+        writeln!(
+            text,
+            "\nConvergence time: median {median:.2} s, 99th percentile {p99:.2} s, max {max:.2} s (`convergence.svg`)."
+        )?;
+    }
+    if !r.flagged.is_empty() {
+        writeln!(
+            text,
+            "\n## Flagged cases\n\nReplay with `ava campaign --replay {}/cases/case-INDEX.toml`.\n",
+            dir.display()
+        )?;
+        for c in &r.flagged {
+            let what: Vec<String> = c
+                .outcomes
+                .iter()
+                .filter(|o| !o.holds || o.inconclusive)
+                .map(|o| format!("{} ({})", o.id, o.detail))
+                .chain(c.setup_error.clone())
+                .collect();
+            writeln!(
+                text,
+                "- case {} ({} joints, {}): {}",
+                c.index,
+                c.dof,
+                if c.holds { "inconclusive" } else { "FAILED" },
+                what.join("; ")
+            )?;
+        }
+    }
+    std::fs::write(&md, text).map_err(|e| io(&md, e))?;
+    Ok(())
+}
+
+/// A histogram of `xs` on a log-spaced axis (convergence times spread over decades).
+fn histogram(path: &Path, xs: &[f64], caption: &str) -> Result<(), Box<dyn std::error::Error>> {
+    use plotters::prelude::*;
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let positive: Vec<f64> = xs.iter().copied().filter(|x| *x > 0.0).collect();
+    if positive.is_empty() {
+        root.titled(&format!("{caption}: no data"), ("sans-serif", 20))?;
+        root.present()?;
+        return Ok(());
+    }
+    let (lo, hi) = positive
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
+    let (l0, l1) = (
+        lo.log10().floor(),
+        (hi.log10().ceil()).max(lo.log10().floor() + 1.0),
+    );
+    let bins = 40;
+    let width = (l1 - l0) / bins as f64;
+    let mut counts = vec![0u64; bins];
+    for x in &positive {
+        let k = (((x.log10() - l0) / width) as usize).min(bins - 1);
+        counts[k] += 1;
+    }
+    let top = *counts.iter().max().unwrap_or(&1) as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(l0..l1, 0.0..top * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_desc("log10(convergence time [s])")
+        .y_desc("cases")
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    chart.draw_series(counts.iter().enumerate().map(|(k, c)| {
+        let x0 = l0 + k as f64 * width;
+        Rectangle::new([(x0, 0.0), (x0 + width, *c as f64)], BLUE.mix(0.6).filled())
+    }))?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,488 @@
+//! Monte Carlo campaigns: the checks of [`check_closed_loop`](super::check_closed_loop) on many
+//! cases drawn by the crate's strategies, in parallel (rayon), each case reproducible from the
+//! campaign's seed and its index. Needs the cargo feature `campaign`.
+
+use super::case::{Case, CaseModel};
+use super::check::{CLOSED_LOOP_OBLIGATIONS, CheckOptions, Outcome};
+use crate::dynamics::TreeModel;
+use crate::strategies::{case_on, constant_inertia_case, tree_case};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Where the cases' robots come from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Family {
+    /// Constant SPD inertias ([`constant_inertia_case`]).
+    Constant {
+        /// Fewest joints.
+        dof_min: usize,
+        /// Most joints.
+        dof_max: usize,
+        /// Largest condition number of M.
+        max_condition: f64,
+    },
+    /// Random kinematic trees ([`tree_case`]).
+    Trees {
+        /// Fewest joints.
+        dof_min: usize,
+        /// Most joints.
+        dof_max: usize,
+    },
+    /// One robot, from a shipped name or a URDF file ([`case_on`]); `source` says which.
+    Robot {
+        /// `ur5`, `panda`, `double_pendulum`, or a path to a URDF file.
+        source: String,
+    },
+}
+
+impl Family {
+    /// A one-line description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Family::Constant {
+                dof_min,
+                dof_max,
+                max_condition,
+            } => format!(
+                "constant SPD inertias, {dof_min}-{dof_max} joints, condition number up to {max_condition:e}"
+            ),
+            Family::Trees { dof_min, dof_max } => {
+                format!("random kinematic trees, {dof_min}-{dof_max} joints")
+            }
+            Family::Robot { source } => format!("the robot {source}"),
+        }
+    }
+}
+
+/// A family with its robot loaded (for [`Family::Robot`]).
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    family: Family,
+    robot: Option<TreeModel>,
+}
+
+impl Sampler {
+    /// Prepares `family`; `robot` must be given for [`Family::Robot`] (the caller loads the
+    /// URDF and reports its errors).
+    ///
+    /// # Errors
+    /// A message if the family's ranges are empty or its robot is missing.
+    pub fn new(family: Family, robot: Option<TreeModel>) -> Result<Self, String> {
+        match &family {
+            Family::Constant {
+                dof_min,
+                dof_max,
+                max_condition,
+            } => {
+                if *dof_min == 0 || dof_min > dof_max {
+                    return Err(format!(
+                        "joints {dof_min}..={dof_max}: need 1 <= min <= max"
+                    ));
+                }
+                if !(max_condition.is_finite() && *max_condition >= 1.0) {
+                    return Err(format!(
+                        "max condition {max_condition} must be finite and >= 1"
+                    ));
+                }
+            }
+            Family::Trees { dof_min, dof_max } => {
+                if *dof_min == 0 || dof_min > dof_max {
+                    return Err(format!(
+                        "joints {dof_min}..={dof_max}: need 1 <= min <= max"
+                    ));
+                }
+            }
+            Family::Robot { source } => {
+                if robot.is_none() {
+                    return Err(format!("the robot {source} is not loaded"));
+                }
+            }
+        }
+        Ok(Self { family, robot })
+    }
+
+    /// The family.
+    pub fn family(&self) -> &Family {
+        &self.family
+    }
+
+    /// Case `index` of the campaign with seed `seed`: the same on every machine and run.
+    pub fn case(&self, seed: u64, index: u64) -> Case {
+        let mut runner = TestRunner::new_with_rng(Config::default(), case_rng(seed, index));
+        match &self.family {
+            Family::Constant {
+                dof_min,
+                dof_max,
+                max_condition,
+            } => {
+                let c = *max_condition;
+                draw(
+                    &mut runner,
+                    (*dof_min..=*dof_max).prop_flat_map(move |n| constant_inertia_case(n, c)),
+                )
+            }
+            Family::Trees { dof_min, dof_max } => draw(&mut runner, tree_case(*dof_min..=*dof_max)),
+            Family::Robot { .. } => {
+                let robot = self.robot.clone().expect("checked in new");
+                draw(&mut runner, case_on(CaseModel::Tree(robot)))
+            }
+        }
+    }
+}
+
+fn draw<S: Strategy>(runner: &mut TestRunner, strategy: S) -> S::Value {
+    strategy
+        .new_tree(runner)
+        .expect("the case strategies never reject")
+        .current()
+}
+
+/// The RNG of one case: ChaCha seeded from SplitMix64 of (seed, index).
+fn case_rng(seed: u64, index: u64) -> TestRng {
+    let mut state = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut bytes = [0u8; 32];
+    for chunk in bytes.chunks_mut(8) {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        chunk.copy_from_slice(&(z ^ (z >> 31)).to_le_bytes());
+    }
+    TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
+}
+
+/// What one case gave.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseRecord {
+    /// Its index in the campaign.
+    pub index: u64,
+    /// Degrees of freedom.
+    pub dof: usize,
+    /// Whether every obligation held.
+    pub holds: bool,
+    /// Whether every convergence was seen within the budget.
+    pub conclusive: bool,
+    /// The time from which the state stayed inside the tolerances (s).
+    pub convergence_time: Option<f64>,
+    /// The derived horizon (s).
+    pub horizon: f64,
+    /// The outcomes (all of them, for the worst margins).
+    pub outcomes: Vec<Outcome>,
+    /// The setup error, if the case could not be checked (never expected: the strategies
+    /// draw valid cases).
+    pub setup_error: Option<String>,
+}
+
+/// The worst of one obligation over the campaign.
+#[derive(Clone, Debug, Serialize)]
+pub struct ObligationSummary {
+    /// The obligation ID.
+    pub id: &'static str,
+    /// Cases where it failed.
+    pub failures: u64,
+    /// Cases where it was inconclusive.
+    pub inconclusive: u64,
+    /// The smallest margin over the cases.
+    pub worst_margin: f64,
+    /// The case of the smallest margin.
+    pub worst_case: u64,
+    /// What that margin was about.
+    pub worst_detail: String,
+}
+
+/// A finished campaign.
+#[derive(Clone, Debug, Serialize)]
+pub struct CampaignReport {
+    /// The family, described.
+    pub family: String,
+    /// The seed.
+    pub seed: u64,
+    /// The first case's index (cases `first..first + cases` ran).
+    pub first: u64,
+    /// Cases run.
+    pub cases: u64,
+    /// Cases where every obligation held and every convergence was seen.
+    pub passed: u64,
+    /// Cases where an obligation failed.
+    pub failed: u64,
+    /// Cases where nothing failed but a convergence was not seen within the budget.
+    pub inconclusive: u64,
+    /// Per obligation, in the order of [`CLOSED_LOOP_OBLIGATIONS`].
+    pub obligations: Vec<ObligationSummary>,
+    /// Convergence times of the cases that converged (s), in case order.
+    pub convergence_times: Vec<f64>,
+    /// Convergence time over derived horizon, per converged case.
+    pub horizon_use: Vec<f64>,
+    /// The failing and inconclusive cases, whole.
+    pub flagged: Vec<CaseRecord>,
+    /// Wall time (s).
+    pub elapsed: f64,
+    /// The check options' budget (s).
+    pub budget: f64,
+}
+
+/// Runs the cases `first..first + cases` of `sampler` with `seed` on rayon's pool, calling
+/// `progress(done, failed)` now and then. Shards of one campaign (consecutive ranges of the
+/// same seed) together are exactly the whole campaign.
+pub fn run(
+    sampler: &Sampler,
+    seed: u64,
+    first: u64,
+    cases: u64,
+    options: &CheckOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> CampaignReport {
+    let start = std::time::Instant::now();
+    let done = AtomicU64::new(0);
+    let failed = AtomicU64::new(0);
+    let records: Vec<CaseRecord> = (first..first + cases)
+        .into_par_iter()
+        .map(|index| {
+            let record = run_case(sampler, seed, index, options);
+            if !record.holds {
+                failed.fetch_add(1, Ordering::Relaxed);
+            }
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if d.is_multiple_of(64) || d == cases {
+                progress(d, failed.load(Ordering::Relaxed));
+            }
+            record
+        })
+        .collect();
+    summarize(
+        sampler,
+        seed,
+        first,
+        records,
+        options,
+        start.elapsed().as_secs_f64(),
+    )
+}
+
+/// Checks one case of the campaign.
+pub fn run_case(sampler: &Sampler, seed: u64, index: u64, options: &CheckOptions) -> CaseRecord {
+    let case = sampler.case(seed, index);
+    match case.check(options) {
+        Ok(r) => CaseRecord {
+            index,
+            dof: case.dof(),
+            holds: r.holds(),
+            conclusive: r.conclusive(),
+            convergence_time: r.convergence_time,
+            horizon: r.horizon,
+            outcomes: r.outcomes,
+            setup_error: None,
+        },
+        Err(e) => CaseRecord {
+            index,
+            dof: case.dof(),
+            holds: false,
+            conclusive: true,
+            convergence_time: None,
+            horizon: f64::NAN,
+            outcomes: Vec::new(),
+            setup_error: Some(e.to_string()),
+        },
+    }
+}
+
+fn summarize(
+    sampler: &Sampler,
+    seed: u64,
+    first: u64,
+    records: Vec<CaseRecord>,
+    options: &CheckOptions,
+    elapsed: f64,
+) -> CampaignReport {
+    let mut obligations: Vec<ObligationSummary> = CLOSED_LOOP_OBLIGATIONS
+        .iter()
+        .map(|id| ObligationSummary {
+            id,
+            failures: 0,
+            inconclusive: 0,
+            worst_margin: f64::INFINITY,
+            worst_case: 0,
+            worst_detail: String::new(),
+        })
+        .collect();
+    let (mut passed, mut failed, mut inconclusive) = (0, 0, 0);
+    let mut convergence_times = Vec::new();
+    let mut horizon_use = Vec::new();
+    let mut flagged = Vec::new();
+    for r in records {
+        for (o, summary) in r.outcomes.iter().zip(obligations.iter_mut()) {
+            summary.failures += u64::from(!o.holds);
+            summary.inconclusive += u64::from(o.inconclusive);
+            if o.margin < summary.worst_margin {
+                summary.worst_margin = o.margin;
+                summary.worst_case = r.index;
+                summary.worst_detail = o.detail.clone();
+            }
+        }
+        if let Some(t) = r.convergence_time {
+            convergence_times.push(t);
+            if r.horizon > 0.0 {
+                horizon_use.push(t / r.horizon);
+            }
+        }
+        if !r.holds {
+            failed += 1;
+        } else if !r.conclusive {
+            inconclusive += 1;
+        } else {
+            passed += 1;
+        }
+        if !r.holds || !r.conclusive {
+            flagged.push(r);
+        }
+    }
+    CampaignReport {
+        family: sampler.family().describe(),
+        seed,
+        first,
+        cases: passed + failed + inconclusive,
+        passed,
+        failed,
+        inconclusive,
+        obligations,
+        convergence_times,
+        horizon_use,
+        flagged,
+        elapsed,
+        budget: options.max_time,
+    }
+}
+
+/// A file that reproduces one case: the campaign's family, seed and the case's index (which
+/// regenerate it exactly), with the drawn values written out for reading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// The family.
+    pub family: Family,
+    /// The campaign's seed.
+    pub seed: u64,
+    /// The case's index.
+    pub index: u64,
+    /// The drawn values (informative; the replay regenerates them and checks they agree).
+    pub drawn: DrawnCase,
+}
+
+/// The drawn values of a case, as written to a [`CaseFile`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrawnCase {
+    /// Degrees of freedom.
+    pub dof: usize,
+    /// M's rows, for a constant inertia.
+    pub mass: Option<Vec<Vec<f64>>>,
+    /// The gains.
+    pub gains: crate::params::GainSpec,
+    /// v_g1.
+    pub downstream_global: crate::global::GlobalSpec,
+    /// v_g2.
+    pub upstream_global: crate::global::GlobalSpec,
+    /// The initial condition.
+    pub initial: super::check::InitialCondition,
+    /// ξ_d.
+    pub trajectory: crate::sim::Trajectory,
+}
+
+impl CaseFile {
+    /// The file of case `index`.
+    pub fn new(sampler: &Sampler, seed: u64, index: u64) -> Self {
+        let case = sampler.case(seed, index);
+        Self {
+            family: sampler.family().clone(),
+            seed,
+            index,
+            drawn: DrawnCase::of(&case),
+        }
+    }
+}
+
+impl DrawnCase {
+    /// The values of `case`.
+    pub fn of(case: &Case) -> Self {
+        let mass = match &case.model {
+            CaseModel::Constant(m) => Some(
+                (0..m.mass().nrows())
+                    .map(|i| m.mass().row(i).iter().copied().collect())
+                    .collect(),
+            ),
+            CaseModel::Tree(_) => None,
+        };
+        Self {
+            dof: case.dof(),
+            mass,
+            gains: case.gains.clone(),
+            downstream_global: case.downstream_global.clone(),
+            upstream_global: case.upstream_global.clone(),
+            initial: case.initial.clone(),
+            trajectory: case.trajectory.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sampler() -> Sampler {
+        Sampler::new(
+            Family::Constant {
+                dof_min: 1,
+                dof_max: 3,
+                max_condition: 100.0,
+            },
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn cases_are_reproducible_from_seed_and_index() {
+        let s = sampler();
+        assert_eq!(s.case(7, 11), s.case(7, 11));
+        assert_ne!(s.case(7, 11), s.case(7, 12));
+        assert_ne!(s.case(7, 11), s.case(8, 11));
+    }
+
+    #[test]
+    fn a_case_file_round_trips_through_toml() {
+        let file = CaseFile::new(&sampler(), 3, 5);
+        let text = toml::to_string(&file).unwrap();
+        let back: CaseFile = toml::from_str(&text).unwrap();
+        assert_eq!(back, file);
+        assert_eq!(
+            DrawnCase::of(&sampler().case(back.seed, back.index)),
+            file.drawn
+        );
+    }
+
+    #[test]
+    fn a_small_campaign_passes_and_counts_every_case() {
+        let report = run(&sampler(), 1, 0, 6, &CheckOptions::default(), &|_, _| {});
+        assert_eq!(report.cases, 6);
+        assert_eq!(report.failed, 0, "{:?}", report.flagged);
+        assert_eq!(report.obligations.len(), CLOSED_LOOP_OBLIGATIONS.len());
+    }
+
+    #[test]
+    fn bad_families_are_refused() {
+        let bad = Family::Constant {
+            dof_min: 0,
+            dof_max: 2,
+            max_condition: 10.0,
+        };
+        assert!(Sampler::new(bad, None).is_err());
+        let robot = Family::Robot {
+            source: "ur5".into(),
+        };
+        assert!(Sampler::new(robot, None).is_err());
+    }
+}

@@ -1,0 +1,203 @@
+//! The continuous closed loop robot + uniting controller, state y = [ξ, ξ̇, σ, ρ, ∫|s|], as an
+//! ODE for Dormand–Prince: the setting of Theorem 2 (the plant is the controller's model, the
+//! controller's σ and ρ follow (10d) and (10b) exactly). The last n states integrate |s_i|,
+//! the input of Lemma 1's bounds, to the solver's accuracy.
+
+use crate::controller::{ControlOutput, Desired, UnitingController};
+use crate::global::GlobalController;
+use crate::model::RobotModel;
+use crate::sim::Trajectory;
+use differential_equations::ode::ODE;
+use nalgebra::DMatrix;
+use std::cell::RefCell;
+
+/// The scratch of one evaluation: M, C, g and the desired trajectory's sample.
+struct Scratch<W> {
+    workspace: W,
+    mass: DMatrix<f64>,
+    coriolis: DMatrix<f64>,
+    gravity: Vec<f64>,
+    desired: [Vec<f64>; 3],
+    /// σ, ρ clamped at 0.
+    window_state: Vec<f64>,
+}
+
+/// The closed loop of Theorem 2 on `R`.
+pub struct ClosedLoop<R: RobotModel, G1, G2> {
+    controller: RefCell<UnitingController<R, G1, G2>>,
+    scratch: RefCell<Scratch<R::Workspace>>,
+    trajectory: Trajectory,
+}
+
+impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1, G2> {
+    /// The loop of `controller` on its own model, along `trajectory` (which must have the
+    /// controller's degrees of freedom).
+    pub fn new(controller: UnitingController<R, G1, G2>, trajectory: Trajectory) -> Self {
+        let n = controller.dof();
+        let scratch = Scratch {
+            workspace: controller.model().workspace(),
+            mass: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            gravity: vec![0.0; n],
+            desired: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            window_state: vec![0.0; 2 * n],
+        };
+        Self {
+            controller: RefCell::new(controller),
+            scratch: RefCell::new(scratch),
+            trajectory,
+        }
+    }
+
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.controller.borrow().dof()
+    }
+
+    /// The controller (its σ, ρ are those of the last evaluation).
+    pub fn controller(&self) -> std::cell::Ref<'_, UnitingController<R, G1, G2>> {
+        self.controller.borrow()
+    }
+
+    /// The desired trajectory.
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
+    }
+
+    /// The controller's output at (t, y), σ and ρ clamped at 0 against the integrator's
+    /// rounding (both are ≥ 0 along the exact flow); `None` if the controller refuses the
+    /// state (a non-finite entry).
+    pub fn evaluate(&self, t: f64, y: &[f64]) -> Option<ControlOutput> {
+        self.with_output(t, y, |out| out.clone())
+    }
+
+    /// Runs `f` on the controller's output at (t, y) without copying it (see
+    /// [`ClosedLoop::evaluate`]).
+    fn with_output<T>(&self, t: f64, y: &[f64], f: impl FnOnce(&ControlOutput) -> T) -> Option<T> {
+        let n = self.dof();
+        let mut scratch = self.scratch.borrow_mut();
+        let Scratch {
+            desired: [qd, vd, ad],
+            window_state,
+            ..
+        } = &mut *scratch;
+        self.trajectory.sample(t, qd, vd, ad);
+        for (w, x) in window_state.iter_mut().zip(&y[2 * n..4 * n]) {
+            *w = x.max(0.0);
+        }
+        let mut c = self.controller.borrow_mut();
+        c.set_state(&window_state[..n], &window_state[n..]).ok()?;
+        c.evaluate(&y[..n], &y[n..2 * n], Desired::new(qd, vd, ad))
+            .ok()
+            .map(f)
+    }
+
+    /// M(ξ) at the position of y.
+    pub fn mass(&self, y: &[f64], out: &mut DMatrix<f64>) {
+        let c = self.controller.borrow();
+        let mut scratch = self.scratch.borrow_mut();
+        c.model()
+            .do_mass_matrix(&mut scratch.workspace, &y[..c.dof()], out);
+    }
+}
+
+impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ODE<f64, Vec<f64>>
+    for ClosedLoop<R, G1, G2>
+{
+    fn diff(&self, t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+        let n = self.dof();
+        // u into ξ̈'s slot for now, σ̇ and ρ̇ into theirs.
+        let copied = self.with_output(t, y, |out| {
+            dydt[n..2 * n].copy_from_slice(&out.torque);
+            dydt[2 * n..3 * n].copy_from_slice(&out.sigma_dot);
+            dydt[3 * n..4 * n].copy_from_slice(&out.rho_dot);
+            for (d, s) in dydt[4 * n..].iter_mut().zip(&out.s) {
+                *d = s.abs();
+            }
+        });
+        if copied.is_none() {
+            // A refused state is non-finite: propagate NaN so that the caller sees it.
+            dydt.iter_mut().for_each(|d| *d = f64::NAN);
+            return;
+        }
+        let c = self.controller.borrow();
+        let mut guard = self.scratch.borrow_mut();
+        let s = &mut *guard;
+        let (q, v) = (&y[..n], &y[n..2 * n]);
+        let model = c.model();
+        model.do_mass_matrix(&mut s.workspace, q, &mut s.mass);
+        model.do_coriolis_matrix(&mut s.workspace, q, v, &mut s.coriolis);
+        model.do_gravity(&mut s.workspace, q, &mut s.gravity);
+        // ξ̈ = M⁻¹(u − C ξ̇ − g), the robot (4), by Cholesky in place (M is SPD).
+        for i in 0..n {
+            let cv: f64 = (0..n).map(|j| s.coriolis[(i, j)] * v[j]).sum();
+            dydt[n + i] -= s.gravity[i] + cv;
+        }
+        if !cholesky_solve(&mut s.mass, &mut dydt[n..2 * n]) {
+            dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN);
+        }
+        dydt[..n].copy_from_slice(v);
+    }
+}
+
+/// Solves A x = b in place for SPD A (overwritten by its Cholesky factor); false if A is not
+/// positive definite.
+fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut x = a[(i, j)];
+            for k in 0..j {
+                x -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = x / d;
+        }
+    }
+    for i in 0..n {
+        let mut x = b[i];
+        for k in 0..i {
+            x -= a[(i, k)] * b[k];
+        }
+        b[i] = x / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut x = b[i];
+        for k in i + 1..n {
+            x -= a[(k, i)] * b[k];
+        }
+        b[i] = x / a[(i, i)];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn cholesky_solve_solves_and_refuses_indefinite() {
+        let a = nalgebra::DMatrix::from_row_slice(
+            3,
+            3,
+            &[4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0],
+        );
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[(i, j)] * x[j]).sum())
+            .collect();
+        let mut f = a.clone();
+        assert!(super::cholesky_solve(&mut f, &mut b));
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14);
+        }
+        let mut bad = nalgebra::DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!super::cholesky_solve(&mut bad, &mut [1.0, 1.0]));
+    }
+}

@@ -1,0 +1,496 @@
+//! The derived bounds of a closed-loop trajectory: numbers computed from the gains, the global
+//! controllers, the range of M's eigenvalues and the initial condition alone, which every
+//! solution must respect (`proofs/verification.md` derives each one).
+//!
+//! - U(t) ≤ U(0) e^{−2ht/λ_M} and |s(t)| ≤ A e^{−μt}, A = √(2U(0)/λ_m), μ = h/λ_M
+//!   (obligation `T2.rate-bound`);
+//! - |ξ̃_i(t)| ≤ |ξ̃_i(0)| e^{−λ_i t} + A ∫₀ᵗ e^{−λ_i(t−τ)} e^{−μτ} dτ
+//!   (obligation `L1.error-envelope`);
+//! - the UGB bounds of `proofs/theorem-2.md` step 3 with L = A/μ (obligation `T2.ugb`);
+//! - σ_i and ρ_i decay at the derived rates once the error (resp. s) is inside the ball where
+//!   the window contracts, and the horizons by which every quantity is below a tolerance
+//!   (obligation `T2.horizon`).
+
+use crate::global::Global;
+use crate::params::UnitingGains;
+use crate::window::AdaptiveWindow;
+
+/// The sector floor β(r) of a built-in global controller: the largest β with |v(x)| ≥ β|x| for
+/// every |x| ≤ r (0 ≤ r). −b·tanh(kx/b): b·tanh(kr/b)/r (tanh is concave on x ≥ 0, so |v(x)|/|x|
+/// decreases in |x|), k at r = 0; −kx: k; none: 0.
+// obligation: T2.rate-bound
+pub fn sector_floor(global: &Global, joint: usize, radius: f64) -> f64 {
+    match global {
+        Global::Tanh(g) => {
+            let (b, k) = (g.bound()[joint], g.gain()[joint]);
+            let x = k * radius / b;
+            // tanh(x)/x → 1 as x → 0; below 1e-8 the series' next term is below rounding.
+            if x < 1e-8 { k } else { b * x.tanh() / radius }
+        }
+        Global::Linear(g) => g.gain()[joint],
+        Global::None(_) => 0.0,
+    }
+}
+
+/// The smallest value of E·a + (1 − E)·β over E ∈ [floor, 1]: the guaranteed decay coefficient
+/// of a joint whose window value is at least `floor`, with local gain `a` and sector floor `β`.
+fn blended_rate(a: f64, beta: f64, floor: f64) -> f64 {
+    a.min(floor * a + (1.0 - floor) * beta)
+}
+
+/// ∫₀ᵗ e^{−λ(t−τ)} e^{−μτ} dτ for λ, μ > 0, t ≥ 0, without overflow or cancellation:
+/// e^{−at}(1 − e^{−(b−a)t})/(b − a) with a = min, b = max; t e^{−at} when they are equal.
+fn convolution(lambda: f64, mu: f64, t: f64) -> f64 {
+    let (a, b) = (lambda.min(mu), lambda.max(mu));
+    let d = b - a;
+    let tail = (-a * t).exp();
+    if d * t < 1e-12 {
+        t * tail
+    } else {
+        tail * (-(-d * t).exp_m1()) / d
+    }
+}
+
+/// The range [λ_m, λ_M] of M's eigenvalues along the motion (a constant M: its extreme
+/// eigenvalues).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InertiaRange {
+    /// λ_m > 0.
+    pub min: f64,
+    /// λ_M ≥ λ_m.
+    pub max: f64,
+}
+
+impl InertiaRange {
+    /// The range of the symmetric matrix `m`'s eigenvalues.
+    pub fn of(m: &nalgebra::DMatrix<f64>) -> Self {
+        let e = m.clone().symmetric_eigenvalues();
+        Self {
+            min: e.min(),
+            max: e.max(),
+        }
+    }
+
+    /// The smallest range containing both.
+    pub fn union(self, other: Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+}
+
+/// The initial condition in the cascade's coordinates: z₁(0) = (s, ρ), z₂(0) = (ξ̃, σ), and
+/// U(0) = ½ s(0)ᵀ M(ξ(0)) s(0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CascadeStart {
+    /// s(0).
+    pub s: Vec<f64>,
+    /// ρ(0) ≥ 0.
+    pub rho: Vec<f64>,
+    /// ξ̃(0).
+    pub xi_tilde: Vec<f64>,
+    /// σ(0) ≥ 0.
+    pub sigma: Vec<f64>,
+    /// U(0).
+    pub storage: f64,
+}
+
+/// Tolerances of convergence: the ball that "converged" means.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// |ξ̃_i| (rad or m).
+    pub error: f64,
+    /// |s|₂ (rad/s or m/s).
+    pub sliding: f64,
+    /// σ_i / σ̄_i and ρ_i / ρ̄_i.
+    pub window: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            error: 1e-6,
+            sliding: 1e-6,
+            window: 1e-6,
+        }
+    }
+}
+
+/// When each quantity is guaranteed inside its tolerance, from then on (s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Horizons {
+    /// |s|₂ ≤ tolerance.
+    pub sliding: f64,
+    /// |ξ̃_i| ≤ tolerance, per joint.
+    pub error: Vec<f64>,
+    /// σ_i ≤ tolerance·σ̄_i, per joint.
+    pub sigma: Vec<f64>,
+    /// ρ_i ≤ tolerance·ρ̄_i, per joint.
+    pub rho: Vec<f64>,
+}
+
+impl Horizons {
+    /// The largest: by then everything has converged.
+    pub fn all(&self) -> f64 {
+        self.error
+            .iter()
+            .chain(&self.sigma)
+            .chain(&self.rho)
+            .fold(self.sliding, |m, x| m.max(*x))
+    }
+
+    /// The largest of the upstream's (s and ρ).
+    pub fn upstream(&self) -> f64 {
+        self.rho.iter().fold(self.sliding, |m, x| m.max(*x))
+    }
+}
+
+/// Per joint: what the window needs to contract, and how fast it then does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Contraction {
+    /// The error (or |s|) below which E ≥ √(c₃/c₂): w̄·√(ln(c₂/c₃)).
+    radius: f64,
+    /// The rate of decay of the state there: √(c₂c₃) − c₃ > 0.
+    rate: f64,
+}
+
+fn contraction(w: &AdaptiveWindow) -> Contraction {
+    let (c2, c3) = (w.contraction_rate(), w.expansion_rate());
+    Contraction {
+        radius: w.width() * w.growth_threshold().sqrt(),
+        rate: (c2 * c3).sqrt() - c3,
+    }
+}
+
+/// The derived bounds of one closed-loop trajectory (see the module documentation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Envelope {
+    /// U(0).
+    pub storage0: f64,
+    /// h: U̇ ≤ −h|s|² along the motion.
+    pub damping: f64,
+    /// λ_M.
+    pub lambda_max: f64,
+    /// A = √(2U(0)/λ_m): |s(t)|₂ ≤ A for all t.
+    pub sliding_radius: f64,
+    /// μ = h/λ_M: the decay rate of |s|.
+    pub sliding_rate: f64,
+    /// L = A/μ ≥ ∫₀^∞ |s|₂.
+    pub sliding_integral: f64,
+    /// |ξ̃_i(0)|.
+    pub error0: Vec<f64>,
+    /// X_i = |ξ̃_i(0)| + L ≥ sup |ξ̃_i| (Lemma 1).
+    pub error_radius: Vec<f64>,
+    /// λ_i: d|ξ̃_i|/dt ≤ −λ_i|ξ̃_i| + |s_i|.
+    pub error_rate: Vec<f64>,
+    /// max(σ_i(0), σ*(X_i)) ≥ sup σ_i.
+    pub sigma_bound: Vec<f64>,
+    /// max(ρ_i(0), ρ*(A)) ≥ sup ρ_i (Lemma 3's gain).
+    pub rho_bound: Vec<f64>,
+    sigma_contraction: Vec<Contraction>,
+    rho_contraction: Vec<Contraction>,
+    /// When the error bound enters σ's contraction radius, per joint.
+    sigma_onset: Vec<f64>,
+    /// When the bound on |s| enters ρ's contraction radius, per joint.
+    rho_onset: Vec<f64>,
+}
+
+impl Envelope {
+    /// The bounds of the trajectory of the closed loop with `gains`, global controllers
+    /// `g1` (v_g1) and `g2` (v_g2), M's eigenvalues in `inertia`, from `start`.
+    ///
+    /// Assumes what Theorem 2 does: validated gains, sector-abiding globals (the built-ins
+    /// are), 0 < λ_m ≤ λ_M, ρ(0), σ(0) ≥ 0, and a passive model.
+    pub fn new(
+        gains: &UnitingGains,
+        g1: &Global,
+        g2: &Global,
+        inertia: InertiaRange,
+        start: &CascadeStart,
+    ) -> Self {
+        let n = gains.dof();
+        let up = gains.upstream_windows();
+        let down = gains.downstream_windows();
+        let radius = (2.0 * start.storage / inertia.min).sqrt();
+        // U̇ ≤ −Σ (E_ρ,i H1_i + (1 − E_ρ,i) β2_i) s_i² with E_ρ,i ≥ exp(−A²/(2ρ̄_i²)).
+        let damping = (0..n)
+            .map(|i| {
+                let floor = (-radius * radius / (2.0 * up[i].width().powi(2))).exp();
+                blended_rate(gains.damping()[i], sector_floor(g2, i, radius), floor)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let rate = damping / inertia.max;
+        let integral = if radius == 0.0 { 0.0 } else { radius / rate };
+        let error0: Vec<f64> = start.xi_tilde.iter().map(|x| x.abs()).collect();
+        let error_radius: Vec<f64> = error0.iter().map(|x| x + integral).collect();
+        let error_rate = (0..n)
+            .map(|i| {
+                let x = error_radius[i];
+                let floor = (-x * x / (2.0 * down[i].width().powi(2))).exp();
+                blended_rate(gains.local_gain()[i], sector_floor(g1, i, x), floor)
+            })
+            .collect();
+        let sigma_bound = (0..n)
+            .map(|i| start.sigma[i].max(down[i].ceiling(error_radius[i])))
+            .collect();
+        let rho_bound = (0..n)
+            .map(|i| start.rho[i].max(up[i].ceiling(radius)))
+            .collect();
+        let mut env = Self {
+            storage0: start.storage,
+            damping,
+            lambda_max: inertia.max,
+            sliding_radius: radius,
+            sliding_rate: rate,
+            sliding_integral: integral,
+            error0,
+            error_radius,
+            error_rate,
+            sigma_bound,
+            rho_bound,
+            sigma_contraction: down.iter().map(contraction).collect(),
+            rho_contraction: up.iter().map(contraction).collect(),
+            sigma_onset: Vec::new(),
+            rho_onset: Vec::new(),
+        };
+        env.sigma_onset = (0..n)
+            .map(|i| env.error_time(i, env.sigma_contraction[i].radius))
+            .collect();
+        env.rho_onset = (0..n)
+            .map(|i| env.sliding_time(env.rho_contraction[i].radius))
+            .collect();
+        env
+    }
+
+    /// U(0) e^{−2ht/λ_M} ≥ U(t).
+    pub fn storage(&self, t: f64) -> f64 {
+        self.storage0 * (-2.0 * self.sliding_rate * t).exp()
+    }
+
+    /// A e^{−μt} ≥ |s(t)|₂.
+    pub fn sliding(&self, t: f64) -> f64 {
+        self.sliding_radius * (-self.sliding_rate * t).exp()
+    }
+
+    /// The bound on |ξ̃_i(t)|: |ξ̃_i(0)| e^{−λ_i t} + A ∫₀ᵗ e^{−λ_i(t−τ)} e^{−μτ} dτ, and never
+    /// above X_i.
+    pub fn error(&self, joint: usize, t: f64) -> f64 {
+        let lambda = self.error_rate[joint];
+        let forced = if self.sliding_radius == 0.0 {
+            0.0
+        } else {
+            self.sliding_radius * convolution(lambda, self.sliding_rate, t)
+        };
+        (self.error0[joint] * (-lambda * t).exp() + forced).min(self.error_radius[joint])
+    }
+
+    /// A bound on |ξ̃_i(τ)| for every τ ≥ t, nonincreasing in t: (|ξ̃_i(0)| + A t) e^{−a t},
+    /// a = min(λ_i, μ), past its maximum (it dominates [`Envelope::error`]).
+    fn error_tail(&self, joint: usize, t: f64) -> f64 {
+        let a = self.error_rate[joint].min(self.sliding_rate);
+        let (x0, amp) = (self.error0[joint], self.sliding_radius);
+        let peak = if amp > 0.0 {
+            (1.0 / a - x0 / amp).max(0.0)
+        } else {
+            0.0
+        };
+        let t = t.max(peak);
+        (x0 + amp * t) * (-a * t).exp()
+    }
+
+    /// The time from which [`Envelope::error_tail`] ≤ `level` (bisection on the decreasing
+    /// part).
+    fn error_time(&self, joint: usize, level: f64) -> f64 {
+        if self.error_tail(joint, 0.0) <= level {
+            return 0.0;
+        }
+        let mut hi = 1.0;
+        while self.error_tail(joint, hi) > level {
+            hi *= 2.0;
+            if !hi.is_finite() {
+                return f64::INFINITY;
+            }
+        }
+        let mut lo = 0.0;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if self.error_tail(joint, mid) > level {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi - lo <= 1e-12 * hi {
+                break;
+            }
+        }
+        hi
+    }
+
+    /// The time from which A e^{−μt} ≤ `level`.
+    fn sliding_time(&self, level: f64) -> f64 {
+        if self.sliding_radius <= level {
+            0.0
+        } else {
+            (self.sliding_radius / level).ln() / self.sliding_rate
+        }
+    }
+
+    /// The bound on σ_i(t): σ_i's UGB bound until the error bound enters the contraction
+    /// radius at t_c, then the bound times e^{−r(t − t_c)}.
+    pub fn sigma(&self, joint: usize, t: f64) -> f64 {
+        let c = self.sigma_contraction[joint];
+        decayed(self.sigma_bound[joint], c.rate, t - self.sigma_onset[joint])
+    }
+
+    /// The bound on ρ_i(t): as [`Envelope::sigma`] with s's bound and ρ's window.
+    pub fn rho(&self, joint: usize, t: f64) -> f64 {
+        let c = self.rho_contraction[joint];
+        decayed(self.rho_bound[joint], c.rate, t - self.rho_onset[joint])
+    }
+
+    /// The horizons by which each quantity is inside `tol` for good.
+    pub fn horizons(&self, tol: &Tolerances, gains: &UnitingGains) -> Horizons {
+        let n = self.error0.len();
+        let window_time = |bound: f64, width: f64, c: Contraction, onset: f64| {
+            let level = tol.window * width;
+            if bound <= level {
+                0.0
+            } else {
+                onset + (bound / level).ln() / c.rate
+            }
+        };
+        let down = gains.downstream_windows();
+        let up = gains.upstream_windows();
+        Horizons {
+            sliding: self.sliding_time(tol.sliding),
+            error: (0..n).map(|i| self.error_time(i, tol.error)).collect(),
+            sigma: (0..n)
+                .map(|i| {
+                    let c = self.sigma_contraction[i];
+                    window_time(self.sigma_bound[i], down[i].width(), c, self.sigma_onset[i])
+                })
+                .collect(),
+            rho: (0..n)
+                .map(|i| {
+                    let c = self.rho_contraction[i];
+                    window_time(self.rho_bound[i], up[i].width(), c, self.rho_onset[i])
+                })
+                .collect(),
+        }
+    }
+}
+
+/// `bound` until `elapsed` ≥ 0, then `bound`·e^{−rate·elapsed}.
+fn decayed(bound: f64, rate: f64, elapsed: f64) -> f64 {
+    if elapsed <= 0.0 {
+        bound
+    } else {
+        bound * (-rate * elapsed).exp()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::global::{GlobalRole, GlobalSpec};
+    use crate::params::GainSpec;
+
+    #[test]
+    fn convolution_matches_its_closed_forms() {
+        let exact = |l: f64, m: f64, t: f64| ((-m * t).exp() - (-l * t).exp()) / (l - m);
+        for (l, m, t) in [(2.0, 0.5, 3.0), (0.5, 2.0, 3.0), (1.0, 1.0 + 1e-9, 2.0)] {
+            let c = convolution(l, m, t);
+            let e = if (l - m).abs() < 1e-6 {
+                t * (-l * t).exp()
+            } else {
+                exact(l, m, t)
+            };
+            assert!((c - e).abs() <= 1e-9 * e, "{l} {m} {t}: {c} vs {e}");
+        }
+        // No overflow far out.
+        assert!(convolution(50.0, 1e-3, 1e6).is_finite());
+    }
+
+    #[test]
+    fn sector_floor_bounds_the_built_ins_from_below() {
+        let tanh = GlobalSpec::Tanh {
+            bound: 2.0.into(),
+            gain: 5.0.into(),
+        }
+        .build(GlobalRole::Upstream, 1)
+        .unwrap();
+        for r in [0.0, 1e-12, 0.1, 1.0, 10.0, 1e6] {
+            let beta = sector_floor(&tanh, 0, r);
+            for k in 0..=100 {
+                let x = r * k as f64 / 100.0;
+                let v: f64 = crate::GlobalController::value(&tanh, 0, x);
+                assert!(v.abs() >= beta * x * (1.0 - 1e-12), "r {r} x {x}");
+            }
+            // And it is attained at |x| = r (the largest such β).
+            if r > 0.0 {
+                let v: f64 = crate::GlobalController::value(&tanh, 0, r);
+                assert!((v.abs() - beta * r).abs() <= 1e-12 * v.abs().max(1e-300));
+            }
+        }
+    }
+
+    #[test]
+    fn horizons_put_every_bound_below_its_tolerance() {
+        let gains = GainSpec {
+            k1: 2.0.into(),
+            k2: 10.0.into(),
+            k3: 2.0.into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(2)
+        .unwrap();
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, 2)
+            .unwrap()
+        };
+        let start = CascadeStart {
+            s: vec![1.0, -2.0],
+            rho: vec![0.5, 0.0],
+            xi_tilde: vec![3.0, -0.01],
+            sigma: vec![0.2, 1.0],
+            storage: 0.5 * (1.0 + 4.0 * 2.0),
+        };
+        let env = Envelope::new(
+            &gains,
+            &g(GlobalRole::Downstream),
+            &g(GlobalRole::Upstream),
+            InertiaRange { min: 1.0, max: 2.0 },
+            &start,
+        );
+        let tol = Tolerances::default();
+        let h = env.horizons(&tol, &gains);
+        assert!(h.all().is_finite() && h.all() > 0.0);
+        for i in 0..2 {
+            for k in 0..50 {
+                let t = h.error[i] * (1.0 + k as f64 / 10.0);
+                assert!(
+                    env.error(i, t) <= tol.error * (1.0 + 1e-9),
+                    "error {i} at {t}"
+                );
+            }
+            let t = h.sigma[i];
+            assert!(env.sigma(i, t) <= tol.window * 0.1 * (1.0 + 1e-9));
+            let t = h.rho[i];
+            assert!(env.rho(i, t) <= tol.window * 0.5 * (1.0 + 1e-9));
+        }
+        assert!(env.sliding(h.sliding) <= tol.sliding * (1.0 + 1e-12));
+        // The bounds start at the initial values or above.
+        assert!(env.sliding(0.0) >= (1.0f64 + 4.0).sqrt());
+        assert!((env.error(0, 0.0) - 3.0).abs() < 1e-15);
+        assert!(env.sigma(1, 0.0) >= 1.0 && env.rho(0, 0.0) >= 0.5);
+    }
+}

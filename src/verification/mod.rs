@@ -1,0 +1,29 @@
+//! Theorem 2 and its lemmas checked on closed-loop trajectories against numbers derived from
+//! the gains and the initial condition (`proofs/verification.md`), each check reported under
+//! its obligation ID with a margin.
+//!
+//! - [`envelope`]: the derived bounds and horizons ([`Envelope`]);
+//! - [`closed_loop`]: the closed loop robot + controller as an ODE;
+//! - [`check`]: [`check_closed_loop`] (every obligation of [`CLOSED_LOOP_OBLIGATIONS`] on one
+//!   case) and [`check_unforced_downstream`] (Lemma 2).
+//!
+//! - `campaign` (cargo feature `campaign`, on by default): many cases in parallel, each
+//!   reproducible from a seed and an index.
+//!
+//! The crate's property tests (`tests/verification.rs`) and `ava campaign` run the same
+//! checks, on cases drawn by the strategies of `ava_control::strategies`.
+
+#[cfg(feature = "campaign")]
+pub mod campaign;
+pub mod case;
+pub mod check;
+pub mod closed_loop;
+pub mod envelope;
+
+pub use case::{Case, CaseModel};
+pub use check::{
+    CLOSED_LOOP_OBLIGATIONS, CaseReport, CheckError, CheckOptions, InitialCondition, Outcome,
+    check_closed_loop, check_unforced_downstream,
+};
+pub use closed_loop::ClosedLoop;
+pub use envelope::{CascadeStart, Envelope, Horizons, InertiaRange, Tolerances, sector_floor};

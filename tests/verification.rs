@@ -1,0 +1,244 @@
+//! Theorem 2 and its lemmas on random closed loops, checked against the bounds and horizons
+//! derived in `proofs/verification.md` (fixed seeds; `PROPTEST_CASES` scales them up, and
+//! `ava campaign` runs the same checks on many more cases).
+//!
+//! Obligations: `T2.ugas`, `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`,
+//! `L1.error-envelope`, `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
+//! `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade` (every closed-loop
+//! case); `L3.iss` (ρ driven by prescribed inputs); `T1.necessity`, `L3.necessity` (the
+//! hypotheses matter); and that σ(0) = 0 never opens the window.
+
+mod common;
+
+use ava_control::global::{GlobalRole, GlobalSpec};
+use ava_control::strategies::{constant_inertia_case, gain_spec, global_spec, tree_case};
+use ava_control::verification::{
+    CLOSED_LOOP_OBLIGATIONS, CaseReport, CheckOptions, ClosedLoop, check_unforced_downstream,
+};
+use ava_control::window::{AdaptiveWindow, WindowRole};
+use ava_control::{Global, UnitingController};
+use common::{config, log_uniform};
+use differential_equations::prelude::*;
+use proptest::prelude::*;
+
+/// Every obligation of the case held and every convergence was seen within the budget.
+fn assert_case(report: &CaseReport) -> Result<(), TestCaseError> {
+    prop_assert_eq!(report.outcomes.len(), CLOSED_LOOP_OBLIGATIONS.len());
+    for o in &report.outcomes {
+        prop_assert!(
+            o.holds && !o.inconclusive,
+            "{}: margin {:e} at t = {} s: {}",
+            o.id,
+            o.margin,
+            o.at,
+            o.detail
+        );
+    }
+    prop_assert!(report.convergence_time.is_some_and(|t| t <= report.horizon));
+    Ok(())
+}
+
+fn options() -> CheckOptions {
+    CheckOptions {
+        max_time: 200.0,
+        ..CheckOptions::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config(48, 0x5EED_0B01))]
+
+    /// Every closed-loop obligation on random constant inertias (condition number up to 1e3),
+    /// gains, global controllers, initial conditions and desired trajectories: `T2.ugas`,
+    /// `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`, `L1.error-envelope`,
+    /// `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
+    /// `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`.
+    #[test]
+    fn closed_loops_on_constant_inertias_meet_every_obligation(
+        case in (1usize..=3).prop_flat_map(|n| constant_inertia_case(n, 1e3))
+    ) {
+        assert_case(&case.check(&options()).unwrap())?;
+    }
+}
+
+proptest! {
+    #![proptest_config(config(8, 0x5EED_0B02))]
+
+    /// The same obligations on random kinematic trees of 1 to 4 joints, where M and C vary
+    /// along the motion (the eigenvalue range is taken along the path).
+    #[test]
+    fn closed_loops_on_random_trees_meet_every_obligation(case in tree_case(1..=4)) {
+        assert_case(&case.check(&options()).unwrap())?;
+    }
+}
+
+/// Random unforced-downstream setups: gains, a global controller of each kind (none, linear,
+/// tanh), errors up to ±10 and σ(0) > 0 (with no global controller and σ(0) = 0 the window
+/// never opens and the error converges only through E_σ K1, which underflows far away).
+fn downstream_setup()
+-> impl Strategy<Value = (ava_control::UnitingGains, Global, Vec<f64>, Vec<f64>)> {
+    (1usize..=3).prop_flat_map(|n| {
+        (
+            gain_spec(n),
+            prop_oneof![Just(GlobalSpec::None), global_spec(n)],
+            proptest::collection::vec(-10.0f64..10.0, n),
+            log_uniform(n, 1e-3, 2.0),
+        )
+            .prop_map(move |(spec, g1, xi, sigma)| {
+                let gains = spec.validate(n).unwrap();
+                let g1 = g1.build(GlobalRole::Downstream, n).unwrap();
+                (gains, g1, xi, sigma)
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(config(64, 0x5EED_0B03))]
+
+    /// `L2.zero-gas`: the downstream with s ≡ 0 stays below its derived envelope and is inside
+    /// the tolerances by the derived horizon, with each kind of global controller.
+    #[test]
+    fn unforced_downstream_converges_by_its_derived_horizon(
+        (gains, g1, xi, sigma) in downstream_setup()
+    ) {
+        let options = CheckOptions { max_time: 1e4, ..CheckOptions::default() };
+        let (outcome, since) = check_unforced_downstream(&gains, &g1, &xi, &sigma, &options).unwrap();
+        prop_assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
+        prop_assert!(since.is_some());
+    }
+}
+
+/// ρ̇ = (H3 − H2 E_ρ(s(t), ρ)) ρ for a prescribed input s(t) = S·shape(t).
+struct RhoDriven {
+    window: AdaptiveWindow,
+    amplitude: f64,
+    decay: f64,
+    frequency: f64,
+}
+
+impl RhoDriven {
+    fn input(&self, t: f64) -> f64 {
+        self.amplitude * (-self.decay * t).exp() * (self.frequency * t).cos()
+    }
+}
+
+impl ODE<f64, f64> for RhoDriven {
+    fn diff(&self, t: f64, rho: &f64, d: &mut f64) {
+        let rho = rho.max(0.0);
+        *d = self.window.rate(self.window.value(self.input(t), rho), rho);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(128, 0x5EED_0B04))]
+
+    /// `L3.iss`, `L3.rho-ceiling`, `L3.converging-input`: for random windows H2 > H3 and inputs
+    /// |s(t)| ≤ S e^{−at} (a = 0: merely bounded), ρ(t) ≤ max(ρ(0), ρ*(sup_{τ≤t}|s|)) at every
+    /// step, and with a > 0, ρ is below 1e-6 ρ̄ by the derived horizon: s's bound enters the
+    /// radius ρ̄√ln(H2/H3) at t_c = ln(S/radius)/a, after which ρ decays at √(H2H3) − H3.
+    #[test]
+    fn rho_is_input_to_state_stable_with_input_s(
+        rho_bar in 0.05f64..5.0,
+        h3 in 0.5f64..20.0,
+        ratio in 1.05f64..20.0,
+        amplitude in 0.0f64..50.0,
+        decay in prop_oneof![Just(0.0), 0.05f64..2.0],
+        frequency in 0.0f64..10.0,
+        rho0 in 0.0f64..5.0,
+    ) {
+        let window = AdaptiveWindow::new(WindowRole::Upstream, 0, rho_bar, h3 * ratio, h3).unwrap();
+        let system = RhoDriven { window, amplitude, decay, frequency };
+        let radius = rho_bar * window.growth_threshold().sqrt();
+        let rate = (h3 * ratio * h3).sqrt() - h3;
+        let bound0 = rho0.max(window.ceiling(amplitude));
+        let onset = if amplitude > radius && decay > 0.0 { (amplitude / radius).ln() / decay } else { 0.0 };
+        let level = 1e-6 * rho_bar;
+        let horizon = if decay > 0.0 || amplitude <= radius {
+            onset + (bound0 / level).max(1.0).ln() / rate
+        } else {
+            40.0
+        };
+        let sol = IVP::ode(&system, 0.0, horizon, rho0)
+            .method(ExplicitRungeKutta::dopri5().rtol(1e-10).atol(1e-14).max_steps(10_000_000))
+            .solve()
+            .unwrap();
+        let mut sup = 0.0f64;
+        let mut last_t = 0.0;
+        for (t, rho) in sol.t.iter().zip(&sol.y) {
+            // sup|s| over [last_t, t]: the input's envelope at last_t bounds it.
+            sup = sup.max(amplitude * (-decay * last_t).exp().min(1.0));
+            let gain = rho0.max(window.ceiling(sup));
+            prop_assert!(*rho <= gain * (1.0 + 1e-6) + 1e-12, "t = {t}: rho {rho} > {gain}");
+            last_t = *t;
+        }
+        if decay > 0.0 || amplitude <= radius {
+            let end = *sol.y.last().unwrap();
+            prop_assert!(end <= level * (1.0 + 1e-6) + 1e-14, "rho({horizon}) = {end} > {level}");
+        }
+    }
+
+    /// `T1.necessity`, `L3.necessity`: with c₃ ≥ c₂ (K3 ≥ K2 or H3 ≥ H2, refused by the
+    /// validated constructors and built here on the unchecked dynamics) the window state never
+    /// contracts, for any error and any step: the hypothesis c₂ > c₃ is what closes it.
+    #[test]
+    fn window_never_contracts_without_the_rate_hypothesis(
+        width in 0.01f64..5.0,
+        c2 in 0.1f64..20.0,
+        excess in 1.0f64..5.0,
+        error in -100.0f64..100.0,
+        state in 1e-6f64..10.0,
+        dt in 1e-4f64..1.0,
+    ) {
+        for role in [WindowRole::Downstream, WindowRole::Upstream] {
+            let w = AdaptiveWindow::with_unchecked_rates(role, 0, width, c2, c2 * excess).unwrap();
+            let rate: f64 = w.rate(w.value(error, state), state);
+            prop_assert!(rate >= 0.0);
+            prop_assert!(w.advance(error, state, dt) >= state);
+        }
+    }
+}
+
+/// The closed loop's y = [ξ, ξ̇, σ, ρ, ∫|s|] from a case's initial condition.
+fn initial_state(case: &ava_control::verification::Case) -> Vec<f64> {
+    let n = case.dof();
+    let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    case.trajectory.sample(0.0, &mut qd, &mut vd, &mut ad);
+    let i = &case.initial;
+    (0..n)
+        .map(|j| qd[j] + i.error[j])
+        .chain(i.velocity.iter().copied())
+        .chain(i.sigma.iter().copied())
+        .chain(i.rho.iter().copied())
+        .chain(std::iter::repeat_n(0.0, n))
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(config(24, 0x5EED_0B05))]
+
+    /// σ(0) = 0 never opens the window: σ̇ = (K3 − K2E)σ vanishes with σ, so σ stays exactly 0
+    /// along the closed loop, whatever the error (the window is then the fixed Gaussian of σ̄).
+    #[test]
+    fn sigma_zero_never_opens_the_window(
+        case in (1usize..=3).prop_flat_map(|n| constant_inertia_case(n, 1e2))
+    ) {
+        let mut case = case;
+        let n = case.dof();
+        case.initial.sigma = vec![0.0; n];
+        let ava_control::verification::CaseModel::Constant(model) = case.model.clone() else {
+            unreachable!("constant_inertia_case makes constant inertias")
+        };
+        let gains = case.gains.validate(n).unwrap();
+        let g1 = case.downstream_global.build(GlobalRole::Downstream, n).unwrap();
+        let g2 = case.upstream_global.build(GlobalRole::Upstream, n).unwrap();
+        let controller = UnitingController::new(model, &gains, g1, g2).unwrap();
+        let closed = ClosedLoop::new(controller, case.trajectory.clone());
+        let sol = IVP::ode(&closed, 0.0, 5.0, initial_state(&case))
+            .method(ExplicitRungeKutta::dopri5().rtol(1e-8).atol(1e-10).max_steps(10_000_000))
+            .solve()
+            .unwrap();
+        for y in &sol.y {
+            prop_assert!(y[2 * n..3 * n].iter().all(|s| *s == 0.0), "sigma {:?}", &y[2 * n..3 * n]);
+        }
+    }
+}
