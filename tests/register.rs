@@ -121,8 +121,9 @@ fn has_test(text: &str, name: &str) -> bool {
     })
 }
 
-/// Obligation IDs cited in `text`: after `obligation:` and in backticks on lines that mention
-/// obligations (code and tests), or in any backticks (proofs).
+/// Obligation IDs cited in `text`: after `obligation:`, and in backticks on comment lines and
+/// on lines that mention obligations (code and tests), or in any backticks (proofs). (Comment
+/// lines count whole: an ID continued from the line that says "obligations" is still cited.)
 fn cited_ids(text: &str, any_backticks: bool) -> Vec<String> {
     let mut ids = Vec::new();
     for line in text.lines() {
@@ -134,7 +135,7 @@ fn cited_ids(text: &str, any_backticks: bool) -> Vec<String> {
                     .map(String::from),
             );
         }
-        if any_backticks || line.contains("bligation") {
+        if any_backticks || line.contains("bligation") || line.trim_start().starts_with("//") {
             ids.extend(
                 line.split('`')
                     .skip(1)
@@ -300,5 +301,12 @@ fn the_checker_recognizes_ids_items_and_tests() {
             false
         ),
         ["L4.decrease", "T2.gains", "W.update"]
+    );
+    assert_eq!(
+        cited_ids(
+            "//! obligations: see\n//! `W.rate` too\nlet x = `T2.gains`;",
+            false
+        ),
+        ["W.rate"]
     );
 }
