@@ -9,7 +9,7 @@
 //!
 //! The same check shows the closed form of ξ̈_r (`C.reference-acceleration`, with the window's
 //! partials `W.partials`) is the exact derivative of ξ̇_r, and that the loop has the cascade
-//! form of Theorem 3 (`T3.cascade`).
+//! form of Theorem 3 (`T3.cascade`), whose maps vanish at the origin (`T3.origin-equilibrium`).
 //!
 //! Tolerance: 1e-10 relative to the size of the quantities that cancel in ṡ = v̇ − ξ̈_r,
 //! max(1, |v̇|, |ξ̈_r|), and to max(1, |x|) for the others.
@@ -177,5 +177,61 @@ proptest! {
             constant_inertia(n, 1e3), gain_spec(n), global_spec(n), global_spec(n), sinusoid(n), case(n)))
     ) {
         check_identity::<ConstantInertia>(model, &spec, &g1, &g2, &traj, &c)?;
+    }
+}
+
+/// `T3.origin-equilibrium`: the maps of Theorem 3 vanish at the origin (Appendix I): on the
+/// target with zero windows, s = 0, the cascade (10) has zero derivative, the feedback v is 0 and
+/// the torque is the model's feedforward M ξ̈_d + C ξ̇_d + g, for every global controller.
+#[test]
+fn the_origin_is_an_equilibrium() {
+    let n = 3;
+    let gains = example_spec().validate(n).unwrap();
+    let mass = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 0.8]);
+    let globals = [
+        GlobalSpec::Tanh {
+            bound: 1.0.into(),
+            gain: 2.0.into(),
+        },
+        GlobalSpec::Linear { gain: 0.5.into() },
+    ];
+    for g in &globals {
+        let cascade = Cascade::from_gains(
+            &gains,
+            g.build(GlobalRole::Downstream, n).unwrap(),
+            g.build(GlobalRole::Upstream, n).unwrap(),
+        )
+        .unwrap();
+        let z = CascadeState::zeros(n);
+        let mut dz = CascadeState::zeros(n);
+        dz.upstream.s.fill(1.0);
+        let coriolis =
+            DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -1.0, 0.0, 2.0, 0.5, 0.0, 0.0]);
+        cascade.derivative(&mass, &coriolis, &z, &mut dz).unwrap();
+        for x in dz
+            .upstream
+            .s
+            .iter()
+            .chain(&dz.upstream.rho)
+            .chain(&dz.downstream.xi_tilde)
+            .chain(&dz.downstream.sigma)
+        {
+            assert_eq!(*x, 0.0);
+        }
+
+        let model = ConstantInertia::new(mass.clone(), vec![0.5, -1.2, 3.0]).unwrap();
+        let mut ctrl = controller(model, &gains, g, g);
+        ctrl.set_state(&[0.0; 3], &[0.0; 3]).unwrap();
+        let (q_d, v_d, a_d) = ([0.2, -0.4, 1.0], [0.3, 0.0, -1.0], [1.0, 2.0, -0.5]);
+        let out = ctrl
+            .evaluate(&q_d, &v_d, Desired::new(&q_d, &v_d, &a_d))
+            .unwrap();
+        for j in 0..n {
+            assert_eq!((out.s[j], out.feedback[j]), (0.0, 0.0));
+            assert_eq!((out.sigma_dot[j], out.rho_dot[j]), (0.0, 0.0));
+            let feedforward =
+                (0..n).map(|k| mass[(j, k)] * a_d[k]).sum::<f64>() + [0.5, -1.2, 3.0][j];
+            assert!((out.torque[j] - feedforward).abs() <= 1e-12);
+        }
     }
 }

@@ -39,6 +39,8 @@ fn state_bits(c: &UnitingController<ConstantInertia, Global, Global>) -> Vec<u64
         .collect()
 }
 
+/// Also `M.joint-space`: the controller's ξ is the model's joint coordinates, one entry per
+/// degree of freedom; a state of another length is refused.
 #[test]
 fn wrong_length_and_non_finite_inputs_are_named() {
     let mut c = controller(1.0);

@@ -3,7 +3,8 @@
 //! Obligations: `L2.zero-gas` (the downstream with s ≡ 0 converges, with each global
 //! controller, |ξ̃_i| nonincreasing and σ_i below its ceiling bound), `L3.rho-ceiling`
 //! (|ρ(t)| ≤ max(|ρ0|, ρ*(sup|s|)) for a bounded input), `L3.converging-input` (s → 0 gives
-//! ρ → 0), `L3.necessity` (with H3 ≥ H2 the ρ window never contracts).
+//! ρ → 0), `L3.necessity` (with H3 ≥ H2 the ρ window never contracts), `L3.asymptotic-gain`
+//! (from above its gain ρ decays into the ball of radius ρ*(sup|s|)); together, `L3.iss`.
 
 mod common;
 
@@ -159,4 +160,30 @@ fn rho_window_fails_to_contract_without_h2_above_h3() {
         assert!(*rho.last().unwrap() >= 0.2 * ((h3 - h2) * 20.0f64).exp() * (1.0 - 1e-6));
     }
     assert!(AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 2.0, 3.0).is_err());
+}
+
+/// `L3.asymptotic-gain`: from far above its gain, ρ driven by a bounded input |s| ≤ r decays
+/// into the ball of radius ρ*(r): limsup |ρ| ≤ ρ*(limsup |s|), the asymptotic-gain half of ISS.
+#[test]
+fn rho_decays_to_its_input_gain_from_above() {
+    let w = AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 10.0, 2.0).unwrap();
+    let r = 20.0;
+    let gain = w.ceiling(r);
+    let inputs: [fn(f64) -> f64; 2] = [|_| 20.0, |t| 20.0 * (3.0 * t).sin()];
+    for input in inputs {
+        let (t, rho) = integrate(w, input, 10.0 * gain, 60.0);
+        for k in 1..rho.len() {
+            // Above the gain ρ never grows.
+            if rho[k - 1] > gain * (1.0 + 1e-9) {
+                assert!(rho[k] <= rho[k - 1] * (1.0 + SLACK) + SLACK);
+            }
+        }
+        let tail = t.iter().zip(&rho).filter(|(t, _)| **t >= 50.0);
+        for (t, r) in tail {
+            assert!(
+                *r <= gain * (1.0 + 1e-3),
+                "t = {t}: rho = {r} > gain {gain}"
+            );
+        }
+    }
 }

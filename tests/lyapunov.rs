@@ -6,7 +6,8 @@
 //! (ρ below its input gain, back to 0 as s → 0), `T2.sector-g2` (a controller breaking the sector
 //! condition is reported), `T2.ugas` (the sampled closed loop converges), `T2.upstream-ugas`
 //! (s, ρ → 0), `T2.ugb` (the explicit bounds), `T2.inertia-bounds` (c computed from the
-//! extreme eigenvalues of M).
+//! extreme eigenvalues of M), `L4.ugb` (U never above U(0)), `L4.exponential` and
+//! `L4.integrable` (the UGAS estimate of s and its integral).
 
 mod common;
 
@@ -251,4 +252,82 @@ fn monitor_reports_a_sector_violation() {
             .report
             .holds()
     );
+}
+
+/// `L4.exponential` and `L4.integrable`: near the target (E_ρ ≥ c > 0.5, so the estimate is not
+/// vacuous) the closed loop's s obeys the UGAS estimate of Lemma 4,
+/// |s(t)| ≤ √(λ_M/λ_m)|s(0)| exp(−c h t/λ_M) with h = min H1, and ∫₀ᵗ|s| stays below
+/// L(|s(0)|) = √(λ_M/λ_m)|s(0)| λ_M/(c h), the integrable input that Lemma 1's bounds use.
+#[test]
+fn sliding_variable_decays_at_the_rate_of_lemma_4() {
+    let gains = spec().validate(3).unwrap();
+    let g1 = GlobalSpec::Tanh {
+        bound: 1.0.into(),
+        gain: 2.0.into(),
+    };
+    let g2 = GlobalSpec::Tanh {
+        bound: 20.0.into(),
+        gain: 5.0.into(),
+    };
+    let ctrl = controller(plant(), &gains, &g1, &g2);
+    let (sigma0, rho0) = (ctrl.sigma().to_vec(), ctrl.rho().to_vec());
+    let q_d = vec![0.0, 0.5, -0.3];
+    let closed = ClosedLoop::new(
+        ctrl,
+        Trajectory::Hold {
+            position: q_d.clone(),
+        },
+    );
+    let mut y0: Vec<f64> = q_d
+        .iter()
+        .zip([0.002, -0.004, 0.001])
+        .map(|(q, e)| q + e)
+        .collect();
+    y0.extend([0.05, -0.05, 0.03]);
+    y0.extend(&sigma0);
+    y0.extend(&rho0);
+    let dt = 1e-3;
+    let horizon = 10.0;
+    let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
+        .method(
+            ExplicitRungeKutta::dopri5()
+                .rtol(ODE_TOL)
+                .atol(ODE_TOL)
+                .max_steps(10_000_000),
+        )
+        .even(dt)
+        .solve()
+        .unwrap();
+    let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let s0 = closed.evaluate(0.0, &y0).s;
+    let eig = plant().mass().clone().symmetric_eigenvalues();
+    let (lmin, lmax) = (eig.min(), eig.max());
+    let c = lemma4_window_floor(gains.upstream_windows(), &s0, lmin, lmax);
+    assert!(c > 0.5, "c = {c}: the estimate would be vacuous");
+    let h = gains
+        .damping()
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let reach = (lmax / lmin).sqrt() * norm(&s0);
+    let integral_bound = reach * lmax / (c * h);
+    let (mut integral, mut last) = (0.0, norm(&s0));
+    for (t, y) in sol.t.iter().zip(&sol.y) {
+        let s = norm(&closed.evaluate(*t, y).s);
+        let bound = reach * (-c * h * t / lmax).exp();
+        // Absolute slack: the integrator's tolerance on q and v, amplified by K1 in s.
+        assert!(
+            s <= bound * (1.0 + 1e-8) + 100.0 * ODE_TOL,
+            "t = {t}: |s| = {s} > {bound}"
+        );
+        if *t > 0.0 {
+            integral += 0.5 * dt * (last + s);
+        }
+        last = s;
+        assert!(
+            integral <= integral_bound,
+            "t = {t}: {integral} > {integral_bound}"
+        );
+    }
+    assert!(last < 1e-6 * norm(&s0), "s did not decay: {last}");
 }

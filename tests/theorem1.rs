@@ -3,7 +3,7 @@
 //! Obligations: `T1.gains` (the checked constructor refuses k3 ≥ k2), `T1.gas` (convergence from far away, σ growing then contracting back to 0),
 //! `T1.error-monotone` (|ξ| nonincreasing), `T1.sigma-bound` (|σ(t)| ≤ max(|σ0|, σ*(ξ0))),
 //! `T1.necessity` (with k3 ≥ k2 the window never contracts), `W.zero-equilibrium` (σ0 = 0
-//! never opens the window). Theorem 1 is Lemma 2's downstream with one joint and no global
+//! never opens the window), `T1.stability` (small initial states stay small). Theorem 1 is Lemma 2's downstream with one joint and no global
 //! controller, so these are also evidence of `L2.zero-gas`.
 
 mod common;
@@ -140,4 +140,29 @@ fn simulate_checks_its_arguments_and_samples_cleanly() {
     let k = traj.t.len();
     assert_eq!(traj.t[k - 1], 60.0);
     assert!(traj.t[k - 1] - traj.t[k - 2] > 0.5 * 0.01);
+}
+
+/// `T1.stability`: step (c) of the proof. From |ξ0| < σ̄√(2 ln(k2/k3)) the ceiling σ*(ξ0) is 0,
+/// so σ never grows and |ξ| never grows: small initial states stay small. Just above that
+/// radius σ does grow, so the radius is the right one.
+#[test]
+fn small_initial_states_stay_small() {
+    let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
+    let radius = 0.1 * (2.0 * 4f64.ln()).sqrt();
+    for (xi0, sigma0) in [
+        (0.99 * radius, 0.05),
+        (-0.5 * radius, 0.3),
+        (0.1 * radius, 0.0),
+    ] {
+        assert_eq!(ava.window().ceiling(xi0), 0.0);
+        let traj = ava.simulate(xi0, sigma0, 10.0, 0.01, ODE_TOL).unwrap();
+        for k in 1..traj.t.len() {
+            assert!(traj.sigma[k] <= traj.sigma[k - 1] * (1.0 + SLACK) + SLACK);
+            assert!(traj.xi[k].abs() <= xi0.abs() * (1.0 + SLACK) + SLACK);
+        }
+    }
+    let traj = ava
+        .simulate(3.0 * radius, 0.05, 1.0, 0.01, ODE_TOL)
+        .unwrap();
+    assert!(traj.sigma[1] > 0.05, "sigma should grow above the radius");
 }
