@@ -1,5 +1,7 @@
 //! The closed loop robot + controller, mapped into cascade coordinates (s, ρ, ξ̃, σ), equals the
-//! cascade (10a)–(10d) (obligation `C.closed-loop`; errata `E3`, `E4`).
+//! cascade (10a)–(10d) (obligation `C.closed-loop`; errata `E3.reference-velocity` and
+//! `E4.reference-acceleration`: the desired trajectories move, so the printed (7) would break
+//! the identity).
 //!
 //! On random states, gains, global controllers and time-varying desired trajectories: the
 //! robot's acceleration v̇ = M⁻¹(u − C v − g) under the controller's torque u; the true ṡ is the

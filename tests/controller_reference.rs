@@ -3,7 +3,10 @@
 //! is checked, so that a file dropped there is checked with no code change.
 //!
 //! Obligations: `C.law` (the torque (8)–(9) with (6), (7)), `C.reference-acceleration` (the
-//! closed form of ξ̈_r, against complex-step values), `W.window` (E_σ, E_ρ), `W.rate` (σ̇, ρ̇).
+//! closed form of ξ̈_r, against complex-step values), `W.window` (E_σ, E_ρ), `W.rate` (σ̇, ρ̇),
+//! and the errata the files were computed with: `E1.rho-bar-squared` (ρ̄ ≠ 1 and E_ρ away from
+//! 0 and 1 in every file), `E3.reference-velocity` and `E4.reference-acceleration` (ξ̇_d, ξ̈_d ≠ 0
+//! in every file): the printed (5) or (7) would miss the reference values by far more than 1e-9.
 
 use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec};

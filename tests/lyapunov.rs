@@ -7,7 +7,9 @@
 //! condition is reported), `T2.ugas` (the sampled closed loop converges), `T2.upstream-ugas`
 //! (s, ρ → 0), `T2.ugb` (the explicit bounds), `T2.inertia-bounds` (c computed from the
 //! extreme eigenvalues of M), `L4.ugb` (U never above U(0)), `L4.exponential` and
-//! `L4.integrable` (the UGAS estimate of s and its integral).
+//! `L4.integrable` (the UGAS estimate of s and its integral), `E7.explicit-bounds` and
+//! `E9.explicit-c` (the bounds that replace the paper's end set and its implicit c hold along
+//! the motion).
 
 mod common;
 

@@ -290,6 +290,7 @@ fn every_cited_obligation_is_registered() {
 #[test]
 fn the_checker_recognizes_ids_items_and_tests() {
     assert!(is_id("L4.decrease") && is_id("T2.sector-g1") && is_id("M.spd"));
+    assert!(is_id("E1.rho-bar-squared") && is_id("E9.explicit-c"));
     assert!(!is_id("lyapunov.rs") && !is_id("E3") && !is_id("T2.") && !is_id("A.B"));
     let src = "pub struct Foo;\nimpl<G: X> Foo<G> {\n    /// doc\n    pub fn bar(&self) {}\n}\n";
     assert!(defines(src, "Foo") && defines(src, "bar") && !defines(src, "baz"));
@@ -309,4 +310,115 @@ fn the_checker_recognizes_ids_items_and_tests() {
         ),
         ["W.rate"]
     );
+    assert_eq!(
+        errata_entries("# Errata\n## E1 — (5)\ntext\n## E12 — x\n### E3 not a heading"),
+        [1, 12]
+    );
+    assert_eq!(
+        cited_results("Theorem 3 ([16]) and Lemma 4, [20, Theorem 4.9], Theorem 12."),
+        [("T", 3), ("L", 4), ("T", 12)]
+    );
+}
+
+/// The numbers k of the errata headings `## E<k> ...` of errata.md.
+fn errata_entries(text: &str) -> Vec<u32> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("## E"))
+        .filter_map(|rest| {
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            digits.parse().ok()
+        })
+        .collect()
+}
+
+/// The paper's results that `text` names: `Theorem N` as ("T", N), `Lemma N` as ("L", N);
+/// a numbered result of a cited reference (`Theorem 4.9` of [20]) is not one of them.
+fn cited_results(text: &str) -> Vec<(&'static str, u32)> {
+    let mut found = Vec::new();
+    for (word, prefix) in [("Theorem ", "T"), ("Lemma ", "L")] {
+        for (at, _) in text.match_indices(word) {
+            let rest = &text[at + word.len()..];
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            let after = &rest[digits.len()..];
+            let dotted =
+                after.starts_with('.') && after[1..].starts_with(|c: char| c.is_ascii_digit());
+            if let (Ok(n), false) = (digits.parse(), dotted) {
+                found.push((at, prefix, n));
+            }
+        }
+    }
+    found.sort();
+    found.into_iter().map(|(_, p, n)| (p, n)).collect()
+}
+
+/// Every erratum `## E<k>` of errata.md has an obligation `E<k>.name`, whose tests (checked
+/// above) fail if the code followed the printed text.
+#[test]
+fn every_erratum_has_an_obligation() {
+    let reg = register();
+    let errata = errata_entries(&read(&root().join("proofs/errata.md")));
+    assert!(!errata.is_empty(), "errata.md has no `## E<k>` entries");
+    let missing: Vec<String> = errata
+        .iter()
+        .map(|k| format!("E{k}."))
+        .filter(|prefix| {
+            !reg.obligation
+                .iter()
+                .any(|o| o.id.starts_with(prefix.as_str()))
+        })
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "errata without an obligation: {missing:?}"
+    );
+}
+
+/// Every Theorem N and Lemma N of the paper that the proofs name has its file
+/// `proofs/theorem-N.md` or `proofs/lemma-N.md` and at least one obligation `TN.name` or
+/// `LN.name`, unless its file says that no obligation depends on it (Theorem 4, whose argument
+/// this crate replaces); such a result must then be named in no obligation's `paper` field.
+#[test]
+fn every_result_the_proofs_use_has_an_obligation() {
+    let reg = register();
+    let mut results = BTreeSet::new();
+    for entry in std::fs::read_dir(root().join("proofs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "md") {
+            results.extend(cited_results(&read(&path)));
+        }
+    }
+    assert!(results.contains(&("T", 2)) && results.contains(&("L", 4)));
+    let mut problems = Vec::new();
+    for (prefix, n) in results {
+        let (word, file) = match prefix {
+            "T" => ("Theorem", format!("theorem-{n}.md")),
+            _ => ("Lemma", format!("lemma-{n}.md")),
+        };
+        let path = root().join("proofs").join(&file);
+        if !path.exists() {
+            problems.push(format!(
+                "{word} {n} is named in proofs/ but proofs/{file} does not exist"
+            ));
+            continue;
+        }
+        let id_prefix = format!("{prefix}{n}.");
+        let has_obligation = reg.obligation.iter().any(|o| o.id.starts_with(&id_prefix));
+        let text = read(&path).split_whitespace().collect::<Vec<_>>().join(" ");
+        let exempt = text.contains(&format!(
+            "No obligation of the register depends on {word} {n}"
+        ));
+        if exempt {
+            for o in &reg.obligation {
+                if cited_results(&o.paper).contains(&(prefix, n)) {
+                    problems.push(format!(
+                        "{}: relies on {word} {n}, which proofs/{file} says nothing depends on",
+                        o.id
+                    ));
+                }
+            }
+        } else if !has_obligation {
+            problems.push(format!("{word} {n}: no obligation {id_prefix}name"));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
