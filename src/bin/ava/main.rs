@@ -7,6 +7,7 @@
 
 mod bench;
 mod error;
+mod obligations;
 mod reproduce;
 mod simulate;
 mod theorem1;
@@ -51,6 +52,10 @@ pub enum Command {
     /// Time the dynamics recursions and one control step on a URDF robot (median ns per call).
     #[command(long_about = bench::LONG_ABOUT)]
     Bench(bench::Args),
+    /// The proof-obligation register as a table: ID, statement, tier, evidence and the status of
+    /// the evidence in the last saved test log.
+    #[command(long_about = obligations::LONG_ABOUT)]
+    Obligations(obligations::Args),
 }
 
 /// Runs a parsed command, writing its normal output to `out`.
@@ -60,6 +65,7 @@ fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(args) => simulate::run(args, out),
         Command::Theorem1(args) => theorem1::run(args, out),
         Command::Bench(args) => bench::run(args, out),
+        Command::Obligations(args) => obligations::run(args, out),
     }
 }
 
