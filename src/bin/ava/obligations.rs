@@ -112,12 +112,14 @@ pub struct TestLog {
 
 impl TestLog {
     /// Parses a log; lines it does not recognize (compiler output, test stdout, summaries) are
-    /// skipped. Test lines before any binary header are dropped.
+    /// skipped, and colour codes (`CARGO_TERM_COLOR=always`, `--color always`) are ignored.
+    /// Test lines before any binary header are dropped.
     pub fn parse(text: &str) -> Self {
         let mut log = TestLog::default();
         let mut current: Option<Binary> = None;
         for line in text.lines() {
-            let trimmed = line.trim();
+            let plain = strip_ansi(line);
+            let trimmed = plain.trim();
             if let Some(rest) = trimmed.strip_prefix("Running ") {
                 let target = rest.split(" (").next().unwrap_or("").replace('\\', "/");
                 current = Some(match target.strip_prefix("unittests ") {
@@ -201,6 +203,26 @@ impl TestLog {
             .map(|(_, o)| *o)
             .collect()
     }
+}
+
+/// `line` without ANSI escape sequences (ESC `[` parameters, then one final letter).
+fn strip_ansi(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut chars = line.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            if chars.next() == Some('[') {
+                for d in chars.by_ref() {
+                    if d.is_ascii_alphabetic() {
+                        break;
+                    }
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The unit-test target and module path of a source file: `src/window.rs` → (`src/lib.rs`,
@@ -536,6 +558,18 @@ test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
         let lyap = &log.results[&Binary::Integration("tests/lyapunov.rs".into())];
         assert_eq!(lyap["monitors_hold_from_a_large_step"], Outcome::Ok);
         assert!(log.results.contains_key(&Binary::Doc("ava_control".into())));
+    }
+
+    #[test]
+    fn colour_codes_are_ignored() {
+        let log = TestLog::parse(
+            "\u{1b}[1m\u{1b}[92m     Running\u{1b}[0m tests/lemmas.rs (target/release/deps/lemmas-0)\n\
+             test rho_converges_when_the_input_does ... \u{1b}[32mok\u{1b}[0m\n",
+        );
+        assert_eq!(
+            log.lookup("tests/lemmas.rs::rho_converges_when_the_input_does"),
+            [Outcome::Ok]
+        );
     }
 
     #[test]
