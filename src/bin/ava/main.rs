@@ -8,6 +8,7 @@
 mod bench;
 mod campaign;
 mod error;
+mod obligations;
 mod reproduce;
 mod simulate;
 mod theorem1;
@@ -56,6 +57,10 @@ pub enum Command {
     /// worst margins per obligation, the failures with reproducing files, and a histogram.
     #[command(long_about = campaign::LONG_ABOUT)]
     Campaign(campaign::Args),
+    /// The proof-obligation register as a table: ID, statement, tier, evidence and the status of
+    /// the evidence in the last saved test log.
+    #[command(long_about = obligations::LONG_ABOUT)]
+    Obligations(obligations::Args),
 }
 
 /// Runs a parsed command, writing its normal output to `out`.
@@ -66,6 +71,7 @@ fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Theorem1(args) => theorem1::run(args, out),
         Command::Bench(args) => bench::run(args, out),
         Command::Campaign(args) => campaign::run(args, out),
+        Command::Obligations(args) => obligations::run(args, out),
     }
 }
 
