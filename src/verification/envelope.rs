@@ -23,9 +23,13 @@ pub fn sector_floor(global: &Global, joint: usize, radius: f64) -> f64 {
     match global {
         Global::Tanh(g) => {
             let (b, k) = (g.bound()[joint], g.gain()[joint]);
-            let x = k * radius / b;
-            // tanh(x)/x → 1 as x → 0; below 1e-8 the series' next term is below rounding.
-            if x < 1e-8 { k } else { b * x.tanh() / radius }
+            if radius == 0.0 {
+                k
+            } else {
+                // b·tanh(kr/b)/r = k·tanh(x)/x, x = kr/b: finite and accurate for tiny r too.
+                let x = k * radius / b;
+                k * (x.tanh() / x)
+            }
         }
         Global::Linear(g) => g.gain()[joint],
         Global::None(_) => 0.0,
