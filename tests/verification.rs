@@ -6,7 +6,7 @@
 //! `L1.error-envelope`, `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
 //! `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade` (every closed-loop
 //! case); `L3.iss` (ρ driven by prescribed inputs); `T1.necessity`, `L3.necessity` (the
-//! hypotheses matter); and that σ(0) = 0 never opens the window.
+//! hypotheses matter); `W.zero-equilibrium` (σ(0) = 0 never opens the window).
 
 mod common;
 
@@ -216,7 +216,7 @@ fn initial_state(case: &ava_control::verification::Case) -> Vec<f64> {
 proptest! {
     #![proptest_config(config(24, 0x5EED_0B05))]
 
-    /// σ(0) = 0 never opens the window: σ̇ = (K3 − K2E)σ vanishes with σ, so σ stays exactly 0
+    /// `W.zero-equilibrium`: σ(0) = 0 never opens the window: σ̇ = (K3 − K2E)σ vanishes with σ, so σ stays exactly 0
     /// along the closed loop, whatever the error (the window is then the fixed Gaussian of σ̄).
     #[test]
     fn sigma_zero_never_opens_the_window(

@@ -579,14 +579,20 @@ pub fn check_closed_loop<R: RobotModel>(
                 format!("rho[{i}] against max(rho0, rho*(sup|s|))")
             });
         }
-        // L4.decrease: (17) on this sample.
+        // L4.decrease: (17) on this sample, U̇ ≤ −sᵀE_ρH1 s within the monitor's rounding
+        // tolerance, and with (18)'s c, U̇ ≤ −c sᵀH1 s.
         if let Ok(r) = upstream_report(mass, &out, gains.damping(), options.rel_slack) {
             let scale = r.bound.abs() + r.rate.abs() + options.abs_slack;
-            t_l4.record(
-                tk,
-                (r.margin + r.tolerance) / scale - options.rel_slack,
-                || "(17): dU/dt against -s'E_rho H1 s".into(),
-            );
+            t_l4.record(tk, (r.margin + r.tolerance) / scale, || {
+                "(17): dU/dt against -s'E_rho H1 s".into()
+            });
+            let c = lemma4_window_floor(up, &start.s, range.min, range.max);
+            let damped: f64 = (0..n)
+                .map(|i| gains.damping()[i] * out.s[i] * out.s[i])
+                .sum();
+            t_l4.bound(tk, r.rate, -c * damped, || {
+                "(18): dU/dt against -c s'H1 s".into()
+            });
         }
         // L4.uniform-c: E_ρ ≥ c of (18), c from s(0) and the eigenvalue range.
         let c = lemma4_window_floor(up, &start.s, range.min, range.max);
