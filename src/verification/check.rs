@@ -14,10 +14,10 @@ use differential_equations::prelude::*;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-/// dopri5 at the options' tolerances.
+/// DOP853 at the options' tolerances (fewer steps than dopri5 at these tolerances).
 macro_rules! dopri {
     ($options:expr) => {
-        ExplicitRungeKutta::dopri5()
+        ExplicitRungeKutta::dop853()
             .rtol($options.rtol)
             .atol($options.atol)
             .max_steps(10_000_000)
@@ -44,9 +44,9 @@ pub struct InitialCondition {
 pub struct CheckOptions {
     /// The ball that "converged" means.
     pub tolerances: Tolerances,
-    /// dopri5's relative tolerance.
+    /// The integrator's (DOP853) relative tolerance.
     pub rtol: f64,
-    /// dopri5's absolute tolerance.
+    /// The integrator's absolute tolerance.
     pub atol: f64,
     /// The largest step of the integrator (s). The checks run at every accepted step, where
     /// the solution has the solver's accuracy (its interpolant between steps has less).
