@@ -10,14 +10,15 @@
 
 mod common;
 
-use ava_control::cascade::{Downstream, DownstreamState};
+use ava_control::cascade::Downstream;
 use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec, check_slope};
 use ava_control::lyapunov::{
     DownstreamJointReport, DownstreamMonitor, MonitorReport, lemma4_window_floor,
 };
+use ava_control::verification::UnforcedDownstream;
 use ava_control::{
-    ConstantInertia, ControlOutput, Desired, Global, GlobalController, ParamError, Parameter,
+    ConstantInertia, ControlOutput, Desired, GlobalController, ParamError, Parameter,
 };
 use common::*;
 use differential_equations::prelude::*;
@@ -337,22 +338,6 @@ fn downstream_bounds_are_explicit_and_checked() {
     assert_eq!(monitor.violations, 2);
 }
 
-struct Unforced(Downstream<Global>);
-
-impl ODE<f64, Vec<f64>> for Unforced {
-    fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
-        let n = self.0.dof();
-        let z = DownstreamState {
-            xi_tilde: y[..n].to_vec(),
-            sigma: y[n..].to_vec(),
-        };
-        let mut dz = DownstreamState::zeros(n);
-        self.0.unforced_derivative(&z, &mut dz).unwrap();
-        dydt[..n].copy_from_slice(&dz.xi_tilde);
-        dydt[n..].copy_from_slice(&dz.sigma);
-    }
-}
-
 proptest! {
     #![proptest_config(config(64, 0xE8_0A7))]
 
@@ -372,7 +357,7 @@ proptest! {
             .map(|(x, w)| x * w.width()).collect();
         let mut y0 = xi0.clone();
         y0.extend(&sigma0);
-        let sol = IVP::ode(&Unforced(down), 0.0, 10.0, y0)
+        let sol = IVP::ode(&UnforcedDownstream::new(&down), 0.0, 10.0, y0)
             .method(ExplicitRungeKutta::dopri5().rtol(1e-10).atol(1e-12).max_steps(10_000_000))
             .even(0.05)
             .solve()

@@ -8,9 +8,9 @@
 
 mod common;
 
-use ava_control::Global;
-use ava_control::cascade::{Downstream, DownstreamState};
+use ava_control::cascade::Downstream;
 use ava_control::global::GlobalRole;
+use ava_control::verification::UnforcedDownstream;
 use ava_control::window::{AdaptiveWindow, WindowRole};
 use common::*;
 use differential_equations::prelude::*;
@@ -19,22 +19,6 @@ use proptest::prelude::*;
 const ODE_TOL: f64 = 1e-10;
 /// Ten times the integrator tolerance, as in tests/theorem1.rs.
 const SLACK: f64 = 10.0 * ODE_TOL;
-
-struct Unforced(Downstream<Global>);
-
-impl ODE<f64, Vec<f64>> for Unforced {
-    fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
-        let n = self.0.dof();
-        let z = DownstreamState {
-            xi_tilde: y[..n].to_vec(),
-            sigma: y[n..].to_vec(),
-        };
-        let mut dz = DownstreamState::zeros(n);
-        self.0.unforced_derivative(&z, &mut dz).unwrap();
-        dydt[..n].copy_from_slice(&dz.xi_tilde);
-        dydt[n..].copy_from_slice(&dz.sigma);
-    }
-}
 
 proptest! {
     #![proptest_config(config(128, 0x1E44A2))]
@@ -56,7 +40,7 @@ proptest! {
         let mut y0 = xi0.clone();
         y0.extend(&sigma0);
         let horizon = 60.0;
-        let sol = IVP::ode(&Unforced(down.clone()), 0.0, horizon, y0)
+        let sol = IVP::ode(&UnforcedDownstream::new(&down), 0.0, horizon, y0)
             .method(ExplicitRungeKutta::dopri5().rtol(ODE_TOL).atol(ODE_TOL).max_steps(10_000_000))
             .even(0.05)
             .solve()

@@ -1,9 +1,9 @@
 //! The property checks of one closed-loop case, each reported under its obligation ID with a
 //! margin, so that a test asserts them and a campaign collects the worst margins.
 
-use super::closed_loop::ClosedLoop;
+use super::closed_loop::{ClosedLoop, UnforcedDownstream};
 use super::envelope::{CascadeStart, Envelope, InertiaRange, Tolerances};
-use crate::cascade::{Downstream, DownstreamState};
+use crate::cascade::Downstream;
 use crate::controller::UnitingController;
 use crate::global::Global;
 use crate::lyapunov::{lemma4_window_floor, upstream_report};
@@ -315,10 +315,7 @@ pub fn check_unforced_downstream(
     let horizons = env.horizons(&options.tolerances, gains);
     let horizon = horizons.all();
     let mut tracker = Tracker::new("L2.zero-gas", options);
-    let system = Unforced {
-        down: &down,
-        scratch: std::cell::RefCell::new((DownstreamState::zeros(n), DownstreamState::zeros(n))),
-    };
+    let system = UnforcedDownstream::new(&down);
     let mut y: Vec<f64> = xi_tilde.iter().chain(sigma).copied().collect();
     let mut t = 0.0;
     let mut since = Since::default();
@@ -371,30 +368,6 @@ pub fn check_unforced_downstream(
 
 /// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
 const CHUNK: f64 = 1.0;
-
-struct Unforced<'a> {
-    down: &'a Downstream<Global>,
-    scratch: std::cell::RefCell<(DownstreamState, DownstreamState)>,
-}
-
-impl ODE<f64, Vec<f64>> for Unforced<'_> {
-    fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
-        let n = self.down.dof();
-        let mut guard = self.scratch.borrow_mut();
-        let (state, out) = &mut *guard;
-        state.xi_tilde.copy_from_slice(&y[..n]);
-        // σ ≥ 0 along the exact flow; the clamp removes the integrator's rounding below 0.
-        for (s, v) in state.sigma.iter_mut().zip(&y[n..]) {
-            *s = v.max(0.0);
-        }
-        if self.down.unforced_derivative(state, out).is_err() {
-            dydt.iter_mut().for_each(|d| *d = f64::NAN);
-            return;
-        }
-        dydt[..n].copy_from_slice(&out.xi_tilde);
-        dydt[n..].copy_from_slice(&out.sigma);
-    }
-}
 
 /// The obligations [`check_closed_loop`] reports, in its order.
 pub const CLOSED_LOOP_OBLIGATIONS: [&str; 14] = [

@@ -3,6 +3,7 @@
 //! controller's σ and ρ follow (10d) and (10b) exactly). The last n states integrate |s_i|,
 //! the input of Lemma 1's bounds, to the solver's accuracy.
 
+use crate::cascade::{Downstream, DownstreamState};
 use crate::controller::{ControlOutput, Desired, UnitingController};
 use crate::global::GlobalController;
 use crate::model::RobotModel;
@@ -137,6 +138,43 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ODE<f64, Vec<f64
             dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN);
         }
         dydt[..n].copy_from_slice(v);
+    }
+}
+
+/// The downstream (12b) with s ≡ 0 (Lemma 2), state y = [ξ̃, σ], as an ODE: what
+/// [`super::check_unforced_downstream`] integrates. σ is clamped at 0 against the integrator's
+/// rounding; a state the cascade refuses (non-finite) gives NaN rates.
+pub struct UnforcedDownstream<'a, G1> {
+    down: &'a Downstream<G1>,
+    scratch: RefCell<(DownstreamState, DownstreamState)>,
+}
+
+impl<'a, G1: GlobalController> UnforcedDownstream<'a, G1> {
+    /// The unforced vector field of `down`.
+    pub fn new(down: &'a Downstream<G1>) -> Self {
+        let n = down.dof();
+        Self {
+            down,
+            scratch: RefCell::new((DownstreamState::zeros(n), DownstreamState::zeros(n))),
+        }
+    }
+}
+
+impl<G1: GlobalController> ODE<f64, Vec<f64>> for UnforcedDownstream<'_, G1> {
+    fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+        let n = self.down.dof();
+        let mut guard = self.scratch.borrow_mut();
+        let (state, out) = &mut *guard;
+        state.xi_tilde.copy_from_slice(&y[..n]);
+        for (s, v) in state.sigma.iter_mut().zip(&y[n..]) {
+            *s = v.max(0.0);
+        }
+        if self.down.unforced_derivative(state, out).is_err() {
+            dydt.iter_mut().for_each(|d| *d = f64::NAN);
+            return;
+        }
+        dydt[..n].copy_from_slice(&out.xi_tilde);
+        dydt[n..].copy_from_slice(&out.sigma);
     }
 }
 

@@ -25,5 +25,5 @@ pub use check::{
     CLOSED_LOOP_OBLIGATIONS, CaseReport, CheckError, CheckOptions, InitialCondition, Outcome,
     check_closed_loop, check_unforced_downstream,
 };
-pub use closed_loop::ClosedLoop;
+pub use closed_loop::{ClosedLoop, UnforcedDownstream};
 pub use envelope::{CascadeStart, Envelope, Horizons, InertiaRange, Tolerances, sector_floor};
