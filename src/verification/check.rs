@@ -3,6 +3,7 @@
 
 use super::closed_loop::{ClosedLoop, UnforcedDownstream};
 use super::envelope::{CascadeStart, Envelope, InertiaRange, Tolerances};
+use super::judge::{Inside, Since, Tracker, convergence};
 use crate::cascade::Downstream;
 use crate::controller::UnitingController;
 use crate::global::Global;
@@ -150,141 +151,6 @@ impl std::fmt::Display for CheckError {
 }
 
 impl std::error::Error for CheckError {}
-
-/// The running worst margin of one obligation.
-struct Tracker {
-    outcome: Outcome,
-    rel: f64,
-    abs: f64,
-}
-
-impl Tracker {
-    fn new(id: &'static str, options: &CheckOptions) -> Self {
-        Self {
-            outcome: Outcome {
-                id,
-                holds: true,
-                inconclusive: false,
-                margin: f64::INFINITY,
-                at: 0.0,
-                detail: String::new(),
-            },
-            rel: options.rel_slack,
-            abs: options.abs_slack,
-        }
-    }
-
-    /// Records `value ≤ bound` at time t.
-    fn bound(&mut self, t: f64, value: f64, bound: f64, what: impl FnOnce() -> String) {
-        let margin = if value.is_nan() || bound.is_nan() {
-            f64::NEG_INFINITY
-        } else {
-            (bound - value + self.abs) / (bound.abs() + self.abs)
-        };
-        self.record(t, margin, || {
-            format!("{}: {value:.6e} against {bound:.6e}", what())
-        });
-    }
-
-    fn record(&mut self, t: f64, margin: f64, what: impl FnOnce() -> String) {
-        if margin.is_nan() || margin < -self.rel {
-            self.outcome.holds = false;
-        }
-        if margin < self.outcome.margin || margin.is_nan() {
-            self.outcome.margin = margin;
-            self.outcome.at = t;
-            self.outcome.detail = what();
-        }
-    }
-
-    fn fail(&mut self, t: f64, what: String) {
-        self.outcome.holds = false;
-        self.outcome.margin = f64::NEG_INFINITY;
-        self.outcome.at = t;
-        self.outcome.detail = what;
-    }
-
-    fn finish(self) -> Outcome {
-        let mut o = self.outcome;
-        if o.margin == f64::INFINITY {
-            o.margin = 1.0;
-        }
-        o
-    }
-}
-
-/// Which tolerance balls one sample is inside.
-#[derive(Clone, Copy)]
-struct Inside {
-    all: bool,
-    upstream: bool,
-    rho: bool,
-}
-
-/// Tracks since when a condition holds (`None` while it does not), and the sample before
-/// that (the last one outside, or −∞ if it held from the start).
-struct Since(Option<f64>, f64, f64);
-
-impl Default for Since {
-    fn default() -> Self {
-        Self(None, f64::NEG_INFINITY, f64::NEG_INFINITY)
-    }
-}
-
-impl Since {
-    fn update(&mut self, t: f64, inside: bool) {
-        match (inside, self.0) {
-            (true, Some(_)) => {}
-            (true, None) => {
-                self.0 = Some(t);
-                self.1 = self.2;
-            }
-            (false, _) => self.0 = None,
-        }
-        self.2 = t;
-    }
-
-    /// Whether it holds at the first sample at or after `horizon` and from then on: the
-    /// samples resolve no finer.
-    fn by(&self, horizon: f64) -> bool {
-        self.0.is_some() && self.1 < horizon
-    }
-}
-
-/// Records a convergence: inside from the first sample at or after `horizon` on, and still
-/// inside at the end (`end`, where the run stopped); inconclusive if not inside at an end
-/// before the horizon (the budget ran out).
-fn convergence(tracker: &mut Tracker, since: &Since, horizon: f64, end: f64, what: &str) {
-    match since.0 {
-        Some(t) if since.by(horizon) => {
-            let slack = if horizon > 0.0 {
-                ((horizon - t) / horizon).max(0.0)
-            } else {
-                1.0
-            };
-            tracker.record(t, slack, || {
-                format!("{what} inside the tolerance from t = {t} s, derived horizon {horizon} s")
-            });
-        }
-        Some(t) => tracker.fail(
-            t,
-            format!(
-                "{what} entered the tolerance at t = {t} s, after the derived horizon {horizon} s"
-            ),
-        ),
-        None if end < horizon => {
-            tracker.outcome.inconclusive = true;
-            tracker.outcome.at = end;
-            tracker.outcome.detail = format!(
-                "{what} not yet inside the tolerance when the budget ended at t = {end} s (derived horizon {horizon} s)"
-            );
-        }
-        None => tracker.fail(
-            end,
-            format!("{what} not inside the tolerance at the derived horizon {horizon} s"),
-        ),
-    }
-}
 
 /// Checks Lemma 2 (`L2.zero-gas`) on the downstream (12b) with s ≡ 0 from (ξ̃(0), σ(0)): it
 /// stays below the derived envelope (A = 0) and enters the tolerances by the derived horizon.

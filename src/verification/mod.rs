@@ -19,6 +19,7 @@ pub mod case;
 pub mod check;
 pub mod closed_loop;
 pub mod envelope;
+mod judge;
 
 pub use case::{Case, CaseModel};
 pub use check::{
