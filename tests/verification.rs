@@ -242,3 +242,39 @@ proptest! {
         }
     }
 }
+
+/// `L2.zero-gas`, a regression: campaign seed 2026, case 13624. The error of joint 1 decays
+/// to 1e-154 and σ of joint 0 to 1e-299; restarting the integrator there at its own first-step
+/// guess (which scales with |y|) stopped it with "step size too small" at t = 57 s. With an
+/// explicit first step the run goes on and the downstream converges by its horizon.
+#[test]
+fn unforced_downstream_survives_a_restart_on_tiny_states() {
+    let gains = ava_control::GainSpec {
+        k1: vec![7.566319618177894, 38.54174135866411].into(),
+        k2: vec![15.870198373602168, 18.858474738375953].into(),
+        k3: vec![3.831545975978918, 15.074216207549563].into(),
+        h1: vec![109.08784204935036, 404.320401743257].into(),
+        h2: vec![247.42112125375638, 10.218688561404578].into(),
+        h3: vec![12.789924667932812, 1.8541219694420743].into(),
+        sigma_bar: vec![0.03182949824036744, 0.01108443202405352].into(),
+        rho_bar: vec![0.1943218112749313, 1.1868090134754].into(),
+    }
+    .validate(2)
+    .unwrap();
+    let g1 = GlobalSpec::Tanh {
+        bound: vec![3.236145123125488, 95.23020396858956].into(),
+        gain: vec![33.548219005792035, 0.10007867411751495].into(),
+    }
+    .build(GlobalRole::Downstream, 2)
+    .unwrap();
+    let (outcome, since) = check_unforced_downstream(
+        &gains,
+        &g1,
+        &[0.09911689691959875, -4.642335223966422],
+        &[0.13503638737612741, 0.0],
+        &CheckOptions::default(),
+    )
+    .unwrap();
+    assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
+    assert!(since.is_some_and(|t| t > 40.0), "{since:?}");
+}

@@ -23,6 +23,10 @@ macro_rules! dopri {
             .atol($options.atol)
             .max_steps(10_000_000)
             .h_max($options.max_step)
+            // An explicit first step: the solver's own guess scales with |y|, and at a chunk
+            // restart on states of 1e-189 (a converged error) it was so small that the solver
+            // stopped with "step size too small" (campaign seed 2026, case 13624).
+            .h0($options.max_step * 1e-3)
     };
 }
 
