@@ -205,7 +205,7 @@ pub fn kinematic_tree(dof: RangeInclusive<usize>) -> impl Strategy<Value = TreeM
 /// [1, `max_condition`]; for n ≥ 2 the smallest eigenvalue is a scale c in [0.1, 10], the
 /// largest c·κ and the others c·κ^u with u uniform in [0, 1]. So the condition numbers spread
 /// over the whole range, the bound included, and are exact up to the rounding of the product
-/// (relative 1e-12 at κ = 1e4). For n = 1 the matrix is [c].
+/// (relative 1e-12 at κ = 1e4). For n = 1 the matrix is (c).
 ///
 /// # Panics
 /// If `max_condition` is not finite or below 1.
