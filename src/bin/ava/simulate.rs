@@ -19,7 +19,7 @@ invalid (the message names the key); 1 the simulation or writing the outputs fai
 pub struct Args {
     /// The scenario file (TOML; format in docs/simulation.md). Shipped: scenarios/*.toml.
     pub scenario: PathBuf,
-    /// Output folder (default: the scenario's `output`, else out/<name>).
+    /// Output folder (default: the scenario's `output`, else `out/<name>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
