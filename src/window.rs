@@ -334,6 +334,60 @@ mod tests {
         assert_eq!(w.energy(0.0, big), 0.0f64);
     }
 
+    /// `W.window`: in the scaled branch (w̄² + w² overflows or is subnormal) both w̄² and w²
+    /// still count: V = x²/(2(w̄² + w²)) with w̄ = w = x gives 1/4 at both ends of the range.
+    #[test]
+    fn energy_scaled_branch_keeps_both_widths() {
+        for scale in [1e200, 1e-160] {
+            let w = AdaptiveWindow::new(WindowRole::Upstream, 0, scale, 2.0, 1.0).unwrap();
+            let v: f64 = w.energy(scale, scale);
+            assert!((v - 0.25).abs() < 1e-15, "V = {v} at scale {scale}");
+            let v: f64 = w.energy(scale, 0.5 * scale);
+            assert!((v - 0.4).abs() < 1e-15, "V = {v} at scale {scale}");
+        }
+    }
+
+    /// `W.partials`: the partials of E equal the exact derivatives also where w̄² + w²
+    /// overflows or is subnormal (the scaled branch of `evaluate`).
+    #[test]
+    fn partials_match_dual_numbers_at_extreme_scales() {
+        for scale in [1e200, 1e-160] {
+            let w = AdaptiveWindow::new(WindowRole::Upstream, 0, scale, 2.0, 1.0).unwrap();
+            for &(x, s) in &[(1.0, 1.0), (2.0, 0.5), (-0.7, 3.0), (0.3, -0.2)] {
+                let (x, s) = (x * scale, s * scale);
+                let ev = w.evaluate(x, s);
+                let dx = w.value(Dual64::new(x, 1.0), Dual64::new(s, 0.0)).eps;
+                let ds = w.value(Dual64::new(x, 0.0), Dual64::new(s, 1.0)).eps;
+                assert!(dx != 0.0 && ds != 0.0);
+                assert!(
+                    (ev.d_error - dx).abs() <= 1e-14 * dx.abs(),
+                    "{ev:?} vs {dx}"
+                );
+                assert!(
+                    (ev.d_state - ds).abs() <= 1e-14 * ds.abs(),
+                    "{ev:?} vs {ds}"
+                );
+            }
+        }
+    }
+
+    /// `L1.sigma-ceiling`: the growth threshold is ln(c₂/c₃), the level of V at which the rate
+    /// (c₃ − c₂E)·w changes sign: the window grows just above it and contracts just below.
+    #[test]
+    fn growth_threshold_is_where_the_rate_changes_sign() {
+        let w = window();
+        assert!((w.growth_threshold() - 4.0f64.ln()).abs() < 1e-15);
+        let state = 0.5;
+        // x with V(x, state) = threshold·(1 ± 1e-3).
+        let at = |factor: f64| (2.0 * (0.04 + 0.25) * w.growth_threshold() * factor).sqrt();
+        for (factor, grows) in [(1.001, true), (0.999, false)] {
+            let x = at(factor);
+            let rate: f64 = w.rate(w.value(x, state), state);
+            assert_eq!(w.energy(x, state) > w.growth_threshold(), grows);
+            assert_eq!(rate > 0.0, grows, "rate {rate} at V/threshold = {factor}");
+        }
+    }
+
     /// `W.partials`: the closed-form partials of E equal the exact derivatives.
     #[test]
     fn partials_match_dual_numbers() {
@@ -375,6 +429,24 @@ mod tests {
         assert!(w.advance(x, s, 1e-3) > s);
         assert_eq!(w.advance(x, 0.0, 1.0), 0.0);
         assert!(w.advance(x, -0.01, 1.0) < 0.0);
+    }
+
+    /// `W.update`: a growth factor beyond f64 (rate·dt ≥ 700) from a tiny state is still
+    /// exactly w·exp(rate·dt) while that is below the ceiling (formed in the log domain).
+    #[test]
+    fn advance_is_exact_when_the_growth_factor_overflows() {
+        let w = window();
+        let (x, s, dt) = (1e20, 1e-300, 144.0);
+        // E = 0 at this error, so the rate is c₃ = 5 and rate·dt = 720.
+        assert_eq!(w.value(x, s), 0.0);
+        let expected = (720.0 + s.ln()).exp();
+        assert!(expected < w.ceiling(x));
+        let new = w.advance(x, s, dt);
+        assert!(
+            (new - expected).abs() <= 1e-12 * expected,
+            "{new} vs {expected}"
+        );
+        assert_eq!(w.advance(x, -s, dt), -new);
     }
 
     /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.
