@@ -211,6 +211,50 @@ mod tests {
         Cascade::from_gains(&gains(2), NoGlobal, NoGlobal).unwrap()
     }
 
+    /// `T2.gains`: the subsystems carry exactly the validated K1, H1 and windows, per joint.
+    #[test]
+    fn subsystems_keep_the_validated_gains() {
+        let gains = GainSpec {
+            k1: [3.0, 4.0].into(),
+            k2: 2.0.into(),
+            k3: 1.0.into(),
+            h1: [5.0, 6.0].into(),
+            h2: 2.0.into(),
+            h3: 1.0.into(),
+            sigma_bar: [0.1, 0.2].into(),
+            rho_bar: [0.3, 0.4].into(),
+        }
+        .validate(2)
+        .unwrap();
+        let c = Cascade::from_gains(&gains, NoGlobal, NoGlobal).unwrap();
+        assert_eq!(c.downstream().local_gain(), &[3.0, 4.0]);
+        assert_eq!(c.downstream().windows(), gains.downstream_windows());
+        assert_eq!(c.upstream().damping(), &[5.0, 6.0]);
+        assert_eq!(c.upstream().windows(), gains.upstream_windows());
+        assert_eq!((c.upstream().dof(), c.downstream().dof()), (2, 2));
+    }
+
+    /// `T3.cascade`: the sliding variable handed to the downstream (12b) is the upstream's s,
+    /// and (10c) adds it to the downstream drift.
+    #[test]
+    fn the_downstream_is_driven_by_the_upstream_s() {
+        let c = cascade();
+        let mut z = CascadeState::zeros(2);
+        z.upstream.s = vec![0.3, -0.2];
+        z.downstream.xi_tilde = vec![0.5, 0.1];
+        z.downstream.sigma = vec![1.0, 1.0];
+        assert_eq!(z.upstream.sliding().as_slice(), &[0.3, -0.2]);
+        let mut dz = CascadeState::zeros(2);
+        let eye = DMatrix::identity(2, 2);
+        c.derivative(&eye, &DMatrix::zeros(2, 2), &z, &mut dz)
+            .unwrap();
+        for j in 0..2 {
+            let (e, sigma) = (z.downstream.xi_tilde[j], z.downstream.sigma[j]);
+            let drift: f64 = c.downstream().drift(j, e, sigma);
+            assert_eq!(dz.downstream.xi_tilde[j], drift + z.upstream.s[j]);
+        }
+    }
+
     #[test]
     fn global_controllers_for_other_joints_are_refused() {
         let gains = gains(3);
