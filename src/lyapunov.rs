@@ -351,6 +351,107 @@ mod tests {
     use crate::window::WindowRole;
 
     /// `L4.uniform-c`: the floor is a number in (0, 1] for valid input and 0 otherwise.
+    /// `L4.decrease`: the report's rate is sᵀv, its bound −Σ E_ρ H1 s², its margin bound − rate,
+    /// and the margin is judged against rel_tol times the size of those terms,
+    /// Σ (|s_i|·|v_i| + E_ρ,i H1_i s_i²): a margin of −1 on terms of size 9 is a violation at
+    /// rel_tol = 0.1 and within tolerance at 0.2.
+    #[test]
+    fn upstream_report_judges_the_margin_relative_to_the_terms() {
+        let mut out = ControlOutput::zeros(2);
+        out.s = vec![1.0, -2.0];
+        out.feedback = vec![-3.0, 0.5];
+        out.e_rho = vec![0.5, 0.25];
+        let damping = [2.0, 4.0];
+        let mass = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
+        let report = upstream_report(&mass, &out, &damping, 0.1).unwrap();
+        assert_eq!(report.value, 0.5 * (2.0 - 2.0 + 4.0));
+        assert_eq!(report.rate, -4.0);
+        assert_eq!(report.bound, -5.0);
+        assert_eq!(report.margin, -1.0);
+        assert!((report.tolerance - 0.9).abs() < 1e-15, "{report:?}");
+        assert!(!report.holds());
+        let report = upstream_report(&mass, &out, &damping, 0.2).unwrap();
+        assert!((report.tolerance - 1.8).abs() < 1e-15, "{report:?}");
+        assert!(report.holds());
+    }
+
+    /// `L4.uniform-c`: c = minᵢ exp(−(λ_M/λ_m)|s(0)|²/(2ρ̄ᵢ²)) with |s(0)|² summed over the
+    /// joints and the minimum over the windows; invalid eigenvalue bounds give 0 even when
+    /// there is no window to take a minimum over.
+    #[test]
+    fn window_floor_uses_the_norm_of_s0_and_the_narrowest_window() {
+        let w = [
+            AdaptiveWindow::new(WindowRole::Upstream, 0, 1.0, 2.0, 1.0).unwrap(),
+            AdaptiveWindow::new(WindowRole::Upstream, 1, 0.5, 2.0, 1.0).unwrap(),
+        ];
+        // |s0|² = 0.25, λ_M/λ_m = 2, narrowest ρ̄ = 0.5: c = exp(−2·0.25/0.5) = exp(−1).
+        let c = lemma4_window_floor(&w, &[0.3, -0.4], 0.5, 1.0);
+        assert!((c - (-1.0f64).exp()).abs() < 1e-15, "{c}");
+        assert_eq!(lemma4_window_floor(&[], &[], 0.0, 1.0), 0.0);
+    }
+
+    /// `L1.error-bound`, `L1.sigma-ceiling`: a sample beyond the bounds is reported: the margin
+    /// is bound − |value|, negative there, and counted as a violation.
+    #[test]
+    fn downstream_monitor_reports_samples_beyond_the_bounds() {
+        let w = [AdaptiveWindow::new(WindowRole::Downstream, 0, 0.5, 2.0, 1.0).unwrap()];
+        // |ξ̃(0)| = 0.1 and s ≡ 0: |ξ̃| ≤ 0.1; σ* (0.1) = 0, so |σ| ≤ |σ(0)| = 0.2.
+        assert_eq!(w[0].ceiling(0.1), 0.0);
+        let mut mon = DownstreamMonitor::new(&w, &[0.1], &[0.2], &[0.0], 1e-9).unwrap();
+        let mut out = ControlOutput::zeros(1);
+        let mut reports = [DownstreamJointReport {
+            error: MonitorReport {
+                value: 0.0,
+                rate: 0.0,
+                bound: 0.0,
+                margin: 0.0,
+                tolerance: 0.0,
+            },
+            sigma: MonitorReport {
+                value: 0.0,
+                rate: 0.0,
+                bound: 0.0,
+                margin: 0.0,
+                tolerance: 0.0,
+            },
+            may_grow: false,
+            ceiling: 0.0,
+        }];
+        out.xi_tilde = vec![-0.05];
+        mon.update(1e-3, &out, &[0.15], &mut reports).unwrap();
+        assert!(reports[0].error.holds() && reports[0].sigma.holds());
+        assert!(!reports[0].may_grow);
+        assert_eq!(mon.violations, 0);
+        assert!((reports[0].error.margin - 0.05).abs() < 1e-15);
+        assert!((reports[0].sigma.margin - 0.05).abs() < 1e-15);
+        out.xi_tilde = vec![-1.0];
+        mon.update(1e-3, &out, &[-2.0], &mut reports).unwrap();
+        assert!((reports[0].error.margin + 0.9).abs() < 1e-15);
+        assert!((reports[0].sigma.margin + 1.8).abs() < 1e-15);
+        assert!(!reports[0].error.holds() && !reports[0].sigma.holds());
+        assert_eq!(mon.violations, 2);
+        assert_eq!(mon.worst_margin, reports[0].sigma.margin);
+        // Here V < ln(K2/K3): the window may not grow; at the next sample V > ln(K2/K3).
+        assert!(!reports[0].may_grow);
+        // ∫|s| by the trapezoid: s goes from 0 to 2 over dt = 0.5, so |ξ̃| ≤ 0.1 + 0.5.
+        out.s = vec![2.0];
+        out.xi_tilde = vec![3.0];
+        mon.update(0.5, &out, &[0.1], &mut reports).unwrap();
+        assert!(
+            (reports[0].error.bound - 0.6).abs() < 1e-15,
+            "{:?}",
+            reports[0]
+        );
+        assert!(reports[0].may_grow);
+        assert_eq!(mon.violations, 3);
+        // At V = ln(K2/K3) exactly, E = K3/K2 and σ̇ = 0: the window does not grow there.
+        let x = (w[0].growth_threshold() / 2.0).sqrt();
+        assert_eq!(w[0].energy(x, 0.0), w[0].growth_threshold());
+        out.xi_tilde = vec![x];
+        mon.update(1e-3, &out, &[0.0], &mut reports).unwrap();
+        assert!(!reports[0].may_grow);
+    }
+
     #[test]
     fn window_floor_never_claims_what_it_cannot_back() {
         let w = [AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 2.0, 1.0).unwrap()];

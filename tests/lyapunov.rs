@@ -229,7 +229,7 @@ fn monitor_reports_a_sector_violation() {
         "{:?}",
         sample.report
     );
-    assert_eq!(mon.violations, 1);
+    assert_eq!((mon.samples, mon.violations), (1, 1));
     // The same state with a sector-abiding v_g2 holds.
     let g2 = GlobalSpec::Linear { gain: 5.0.into() }
         .build(GlobalRole::Upstream, 3)
