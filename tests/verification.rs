@@ -278,3 +278,40 @@ fn unforced_downstream_survives_a_restart_on_tiny_states() {
     assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
     assert!(since.is_some_and(|t| t > 40.0), "{since:?}");
 }
+
+/// `L2.zero-gas`, a regression: campaign seed 2026, case 37593. The converged error reaches
+/// 1.8e-160, where DOP853's error norm degenerates and every step from there was rejected (the
+/// run stopped at its step limit at t = 81 s); the integrator now restarts from the origin's
+/// exact value there, and the downstream converges by its horizon.
+#[test]
+fn unforced_downstream_survives_a_subnormal_state() {
+    let gains = ava_control::GainSpec {
+        k1: 46.01409414399726.into(),
+        k2: 12.619375664259227.into(),
+        k3: 1.5199572695713541.into(),
+        h1: 0.06766129891453272.into(),
+        h2: 11.134560237395979.into(),
+        h3: 1.1975214036696542.into(),
+        sigma_bar: 0.01460779228714058.into(),
+        rho_bar: 4.5812829954849885.into(),
+    }
+    .validate(1)
+    .unwrap();
+    let g1 = GlobalSpec::Tanh {
+        bound: 0.10842425884971663.into(),
+        gain: 4.347785538162538.into(),
+    }
+    .build(GlobalRole::Downstream, 1)
+    .unwrap();
+    // ξ̃(0) as the closed loop computes it for that case: the error drawn.
+    let (outcome, since) = check_unforced_downstream(
+        &gains,
+        &g1,
+        &[-7.898773945192324],
+        &[0.0],
+        &CheckOptions::default(),
+    )
+    .unwrap();
+    assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
+    assert!(since.is_some());
+}

@@ -202,12 +202,15 @@ pub fn check_unforced_downstream(
         let end = (t + CHUNK)
             .min(horizon.min(options.max_time))
             .max(t + options.max_step);
-        let Ok(sol) = IVP::ode(&system, t, end, y.clone())
+        let sol = match IVP::ode(&system, t, end, y.clone())
             .method(dopri!(options))
             .solve()
-        else {
-            tracker.fail(t, format!("the integrator failed after t = {t} s"));
-            break;
+        {
+            Ok(sol) => sol,
+            Err(e) => {
+                tracker.fail(t, format!("the integrator failed after t = {t} s: {e:?}"));
+                break;
+            }
         };
         for (tk, yk) in sol.t.iter().zip(&sol.y).skip(1) {
             for i in 0..n {
@@ -225,7 +228,7 @@ pub fn check_unforced_downstream(
             since.update(*tk, inside(yk));
         }
         t = end;
-        y = sol.y.last().cloned().unwrap_or(y);
+        y = restart_state(sol.y.last().cloned().unwrap_or(y));
         if let Some(s) = since.0
             && t >= s + options.dwell.max(0.25 * s)
         {
@@ -234,6 +237,20 @@ pub fn check_unforced_downstream(
     }
     convergence(&mut tracker, &since, horizon, t, "the unforced downstream");
     Ok((tracker.finish(), since.0))
+}
+
+/// The state the integrator restarts from at the end of a chunk: `y` with entries below 1e-100
+/// in magnitude set to 0. A converged state decays towards the origin's subnormal range, where
+/// DOP853's error norm degenerates (from ξ̃ = 1.8e-160 it rejected every step: campaign seed
+/// 2026, case 37593); 0 is the equilibrium, and 1e-100 is ninety orders below the checks'
+/// slack, so no check can tell the difference.
+fn restart_state(mut y: Vec<f64>) -> Vec<f64> {
+    for v in &mut y {
+        if v.abs() < 1e-100 {
+            *v = 0.0;
+        }
+    }
+    y
 }
 
 /// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
@@ -519,7 +536,7 @@ pub fn check_closed_loop<R: RobotModel>(
             break;
         }
         t = end;
-        y = sol.y.last().cloned().unwrap_or(y);
+        y = restart_state(sol.y.last().cloned().unwrap_or(y));
     }
     let horizons = env.horizons(&tol, gains);
     let (horizon, upstream_horizon) = (horizons.all(), horizons.upstream());
