@@ -458,6 +458,89 @@ mod tests {
         assert!(check_slope(&Wrong, 0, 1.0, 1e-12).is_err());
     }
 
+    /// `G.slope`: `check_slope` judges the slope relative to max(1, |exact|) and the value of
+    /// `value_and_slope` relative to max(1, |value|): with |v| = |v'| = 100, an error of 1e-9
+    /// relative passes at `rel_tol` = 1e-8 and one of 1e-7 relative does not, for each of the two.
+    #[test]
+    fn check_slope_tolerances_are_relative_to_the_magnitudes() {
+        /// v(x) = −100·x, reporting slope −100 + `slope_error` and, from `value_and_slope`,
+        /// value v(x) + `value_error`.
+        struct Skewed {
+            slope_error: f64,
+            value_error: f64,
+        }
+        impl GlobalController for Skewed {
+            fn value<D: DualNum<Primitive = f64> + Copy>(&self, _: usize, x: D) -> D {
+                x * -100.0
+            }
+            fn slope(&self, _: usize, _: f64) -> f64 {
+                -100.0 + self.slope_error
+            }
+            fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
+                let v: f64 = self.value(joint, x);
+                (v + self.value_error, self.slope(joint, x))
+            }
+            fn dof(&self) -> Option<usize> {
+                None
+            }
+        }
+        let check = |slope_error, value_error| {
+            check_slope(
+                &Skewed {
+                    slope_error,
+                    value_error,
+                },
+                2,
+                1.0,
+                1e-8,
+            )
+        };
+        check(0.0, 0.0).unwrap();
+        check(1e-7, 0.0).unwrap();
+        check(0.0, 1e-7).unwrap();
+        let err = check(1e-5, 0.0).unwrap_err();
+        assert_eq!(
+            (err.joint, err.x, err.slope, err.exact),
+            (2, 1.0, -100.0 + 1e-5, -100.0)
+        );
+        assert!(check(0.0, 1e-5).is_err());
+        assert!(check(0.0, 0.5).is_err());
+    }
+
+    /// `T2.sector-g1`, `G.slope`: the checkers' errors say where and what failed.
+    #[test]
+    fn checker_errors_name_the_joint_the_point_and_the_values() {
+        let sector = SectorViolation {
+            joint: 1,
+            x: 0.5,
+            value: 2.0,
+        };
+        assert_eq!(
+            sector.to_string(),
+            "sector condition x*v(x) <= 0 fails at joint 1: x = 0.5, v(x) = 2"
+        );
+        let slope = SlopeMismatch {
+            joint: 0,
+            x: -1.5,
+            slope: 0.25,
+            exact: -3.0,
+        };
+        assert_eq!(
+            slope.to_string(),
+            "slope at joint 0 x = -1.5 is 0.25, the derivative of the value is -3"
+        );
+    }
+
+    /// `G.slope`: v ≡ 0 reports slope 0, alone and as `Global::None`, at 0 and away from it.
+    #[test]
+    fn no_global_has_slope_zero() {
+        for x in [-2.0, 0.0, 3.5] {
+            assert_eq!(NoGlobal.slope(7, x), 0.0);
+            check_slope(&NoGlobal, 7, x, 1e-12).unwrap();
+            check_slope(&Global::None(NoGlobal), 7, x, 1e-12).unwrap();
+        }
+    }
+
     #[test]
     fn an_overflowing_slope_ratio_is_refused() {
         let err = TanhSaturation::new(GlobalRole::Upstream, 1, &1e-200.into(), &1e200.into())
