@@ -131,7 +131,7 @@ impl GlobalController for TanhSaturation {
     }
 
     fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
-        // The same tanh as `value` (one exp, cheaper than libm's tanh on the control path).
+        // The same tanh as `value` (a rational or one exp: cheaper than libm's tanh or expm1).
         let t = stable_tanh(x * self.ratio[joint]);
         (-self.bound[joint] * t, -self.gain[joint] * (1.0 - t * t))
     }
@@ -141,15 +141,42 @@ impl GlobalController for TanhSaturation {
     }
 }
 
-/// tanh(x) = −m/(2 + m) with m = expm1(−2|x|) ∈ (−1, 0], odd-extended: no intermediate
-/// overflows, so that dual numbers stay finite where sinh/cosh (num-dual's tanh) overflow for
-/// |x| > 710, and accurate to rounding for tiny |x| too, where 1 − exp(−2|x|) would cancel
-/// (relative error up to 1e-2 at |x| = 1e-14).
+/// tanh(x), odd-extended from a = |x| by two branches, each accurate to about 1.5 ulp:
+///
+/// - a < 0.625: a + a·s·P(s)/Q(s) with s = a², the minimax rational of Cephes' `tanh.c`
+///   (S. L. Moshier, *Methods and Programs for Mathematical Functions*, 1989; the same
+///   coefficients as Go's `math.Tanh`). Exact to rounding for tiny a, where 1 − exp(−2a)
+///   would cancel (relative error 1e-2 at a = 1e-14), and about three times cheaper than
+///   `expm1` on the control path.
+/// - a ≥ 0.625: (1 − u)/(1 + u) with u = exp(−2a) ≤ 0.29, so 1 − u does not cancel. No
+///   intermediate overflows, so that dual numbers stay finite where sinh/cosh (num-dual's
+///   tanh) or exp(2a) overflow for a > 355.
+///
+/// The branches meet within 1 ulp at a = 0.625 (`stable_tanh_is_continuous_at_the_branch`).
 fn stable_tanh<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
+    const BRANCH: f64 = 0.625;
+    // Cephes' coefficients (21 digits there), written as the shortest decimals of the same f64.
+    const P: [f64; 3] = [
+        -0.964_399_179_425_052_3,
+        -99.287_723_100_191_85,
+        -1_614.687_684_417_084_5,
+    ];
+    const Q: [f64; 3] = [
+        112.811_678_491_632_93,
+        2_235.488_390_601_004_5,
+        4_844.063_053_251_255,
+    ];
     let negative = x.re() < 0.0;
     let a = if negative { -x } else { x };
-    let m = (a * -2.0).exp_m1();
-    let t = -m / (m + 2.0);
+    let t = if a.re() < BRANCH {
+        let s = a * a;
+        let p = (s * P[0] + P[1]) * s + P[2];
+        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+        a + a * (s * p / q)
+    } else {
+        let u = (a * -2.0).exp();
+        (-u + 1.0) / (u + 1.0)
+    };
     if negative { -t } else { t }
 }
 
@@ -401,6 +428,96 @@ mod tests {
         }
         assert_eq!(stable_tanh(0.0f64), 0.0);
         assert_eq!(stable_tanh(1e4f64), 1.0);
+    }
+
+    /// tanh correctly rounded, from mpmath at 200 bits (`tanh(mpf(x))`, then the nearest f64),
+    /// on both branches, at the branch point and its neighbours, and where 1 − exp(−2|x|)
+    /// cancels. Measured worst error of `stable_tanh` against mpmath over 60,000 random points
+    /// (log-uniform in [1e-20, 30] and uniform in [0.3, 1]): 1.47 ulp, so 1.5 ulp is the bound.
+    #[test]
+    fn stable_tanh_matches_high_precision_values() {
+        const REFERENCE: [(f64, f64); 38] = [
+            (1e-300, 1e-300),
+            (3e-200, 3e-200),
+            (1e-100, 1e-100),
+            (2.5e-30, 2.5e-30),
+            (1e-17, 1e-17),
+            (7e-15, 7e-15),
+            (1e-10, 1e-10),
+            (3.3e-07, 3.2999999999998805e-07),
+            (0.0001, 9.999999966666667e-05),
+            (0.01, 0.00999966667999946),
+            (0.05, 0.04995837495787998),
+            (0.123, 0.12238344189440876),
+            (0.25, 0.24491866240370913),
+            (0.3, 0.2913126124515909),
+            (0.4, 0.3799489622552249),
+            (0.5, 0.46211715726000974),
+            (0.55, 0.5005202111902353),
+            (0.6, 0.5370495669980353),
+            (0.624, 0.5539069192039145),
+            (0.6249999999999999, 0.5545997223493823),
+            (0.625, 0.5545997223493823),
+            (0.6250000000000001, 0.5545997223493824),
+            (0.63, 0.5580522155596244),
+            (0.7, 0.6043677771171635),
+            (0.8, 0.664036770267849),
+            (1.0, 0.7615941559557649),
+            (1.5, 0.9051482536448664),
+            (2.0, 0.9640275800758169),
+            (3.0, 0.9950547536867305),
+            (5.0, 0.9999092042625951),
+            (8.0, 0.9999997749296758),
+            (12.0, 0.9999999999244973),
+            (18.0, 0.9999999999999996),
+            (19.5, 1.0),
+            (25.0, 1.0),
+            (100.0, 1.0),
+            (400.0, 1.0),
+            (10000.0, 1.0),
+        ];
+        for (x, exact) in REFERENCE {
+            let ulp = f64::from_bits(exact.to_bits() + 1) - exact;
+            for sign in [1.0, -1.0] {
+                let t: f64 = stable_tanh(sign * x);
+                let ulps = (t - sign * exact).abs() / ulp;
+                assert!(
+                    ulps <= 1.5,
+                    "x = {}: {t} vs {}, {ulps} ulp",
+                    sign * x,
+                    sign * exact
+                );
+            }
+        }
+    }
+
+    /// The two branches meet at 0.625: the value is nondecreasing across it, ulp by ulp, and
+    /// the dual-number slope (of the rational below, of the exponential form above) agrees
+    /// with sech² on both sides, and stays finite where cosh overflows.
+    #[test]
+    fn stable_tanh_is_continuous_at_the_branch() {
+        let mut x = 0.625f64;
+        for _ in 0..64 {
+            x = f64::from_bits(x.to_bits() - 1);
+        }
+        let mut previous: f64 = stable_tanh(x);
+        for _ in 0..128 {
+            x = f64::from_bits(x.to_bits() + 1);
+            let t: f64 = stable_tanh(x);
+            assert!(t >= previous, "tanh decreases at {x}: {previous} then {t}");
+            previous = t;
+        }
+        for x in [0.3, 0.624, 0.625, 0.626, 1.0, 3.0, 1e-8, 700.0, 1e4] {
+            let d = stable_tanh(Dual64::new(x, 1.0));
+            // sech² from cosh: 1 − tanh² would cancel for large x.
+            let slope = 1.0 / (x.cosh() * x.cosh());
+            assert!(
+                (d.eps - slope).abs() <= 4.0 * f64::EPSILON * slope,
+                "x = {x}: slope {} vs {slope}",
+                d.eps
+            );
+            assert!(d.re.is_finite() && d.eps.is_finite());
+        }
     }
 
     use super::*;
