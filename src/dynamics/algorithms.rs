@@ -274,22 +274,17 @@ pub fn coriolis_matrix<T: Scalar>(
                 continue;
             }
             let x = &ws.x[i];
-            let (wp, ap) = match j.parent {
-                Some(p) if parent_in => (ws.w[p], ws.a[p]),
-                _ => (zero, zero),
-            };
             let vi = ws.v[i];
-            let (wi, ai) = if i == k {
-                // q̇r = 1 at joint k: ½(v_i × S + w_i × S q̇) = (½(v_i + q̇ w_i)) × S.
-                let wi = j.add_motion(x.inv_act_motion(&wp), T::one());
-                let bias = j.cross_subspace(&((vi + wi * v[i]) * h));
-                (wi, x.inv_act_motion(&ap) + bias)
-            } else {
-                let wi = x.inv_act_motion(&wp);
-                (
-                    wi,
-                    x.inv_act_motion(&ap) + j.cross_subspace(&(wi * (v[i] * h))),
-                )
+            let (wi, ai) = match j.parent {
+                // Below k in its subtree: q̇r_i = 0.
+                Some(p) if parent_in => {
+                    let wi = x.inv_act_motion(&ws.w[p]);
+                    let ai = x.inv_act_motion(&ws.a[p]) + j.cross_subspace(&(wi * (v[i] * h)));
+                    (wi, ai)
+                }
+                // k itself (its parent is outside the subtree: w_p = a_p = 0) with q̇r_k = 1:
+                // w_k = S_k and a_k = ½(v_k × S_k + q̇_k S_k × S_k) = ½ v_k × S_k.
+                _ => (j.add_motion(zero, T::one()), j.cross_subspace(&(vi * h))),
             };
             let inertia = &j.inertia;
             ws.f[i] = inertia.mul_motion(&ai)
