@@ -246,3 +246,36 @@ impl ODE<f64, [f64; 2]> for ScalarAva {
         *dydt = self.derivative(y[0], y[1]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `T1.gains`, `T1.sigma-bound`: the gain is the validated k1, and the summary of a
+    /// hand-made trajectory gives k1·min E with E = exp(−ξ²/(2(σ̄² + σ²))) from (3), the
+    /// first of equal peaks of σ, the settling time after the last sample at or above the
+    /// tolerance, and the bound from (ξ(0), σ(0)).
+    #[test]
+    fn summary_of_a_hand_made_trajectory() {
+        let ava = ScalarAva::new(2.0, 3.0, 1.0, 0.5).unwrap();
+        assert_eq!(ava.gain(), 2.0);
+        let trajectory = Trajectory {
+            t: vec![0.0, 1.0, 2.0, 3.0, 4.0],
+            xi: vec![1.0, -0.6, 0.1, 0.05, 0.01],
+            sigma: vec![0.2, 0.4, 0.4, 0.3, 0.1],
+        };
+        let summary = ava.summarize(&trajectory, 0.1);
+        let window = |xi: f64, sigma: f64| (-xi * xi / (2.0 * (0.25 + sigma * sigma))).exp();
+        // The smallest window is at the first sample: 1/(2·0.29) > 0.36/(2·0.41).
+        assert!((summary.min_effective_gain - 2.0 * window(1.0, 0.2)).abs() <= 1e-15);
+        assert!(window(1.0, 0.2) < window(-0.6, 0.4));
+        assert_eq!(summary.sigma_peak, 0.4);
+        assert_eq!(summary.sigma_peak_time, 1.0);
+        // |ξ| = 0.1 at t = 2 is not below the tolerance: settled from t = 3.
+        assert_eq!(summary.settling_time, Some(3.0));
+        assert_eq!((summary.xi0, summary.sigma0), (1.0, 0.2));
+        assert_eq!((summary.xi_final, summary.sigma_final), (0.01, 0.1));
+        assert_eq!(summary.sigma_bound, ava.sigma_bound(1.0, 0.2));
+        assert_eq!(summary.tolerance, 0.1);
+    }
+}
