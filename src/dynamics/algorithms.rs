@@ -258,7 +258,6 @@ pub fn coriolis_matrix<T: Scalar>(
         ws.v[i] = j.add_motion(vp, v[i]);
         ws.x[i] = x;
     }
-    let zero = Motion::zero();
     for k in 0..n {
         // Column k: w = velocities of v_r = e_k. Only the subtree of k (indices ≥ k) moves,
         // accelerates or carries its own force; the rest of the column comes from the forces
@@ -284,7 +283,7 @@ pub fn coriolis_matrix<T: Scalar>(
                 }
                 // k itself (its parent is outside the subtree: w_p = a_p = 0) with q̇r_k = 1:
                 // w_k = S_k and a_k = ½(v_k × S_k + q̇_k S_k × S_k) = ½ v_k × S_k.
-                _ => (j.add_motion(zero, T::one()), j.cross_subspace(&(vi * h))),
+                _ => (j.subspace(), j.cross_subspace(&(vi * h))),
             };
             let inertia = &j.inertia;
             ws.f[i] = inertia.mul_motion(&ai)
@@ -357,7 +356,7 @@ pub fn aba<T: Scalar>(
     // Pass 2: articulated inertias, children first.
     for i in (0..n).rev() {
         let j = &model.joints[i];
-        let u = ws.ia[i].mul_motion(&j.motion(T::one()));
+        let u = ws.ia[i].mul_motion(&j.subspace());
         // obligation: M.spd (D_i = S_iᵀ IA_i S_i > 0 when M is positive definite)
         let inv_d = T::one() / j.project(&u);
         let ui = tau[i] - j.project(&ws.f[i]);

@@ -156,12 +156,12 @@ impl<T: Scalar> Joint<T> {
         }
     }
 
-    /// `S q̇`: the joint's motion subspace times a joint rate.
+    /// `S`: the joint's motion subspace (unit rate).
     #[inline(always)]
-    pub(crate) fn motion(&self, qd: T) -> Motion<T> {
+    pub(crate) fn subspace(&self) -> Motion<T> {
         match self.kind {
-            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis * qd),
-            JointKind::Prismatic => Motion::new(self.axis * qd, Vector3::zeros()),
+            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis),
+            JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
         }
     }
 
