@@ -16,7 +16,8 @@ use ava_control::global::{GlobalRole, GlobalSpec, check_slope};
 use ava_control::lyapunov::{
     DownstreamJointReport, DownstreamMonitor, MonitorReport, lemma4_window_floor,
 };
-use ava_control::verification::UnforcedDownstream;
+use ava_control::sim::Trajectory;
+use ava_control::verification::{ClosedLoop, UnforcedDownstream};
 use ava_control::{
     ConstantInertia, ControlOutput, Desired, GlobalController, ParamError, Parameter,
 };
@@ -142,6 +143,7 @@ fn a_double_pendulum_tracks_a_sinusoid() {
     let mut y0 = vec![1.0, 0.5, 0.0, 0.0];
     y0.extend(&sigma0);
     y0.extend(&rho0);
+    y0.extend([0.0; 2]); // ∫|s|
     let sol = IVP::ode(&closed, 0.0, 12.0, y0)
         .method(
             ExplicitRungeKutta::dopri5()
@@ -155,7 +157,7 @@ fn a_double_pendulum_tracks_a_sinusoid() {
     let mut worst_tail = 0.0f64;
     let mut worst = 0.0f64;
     for (t, y) in sol.t.iter().zip(&sol.y) {
-        let out = closed.evaluate(*t, y);
+        let out = closed.evaluate(*t, y).unwrap();
         let size = out
             .xi_tilde
             .iter()

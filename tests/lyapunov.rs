@@ -17,6 +17,8 @@ use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::lyapunov::{
     DownstreamJointReport, DownstreamMonitor, UpstreamMonitor, lemma4_window_floor, storage,
 };
+use ava_control::sim::Trajectory;
+use ava_control::verification::ClosedLoop;
 use ava_control::{ConstantInertia, Desired, GainSpec, GlobalController, UnitingController};
 use common::*;
 use differential_equations::prelude::*;
@@ -61,6 +63,7 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     y0.extend([0.0; 3]);
     y0.extend(&sigma0);
     y0.extend(&rho0);
+    y0.extend([0.0; 3]); // ∫|s|
     let dt = 1e-3;
     let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
         .method(
@@ -73,7 +76,7 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
         .solve()
         .unwrap();
 
-    let out0 = closed.evaluate(0.0, &y0);
+    let out0 = closed.evaluate(0.0, &y0).unwrap();
     let mass = plant().mass().clone();
     let eig = mass.clone().symmetric_eigenvalues();
     let (lmin, lmax) = (eig.min(), eig.max());
@@ -113,8 +116,8 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     let mut sigma_opened = false;
     let mut sup_s = [0.0f64; 3];
     for (k, (t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
-        let out = closed.evaluate(*t, y);
-        let sample = up.check(&closed.controller.borrow(), &y[..3]).unwrap();
+        let out = closed.evaluate(*t, y).unwrap();
+        let sample = up.check(&closed.controller(), &y[..3]).unwrap();
         assert!(
             sample.report.holds(),
             "t = {t}: (17) fails: {:?}",
@@ -155,7 +158,7 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
         "the window never had a reason to open: the test is too easy"
     );
     // `T2.ugas`: converged by the horizon.
-    let out = closed.evaluate(horizon, sol.y.last().unwrap());
+    let out = closed.evaluate(horizon, sol.y.last().unwrap()).unwrap();
     let err = out
         .xi_tilde
         .iter()
@@ -165,9 +168,9 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     // `L3.converging-input` and the contraction of σ: both windows back to (nearly) closed.
     let last = sol.y.last().unwrap();
     assert!(
-        last[6..].iter().all(|w| *w < 1e-6),
+        last[6..12].iter().all(|w| *w < 1e-6),
         "windows still open: {:?}",
-        &last[6..]
+        &last[6..12]
     );
 }
 
@@ -288,6 +291,7 @@ fn sliding_variable_decays_at_the_rate_of_lemma_4() {
     y0.extend([0.05, -0.05, 0.03]);
     y0.extend(&sigma0);
     y0.extend(&rho0);
+    y0.extend([0.0; 3]); // ∫|s|
     let dt = 1e-3;
     let horizon = 10.0;
     let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
@@ -301,7 +305,7 @@ fn sliding_variable_decays_at_the_rate_of_lemma_4() {
         .solve()
         .unwrap();
     let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let s0 = closed.evaluate(0.0, &y0).s;
+    let s0 = closed.evaluate(0.0, &y0).unwrap().s;
     let eig = plant().mass().clone().symmetric_eigenvalues();
     let (lmin, lmax) = (eig.min(), eig.max());
     let c = lemma4_window_floor(gains.upstream_windows(), &s0, lmin, lmax);
@@ -315,7 +319,7 @@ fn sliding_variable_decays_at_the_rate_of_lemma_4() {
     let integral_bound = reach * lmax / (c * h);
     let (mut integral, mut last) = (0.0, norm(&s0));
     for (t, y) in sol.t.iter().zip(&sol.y) {
-        let s = norm(&closed.evaluate(*t, y).s);
+        let s = norm(&closed.evaluate(*t, y).unwrap().s);
         let bound = reach * (-c * h * t / lmax).exp();
         // Absolute slack: the integrator's tolerance on q and v, amplified by K1 in s.
         assert!(

@@ -1,16 +1,16 @@
-//! Shared test support: seeded proptest configuration, a fixed gain spec, and the continuous
-//! closed loop robot + controller. The random gains, global controllers, inertia matrices and
+//! Shared test support: seeded proptest configuration, a fixed gain spec, a controller
+//! builder, and forward dynamics by the matrices (the closed loop itself is
+//! `ava_control::verification::ClosedLoop`). The random gains, global controllers, inertia matrices and
 //! trajectories are the public strategies of `ava_control::strategies`, re-exported here.
 #![allow(dead_code)]
 
 use ava_control::global::{GlobalRole, GlobalSpec};
-pub use ava_control::sim::Trajectory;
 // Each test binary uses some of them.
 #[allow(unused_imports)]
 pub use ava_control::strategies::{
     constant_inertia, gain_spec, global_spec, log_uniform, sinusoid, spd_matrix,
 };
-use ava_control::{Desired, GainSpec, Global, RobotModel, UnitingController, UnitingGains};
+use ava_control::{GainSpec, Global, RobotModel, UnitingController, UnitingGains};
 use nalgebra::DMatrix;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -80,61 +80,4 @@ pub fn forward_dynamics<R: RobotModel>(
         .solve(&rhs)
         .as_slice()
         .to_vec()
-}
-
-/// The continuous closed loop robot + controller, state [q, v, σ, ρ], for an ODE solver.
-pub struct ClosedLoop<R: RobotModel, G1, G2> {
-    pub controller: std::cell::RefCell<UnitingController<R, G1, G2>>,
-    pub workspace: std::cell::RefCell<R::Workspace>,
-    pub trajectory: Trajectory,
-}
-
-impl<R: RobotModel, G1: ava_control::GlobalController, G2: ava_control::GlobalController>
-    ClosedLoop<R, G1, G2>
-{
-    pub fn new(controller: UnitingController<R, G1, G2>, trajectory: Trajectory) -> Self {
-        let ws = controller.model().workspace();
-        Self {
-            controller: std::cell::RefCell::new(controller),
-            workspace: std::cell::RefCell::new(ws),
-            trajectory,
-        }
-    }
-
-    pub fn dof(&self) -> usize {
-        self.controller.borrow().dof()
-    }
-
-    /// Evaluates the controller at (t, y) (σ, ρ clamped at 0 against rounding) and returns the
-    /// output; leaves the controller's state at y's σ, ρ.
-    pub fn evaluate(&self, t: f64, y: &[f64]) -> ava_control::ControlOutput {
-        let n = self.dof();
-        let (q, rest) = y.split_at(n);
-        let (v, rest) = rest.split_at(n);
-        let (sigma, rho) = rest.split_at(n);
-        let clamp = |x: &[f64]| x.iter().map(|v| v.max(0.0)).collect::<Vec<_>>();
-        let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        self.trajectory.sample(t, &mut qd, &mut vd, &mut ad);
-        let mut c = self.controller.borrow_mut();
-        c.set_state(&clamp(sigma), &clamp(rho)).unwrap();
-        c.evaluate(q, v, Desired::new(&qd, &vd, &ad))
-            .unwrap()
-            .clone()
-    }
-}
-
-impl<R: RobotModel, G1: ava_control::GlobalController, G2: ava_control::GlobalController>
-    differential_equations::ode::ODE<f64, Vec<f64>> for ClosedLoop<R, G1, G2>
-{
-    fn diff(&self, t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
-        let n = self.dof();
-        let out = self.evaluate(t, y);
-        let c = self.controller.borrow();
-        let mut ws = self.workspace.borrow_mut();
-        let a = forward_dynamics(c.model(), &mut ws, &y[..n], &y[n..2 * n], &out.torque);
-        dydt[..n].copy_from_slice(&y[n..2 * n]);
-        dydt[n..2 * n].copy_from_slice(&a);
-        dydt[2 * n..3 * n].copy_from_slice(&out.sigma_dot);
-        dydt[3 * n..].copy_from_slice(&out.rho_dot);
-    }
 }
