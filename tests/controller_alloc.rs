@@ -4,7 +4,6 @@
 mod common;
 
 use ava_control::global::{GlobalRole, GlobalSpec};
-use ava_control::model::MatrixScratch;
 use ava_control::{ConstantInertia, Desired, RobotModel, UnitingController};
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -73,34 +72,6 @@ fn run_steps<R: RobotModel>(model: R) -> usize {
     })
 }
 
-/// A model on the trait's default (matrix) passivity torque.
-struct MatrixPath(ConstantInertia);
-
-impl RobotModel for MatrixPath {
-    type Workspace = MatrixScratch;
-    fn dof(&self) -> usize {
-        self.0.dof()
-    }
-    fn workspace(&self) -> MatrixScratch {
-        MatrixScratch::new(self.0.dof())
-    }
-    fn do_mass_matrix(&self, ws: &mut MatrixScratch, q: &[f64], m: &mut DMatrix<f64>) {
-        self.0.do_mass_matrix(ws, q, m)
-    }
-    fn do_coriolis_matrix(
-        &self,
-        ws: &mut MatrixScratch,
-        q: &[f64],
-        v: &[f64],
-        c: &mut DMatrix<f64>,
-    ) {
-        self.0.do_coriolis_matrix(ws, q, v, c)
-    }
-    fn do_gravity(&self, ws: &mut MatrixScratch, q: &[f64], g: &mut [f64]) {
-        self.0.do_gravity(ws, q, g)
-    }
-}
-
 /// `C.no-alloc` on the constant-inertia model, on the trait's default matrix path, and on a
 /// URDF arm (panda, 9 dof, a tree) with the fused O(n) passivity torque.
 #[test]
@@ -109,7 +80,7 @@ fn control_step_allocates_nothing() {
     let model = ConstantInertia::new(m, vec![0.5; 7]).unwrap();
     assert_eq!(run_steps(model.clone()), 0, "fused path allocated");
     assert_eq!(
-        run_steps(MatrixPath(model)),
+        run_steps(common::MatrixPath(model)),
         0,
         "default matrix path allocated"
     );

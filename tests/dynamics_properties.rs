@@ -7,6 +7,8 @@
 //! Tolerances are written next to each check, relative to the size of the numbers compared
 //! (`scale` below is max(1, the largest magnitude among the quantities involved)).
 
+mod common;
+
 use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
 use ava_control::dynamics::{JointKind, TreeModel, algorithms, eigen_bounds, spatial::Transform};
 use ava_control::model::RobotModel;
@@ -310,7 +312,8 @@ proptest! {
     /// obligation: M.christoffel (its consequence C(q, v) v_r = B(v, v_r), the polarization
     /// the fused pass computes) — the fused pass equals M a_r + C v_r + g from the matrices (tolerance
     /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
-    /// symmetrized products ½(x + x) are exact in floating point).
+    /// symmetrized products ½(x + x) are exact in floating point). The trait's default
+    /// matrix path, run in the tree's workspace, agrees to the same tolerance.
     #[test]
     fn fused_passivity_torque_equals_matrix_path((model, [q, v, v_r, a_r]) in tree_strategy()) {
         let n = model.dof();
@@ -328,6 +331,15 @@ proptest! {
             let expected = mar[k] + cvr[k] + g[k];
             prop_assert!((fused[k] - expected).abs() <= 1e-13 * scale,
                 "joint {k}: fused {} vs matrices {expected}", fused[k]);
+        }
+        // The trait's default matrix path in the tree's own workspace (a wrapper model that
+        // keeps the default needs the workspace's matrix scratch sized).
+        let plain = common::MatrixPath(model.clone());
+        let mut by_default = vec![0.0; n];
+        plain.passivity_torque(&mut ws, &q, &v, &v_r, &a_r, &mut by_default).unwrap();
+        for k in 0..n {
+            prop_assert!((fused[k] - by_default[k]).abs() <= 1e-13 * scale,
+                "joint {k}: fused {} vs the default path {}", fused[k], by_default[k]);
         }
         let mut tau = vec![0.0; n];
         model.inverse_dynamics(&mut ws, &q, &v, &a_r, &mut tau).unwrap();

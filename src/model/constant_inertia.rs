@@ -151,8 +151,9 @@ impl RobotModel for ConstantInertia {
     }
 
     fn workspace(&self) -> MatrixScratch {
-        // The fused torque below never uses the scratch.
-        MatrixScratch::default()
+        // The fused torque below never uses the scratch; sized all the same, for a wrapper
+        // model that keeps the trait's default path in this workspace.
+        MatrixScratch::new(self.dof())
     }
 
     fn do_mass_matrix(&self, _: &mut MatrixScratch, _q: &[f64], mass: &mut DMatrix<f64>) {
@@ -235,7 +236,8 @@ mod tests {
         let mut fused = [0.0; 2];
         m.passivity_torque(&mut ws, &q, &v, &vr, &ar, &mut fused)
             .unwrap();
-        // The trait's default matrix path, reached through a model that does not override it.
+        // The trait's default matrix path, reached through a model that does not override it,
+        // in ConstantInertia's own workspace: a model's workspace must serve that path too.
         struct Plain(ConstantInertia);
         impl RobotModel for Plain {
             type Workspace = MatrixScratch;
@@ -243,7 +245,7 @@ mod tests {
                 2
             }
             fn workspace(&self) -> MatrixScratch {
-                MatrixScratch::new(2)
+                self.0.workspace()
             }
             fn do_mass_matrix(&self, ws: &mut MatrixScratch, q: &[f64], m: &mut DMatrix<f64>) {
                 self.0.do_mass_matrix(ws, q, m)

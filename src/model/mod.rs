@@ -21,7 +21,9 @@ use nalgebra::DMatrix;
 
 /// Scratch matrices for the matrix path M a_r + C v_r + g of the default
 /// [`RobotModel::do_passivity_torque`]. Every model workspace carries one (`AsMut`), sized by
-/// [`MatrixScratch::new`]; a model that overrides the fused torque never touches it.
+/// [`MatrixScratch::new`]: a model that overrides the fused torque never touches it, but a
+/// wrapper model that delegates the kernels and keeps the default path runs in the wrapped
+/// model's workspace.
 #[derive(Clone, Debug, Default)]
 pub struct MatrixScratch {
     mass: DMatrix<f64>,

@@ -81,3 +81,32 @@ pub fn forward_dynamics<R: RobotModel>(
         .as_slice()
         .to_vec()
 }
+
+/// A model on the trait's default (matrix) passivity torque M a_r + C v_r + g, in the
+/// wrapped model's own workspace: the kernels are `M`'s, the fused override is not.
+pub struct MatrixPath<M>(pub M);
+
+impl<M: RobotModel> RobotModel for MatrixPath<M> {
+    type Workspace = M::Workspace;
+    fn dof(&self) -> usize {
+        self.0.dof()
+    }
+    fn workspace(&self) -> M::Workspace {
+        self.0.workspace()
+    }
+    fn do_mass_matrix(&self, ws: &mut M::Workspace, q: &[f64], m: &mut DMatrix<f64>) {
+        self.0.do_mass_matrix(ws, q, m)
+    }
+    fn do_coriolis_matrix(
+        &self,
+        ws: &mut M::Workspace,
+        q: &[f64],
+        v: &[f64],
+        c: &mut DMatrix<f64>,
+    ) {
+        self.0.do_coriolis_matrix(ws, q, v, c)
+    }
+    fn do_gravity(&self, ws: &mut M::Workspace, q: &[f64], g: &mut [f64]) {
+        self.0.do_gravity(ws, q, g)
+    }
+}
