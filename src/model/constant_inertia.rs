@@ -281,6 +281,38 @@ mod tests {
         assert!((fused[1] - (expected[1] + 0.5)).abs() < 1e-15);
     }
 
+    /// The accessors return what was given, and each refusal says which entry or shape.
+    #[test]
+    fn accessors_and_error_messages() {
+        let m = model();
+        assert_eq!(m.gravity_torque(), &[0.1, -0.2]);
+        let shape = ConstantInertiaError::Shape {
+            rows: 2,
+            cols: 3,
+            gravity: 1,
+        };
+        assert_eq!(
+            shape.to_string(),
+            "mass matrix is 2x3 and gravity has 1 entries: need n x n and n"
+        );
+        let entry = ConstantInertiaError::NonFinite {
+            row: 1,
+            col: Some(0),
+        };
+        assert_eq!(entry.to_string(), "mass matrix entry (1, 0) is not finite");
+        let gravity = ConstantInertiaError::NonFinite { row: 2, col: None };
+        assert_eq!(gravity.to_string(), "gravity entry 2 is not finite");
+        let asymmetric = ConstantInertiaError::NotSymmetric { row: 0, col: 1 };
+        assert_eq!(
+            asymmetric.to_string(),
+            "mass matrix is not symmetric at (0, 1)"
+        );
+        assert_eq!(
+            ConstantInertiaError::NotPositiveDefinite.to_string(),
+            "mass matrix is not positive definite"
+        );
+    }
+
     /// `M.passivity`: Ṁ = 0 and C = 0, so Ṁ = C + Cᵀ at every state.
     #[test]
     fn passivity_holds_trivially() {
