@@ -249,6 +249,27 @@ pub fn check_time_step(dt: f64) -> Result<(), StateError> {
 mod tests {
     use super::*;
 
+    /// A mismatch names the part, what it has and what it should have; `None` (a part made
+    /// for any number of joints) and an equal count pass.
+    #[test]
+    fn dof_check_names_the_part_and_both_counts() {
+        let err = check_dof("downstream global controller", 3, Some(2)).unwrap_err();
+        assert_eq!(
+            err,
+            DofMismatch {
+                what: "downstream global controller",
+                expected: 3,
+                found: 2
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "downstream global controller has 2 degrees of freedom, expected 3"
+        );
+        assert_eq!(check_dof("x", 3, Some(3)), Ok(()));
+        assert_eq!(check_dof("x", 3, None), Ok(()));
+    }
+
     #[test]
     fn vector_check_names_input_and_joint() {
         let err = check_vector(Input::Velocity, &[0.0, f64::NAN], 2).unwrap_err();
