@@ -669,3 +669,178 @@ pub(crate) fn min_principal_moment(i: &Matrix3<f64>) -> f64 {
 pub(crate) fn half<T: Scalar>() -> T {
     c(0.5)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::RobotModel;
+
+    fn spec(name: &str) -> JointSpec {
+        JointSpec::new(name, JointKind::Revolute, None)
+    }
+
+    fn refusal(spec: JointSpec) -> ModelError {
+        TreeBuilder::new("one").add_joint(spec).unwrap_err()
+    }
+
+    fn accepts(spec: JointSpec) -> bool {
+        TreeBuilder::new("one").add_joint(spec).is_ok()
+    }
+
+    /// The builder counts its joints, and the model keeps the names and the gravity given.
+    #[test]
+    fn builder_keeps_names_count_and_gravity() {
+        let mut b = TreeBuilder::new("arm").with_gravity(Vector3::new(0.0, 0.0, -3.0));
+        assert!(b.is_empty());
+        assert_eq!(b.len(), 0);
+        let mut shoulder = spec("shoulder");
+        shoulder.com = Vector3::new(0.5, 0.0, 0.0);
+        shoulder.axis = Vector3::y();
+        b.add_joint(shoulder).unwrap();
+        assert!(!b.is_empty());
+        assert_eq!(b.len(), 1);
+        let mut elbow = spec("elbow");
+        elbow.parent = Some(0);
+        elbow.placement = Transform::from_translation(Vector3::new(1.0, 0.0, 0.0));
+        elbow.axis = Vector3::y();
+        b.add_joint(elbow).unwrap();
+        assert_eq!(b.len(), 2);
+        let model = b.build().unwrap();
+        assert_eq!(model.name(), "arm");
+        assert_eq!(model.joints()[1].name(), "elbow");
+        assert_eq!(
+            model.joint_names().collect::<Vec<_>>(),
+            ["shoulder", "elbow"]
+        );
+        assert_eq!(model.gravity_vector(), Vector3::new(0.0, 0.0, -3.0));
+        // g(0) of the arm stretched along x: the first moment about the shoulder's y axis,
+        // (1·0.5 + 1·1.0)·3, with the sign of y × x = −z against gravity −z.
+        let mut ws = model.workspace();
+        let mut g = [0.0; 2];
+        model.gravity(&mut ws, &[0.0, 0.0], &mut g).unwrap();
+        assert!((g[0] - (-4.5)).abs() < 1e-12 && g[1].abs() < 1e-12, "{g:?}");
+    }
+
+    /// The axis is normalized: a longer axis gives the same model.
+    #[test]
+    fn axis_is_normalized() {
+        let build = |axis: Vector3<f64>| {
+            let mut b = TreeBuilder::new("one");
+            let mut j = spec("j");
+            j.axis = axis;
+            j.com = Vector3::new(0.3, 0.2, 0.0);
+            b.add_joint(j).unwrap();
+            let model = b.build().unwrap();
+            let mut m = DMatrix::zeros(1, 1);
+            model
+                .mass_matrix(&mut model.workspace(), &[0.4], &mut m)
+                .unwrap();
+            (model.joints()[0].axis(), m[(0, 0)])
+        };
+        let (unit, m_unit) = build(Vector3::new(0.0, 0.6, 0.8));
+        let (long, m_long) = build(Vector3::new(0.0, 3.0, 4.0));
+        assert!((unit - long).norm() < 1e-15 && (unit.norm() - 1.0).abs() < 1e-15);
+        assert!((m_unit - m_long).abs() < 1e-14, "{m_unit} vs {m_long}");
+    }
+
+    /// `M.spd` at the joint: a placement with a non-finite translation only, a reflection
+    /// (orthonormal, determinant −1) and a non-orthonormal matrix of determinant 1 are each
+    /// refused; an off-diagonal deviation of exactly the tolerance 1e-9 is accepted.
+    #[test]
+    fn placement_must_be_finite_and_a_rotation() {
+        let with_placement = |rotation: Matrix3<f64>, translation: Vector3<f64>| {
+            let mut j = spec("j");
+            j.placement = Transform::new(rotation, translation);
+            j
+        };
+        let nan = Vector3::new(0.0, f64::NAN, 0.0);
+        assert_eq!(
+            refusal(with_placement(Matrix3::identity(), nan)),
+            ModelError::NonFinite {
+                joint: "j".into(),
+                what: "placement"
+            }
+        );
+        let not_a_rotation = ModelError::NotARotation { joint: "j".into() };
+        let reflection = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+        assert_eq!(
+            refusal(with_placement(reflection, Vector3::zeros())),
+            not_a_rotation
+        );
+        let stretched = Matrix3::from_diagonal(&Vector3::new(2.0, 0.5, 1.0));
+        assert_eq!(
+            refusal(with_placement(stretched, Vector3::zeros())),
+            not_a_rotation
+        );
+        // Columns (1, 0, 0) and (1e-9, 1, 0): RᵀR − I has 1e-9 off the diagonal, exactly, and
+        // 1e-18 (rounded away) on it; det R = 1.
+        let sheared = Matrix3::new(1.0, 1e-9, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(
+            (sheared.transpose() * sheared - Matrix3::identity()).amax(),
+            1e-9
+        );
+        assert!(accepts(with_placement(sheared, Vector3::zeros())));
+    }
+
+    /// `M.spd` at the body: the rotational inertia must be symmetric and positive
+    /// semidefinite, both to 1e-12·(1 + |trace|); the error reports the smallest principal
+    /// moment of the symmetric part.
+    #[test]
+    fn inertia_must_be_symmetric_positive_semidefinite() {
+        let with_inertia = |inertia: Matrix3<f64>| {
+            let mut j = spec("j");
+            j.inertia_com = inertia;
+            j
+        };
+        // Negative: refused, with its smallest moment.
+        let negative = Matrix3::from_diagonal(&Vector3::new(-0.5, 1.0, 1.0));
+        assert_eq!(min_principal_moment(&negative), -0.5);
+        match refusal(with_inertia(negative)) {
+            ModelError::InertiaNotPositiveSemidefinite { joint, min_moment } => {
+                assert_eq!(joint, "j");
+                assert!((min_moment + 0.5).abs() < 1e-15, "{min_moment}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // The symmetric part decides the moments: [[1, 2], [0, 1]] has part [[1, 1], [1, 1]].
+        let mut lopsided = Matrix3::identity();
+        lopsided[(0, 1)] = 2.0;
+        assert!((min_principal_moment(&lopsided) - 0.0).abs() < 1e-15);
+        // Asymmetric with positive moments: refused.
+        let mut asymmetric = Matrix3::identity();
+        asymmetric[(0, 1)] = 0.5;
+        assert!(matches!(
+            refusal(with_inertia(asymmetric)),
+            ModelError::InertiaNotPositiveSemidefinite { .. }
+        ));
+        // Asymmetry and negative moments within the relative tolerance pass, on large and on
+        // small inertias (1 + |trace| = 2001 and 1.003).
+        let mut large = Matrix3::from_diagonal(&Vector3::new(1e3, 1e3, 1e-6));
+        large[(0, 1)] = 1e-10;
+        assert!(accepts(with_inertia(large)));
+        let slightly_negative = Matrix3::from_diagonal(&Vector3::new(1e3, 1e3, -1e-10));
+        assert!(accepts(with_inertia(slightly_negative)));
+        let mut small = Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 1e-3));
+        small[(0, 1)] = 1e-13;
+        assert!(accepts(with_inertia(small)));
+        // An asymmetry of exactly the tolerance passes.
+        let mut at_tolerance = Matrix3::identity();
+        at_tolerance[(0, 1)] = 1e-12 * (1.0 + 3.0);
+        assert!(accepts(with_inertia(at_tolerance)));
+        let mut beyond = Matrix3::identity();
+        beyond[(0, 1)] = 1e-11;
+        assert!(!accepts(with_inertia(beyond)));
+        // A principal moment of exactly −tolerance passes: t = 1e-12·(1 + |trace|) for
+        // diag(−t, 1, 1), a fixed point reached in a few iterations (the eigenvalues of a
+        // diagonal matrix are its entries, exactly).
+        let diagonal = |t: f64| Matrix3::from_diagonal(&Vector3::new(-t, 1.0, 1.0));
+        let mut t = 2e-12;
+        for _ in 0..10 {
+            t = 1e-12 * (1.0 + diagonal(t).trace().abs());
+        }
+        assert_eq!(t, 1e-12 * (1.0 + diagonal(t).trace().abs()));
+        assert_eq!(min_principal_moment(&diagonal(t)), -t);
+        assert!(accepts(with_inertia(diagonal(t))));
+        assert!(!accepts(with_inertia(diagonal(2.0 * t))));
+    }
+}
