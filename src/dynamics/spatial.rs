@@ -549,6 +549,39 @@ mod tests {
         assert!((a.linear - b.linear).norm() + (a.angular - b.angular).norm() < 1e-14);
     }
 
+    /// A point maps by R x + p: as the translation of the composed transform, and back by the
+    /// inverse.
+    #[test]
+    fn act_point_is_rotation_then_translation() {
+        let x = xf();
+        let p = Vector3::new(0.7, -1.2, 0.4);
+        let mapped = x.act_point(&p);
+        let composed = x.compose(&Transform::from_translation(p)).translation;
+        assert!((mapped - composed).norm() < 1e-15);
+        assert!((mapped - (x.rotation * p + x.translation)).norm() < 1e-15);
+        assert!((x.inverse().act_point(&mapped) - p).norm() < 1e-14);
+    }
+
+    /// Two bodies joined: masses, first moments and rotational inertias (about one origin) add,
+    /// as `+=` does; the centre of mass is the mass-weighted mean, and a massless body has none.
+    #[test]
+    fn joined_bodies_add_and_massless_bodies_have_no_centre() {
+        let a = Inertia::from_com(2.0, Vector3::new(1.0, 0.0, 0.0), Matrix3::identity() * 0.1);
+        let b = Inertia::from_com(1.0, Vector3::new(0.0, 3.0, 0.0), Matrix3::identity() * 0.2);
+        let sum = a + b;
+        assert_eq!(sum.mass, 3.0);
+        assert!((sum.first_moment - Vector3::new(2.0, 3.0, 0.0)).norm() < 1e-15);
+        assert!((sum.rotational - (a.rotational + b.rotational)).norm() < 1e-15);
+        let mut joined = a;
+        joined += b;
+        assert_eq!(joined, sum);
+        assert!((sum.com().unwrap() - Vector3::new(2.0 / 3.0, 1.0, 0.0)).norm() < 1e-15);
+        assert_eq!(Inertia::<f64>::zero().com(), None);
+        let massless = Inertia::from_com(0.0, Vector3::zeros(), Matrix3::identity());
+        assert_eq!(massless.com(), None);
+        assert_eq!(massless.rotational_about_com(), Matrix3::identity());
+    }
+
     #[test]
     fn inertia_transform_commutes_with_action() {
         let x = xf();
