@@ -146,13 +146,14 @@ impl GlobalController for TanhSaturation {
 /// - a < 0.625: a + a·s·P(s)/Q(s) with s = a², the minimax rational of Cephes' `tanh.c`
 ///   (S. L. Moshier, *Methods and Programs for Mathematical Functions*, 1989; the same
 ///   coefficients as Go's `math.Tanh`). Exact to rounding for tiny a, where 1 − exp(−2a)
-///   would cancel (relative error 1e-2 at a = 1e-14), and about three times cheaper than
-///   `expm1` on the control path.
+///   would cancel (relative error 1e-2 at a = 1e-14), and cheaper than `expm1`, which cost
+///   about 10 ns more a call on the control step (`docs/performance.md`).
 /// - a ≥ 0.625: (1 − u)/(1 + u) with u = exp(−2a) ≤ 0.29, so 1 − u does not cancel. No
 ///   intermediate overflows, so that dual numbers stay finite where sinh/cosh (num-dual's
 ///   tanh) or exp(2a) overflow for a > 355.
 ///
-/// The branches meet within 1 ulp at a = 0.625 (`stable_tanh_is_continuous_at_the_branch`).
+/// Both branches give the same f64 at a = 0.625, and the value is monotone across it
+/// (`stable_tanh_is_continuous_at_the_branch`).
 fn stable_tanh<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     const BRANCH: f64 = 0.625;
     // Cephes' coefficients (21 digits there), written as the shortest decimals of the same f64.
@@ -432,8 +433,9 @@ mod tests {
 
     /// tanh correctly rounded, from mpmath at 200 bits (`tanh(mpf(x))`, then the nearest f64),
     /// on both branches, at the branch point and its neighbours, and where 1 − exp(−2|x|)
-    /// cancels. Measured worst error of `stable_tanh` against mpmath over 60,000 random points
-    /// (log-uniform in [1e-20, 30] and uniform in [0.3, 1]): 1.47 ulp, so 1.5 ulp is the bound.
+    /// cancels. The worst error of the same double arithmetic (Python floats, libm's exp)
+    /// against mpmath over 60,000 random points, log-uniform in [1e-20, 30] and uniform in
+    /// [0.3, 1], was 1.47 ulp: hence the bound of 1.5 ulp.
     #[test]
     fn stable_tanh_matches_high_precision_values() {
         const REFERENCE: [(f64, f64); 38] = [

@@ -713,8 +713,8 @@ mod tests {
             ["shoulder", "elbow"]
         );
         assert_eq!(model.gravity_vector(), Vector3::new(0.0, 0.0, -3.0));
-        // g(0) of the arm stretched along x: the first moment about the shoulder's y axis,
-        // (1·0.5 + 1·1.0)·3, with the sign of y × x = −z against gravity −z.
+        // g = ∂V/∂q with V = 3·Σ m z: about y, a point at x has z = −x sin q, so
+        // g₀(0) = −3·(1·0.5 + 1·1.0) = −4.5; the elbow's body sits on its axis, g₁(0) = 0.
         let mut ws = model.workspace();
         let mut g = [0.0; 2];
         model.gravity(&mut ws, &[0.0, 0.0], &mut g).unwrap();
