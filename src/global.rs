@@ -431,7 +431,7 @@ mod tests {
         assert_eq!(stable_tanh(1e4f64), 1.0);
     }
 
-    /// tanh correctly rounded, from mpmath at 200 bits (`tanh(mpf(x))`, then the nearest f64),
+    /// `E2.tanh-saturation`: tanh correctly rounded, from mpmath at 200 bits (`tanh(mpf(x))`, then the nearest f64),
     /// on both branches, at the branch point and its neighbours, and where 1 − exp(−2|x|)
     /// cancels. The worst error of the same double arithmetic (Python floats, libm's exp)
     /// against mpmath over 60,000 random points, log-uniform in [1e-20, 30] and uniform in
@@ -493,9 +493,10 @@ mod tests {
         }
     }
 
-    /// The two branches meet at 0.625: the value is nondecreasing across it, ulp by ulp, and
-    /// the dual-number slope (of the rational below, of the exponential form above) agrees
-    /// with sech² on both sides, and stays finite where cosh overflows.
+    /// `E2.tanh-saturation`: the two branches meet at 0.625: the value is nondecreasing
+    /// across it, ulp by ulp, and the dual-number slope (of the rational below, of the
+    /// exponential form above) agrees with sech² on both sides, and stays finite where cosh
+    /// overflows.
     #[test]
     fn stable_tanh_is_continuous_at_the_branch() {
         let mut x = 0.625f64;
