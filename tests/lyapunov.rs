@@ -27,6 +27,25 @@ use num_dual::DualNum;
 
 const ODE_TOL: f64 = 1e-10;
 
+/// The closed loop from `y0` over [0, horizon] by Dormand–Prince at `ODE_TOL`, sampled every `dt`.
+fn solve<R: ava_control::RobotModel, G1: GlobalController, G2: GlobalController>(
+    closed: &ClosedLoop<R, G1, G2>,
+    y0: Vec<f64>,
+    horizon: f64,
+    dt: f64,
+) -> Solution<f64, Vec<f64>> {
+    IVP::ode(closed, 0.0, horizon, y0)
+        .method(
+            ExplicitRungeKutta::dopri5()
+                .rtol(ODE_TOL)
+                .atol(ODE_TOL)
+                .max_steps(10_000_000),
+        )
+        .even(dt)
+        .solve()
+        .unwrap()
+}
+
 fn plant() -> ConstantInertia {
     let m = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 0.8]);
     ConstantInertia::new(m, vec![0.5, -1.2, 3.0]).unwrap()
@@ -65,16 +84,7 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     y0.extend(&rho0);
     y0.extend([0.0; 3]); // ∫|s|
     let dt = 1e-3;
-    let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
-        .method(
-            ExplicitRungeKutta::dopri5()
-                .rtol(ODE_TOL)
-                .atol(ODE_TOL)
-                .max_steps(10_000_000),
-        )
-        .even(dt)
-        .solve()
-        .unwrap();
+    let sol = solve(&closed, y0.clone(), horizon, dt);
 
     let out0 = closed.evaluate(0.0, &y0).unwrap();
     let mass = plant().mass().clone();
@@ -294,16 +304,7 @@ fn sliding_variable_decays_at_the_rate_of_lemma_4() {
     y0.extend([0.0; 3]); // ∫|s|
     let dt = 1e-3;
     let horizon = 10.0;
-    let sol = IVP::ode(&closed, 0.0, horizon, y0.clone())
-        .method(
-            ExplicitRungeKutta::dopri5()
-                .rtol(ODE_TOL)
-                .atol(ODE_TOL)
-                .max_steps(10_000_000),
-        )
-        .even(dt)
-        .solve()
-        .unwrap();
+    let sol = solve(&closed, y0.clone(), horizon, dt);
     let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
     let s0 = closed.evaluate(0.0, &y0).unwrap().s;
     let eig = plant().mass().clone().symmetric_eigenvalues();
