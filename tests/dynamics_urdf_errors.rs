@@ -52,6 +52,35 @@ fn unknown_joint_type_names_the_joint() {
     );
 }
 
+/// The scan that names an unknown joint type (urdf-rs refuses the file without saying which
+/// joint) reads attributes as XML does: in single quotes too, only whole attribute names
+/// (`subtype` is not `type`), and it skips comments, also a malformed `<!-->` at the very
+/// start, without panicking.
+#[test]
+fn unknown_joint_type_is_found_past_comments_quotes_and_lookalike_attributes() {
+    let lookalike = r#"<joint name="j0" subtype="odd" type="revolute"><parent link="a"/>
+        <child link="b"/></joint>"#;
+    let single_quoted = r#"<!-- <joint name="hidden" type="bogus"> --><joint name='j1'
+        type='weird'><parent link="b"/><child link="c"/></joint>"#;
+    let text = format!(
+        "<!-->{}",
+        robot(&[
+            link("a"),
+            link("b"),
+            link("c"),
+            lookalike.to_string(),
+            single_quoted.to_string(),
+        ])
+    );
+    assert_eq!(
+        TreeModel::from_urdf_str(&text).unwrap_err(),
+        UrdfError::UnsupportedJoint {
+            joint: "j1".into(),
+            kind: "weird".into()
+        }
+    );
+}
+
 #[test]
 fn floating_and_planar_joints_are_refused() {
     for kind in ["floating", "planar"] {
