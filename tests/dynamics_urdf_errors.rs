@@ -283,6 +283,28 @@ fn non_finite_numbers_name_the_element() {
             what: "origin"
         }
     );
+    // The inertial origin, in its position and in its orientation alone.
+    for (from, to) in [
+        (
+            r#"<origin xyz="0 0 0.1" rpy="0 0 0"/>"#,
+            r#"<origin xyz="0 0 nan" rpy="0 0 0"/>"#,
+        ),
+        (
+            r#"<origin xyz="0 0 0.1" rpy="0 0 0"/>"#,
+            r#"<origin xyz="0 0 0.1" rpy="0 inf 0"/>"#,
+        ),
+    ] {
+        let text = robot(&[link("a"), link("b"), joint("j1", "revolute", "a", "b", "")])
+            .replacen(from, to, 1);
+        assert_eq!(
+            TreeModel::from_urdf_str(&text).unwrap_err(),
+            UrdfError::NonFinite {
+                element: "a".into(),
+                what: "origin"
+            },
+            "{to}"
+        );
+    }
 }
 
 #[test]
