@@ -213,6 +213,55 @@ fn inertia_not_positive_semidefinite_names_the_link() {
     }
 }
 
+/// The two inertia checks allow 1e-12·(1 + |trace|) of rounding, and the limits themselves: a
+/// thin rod (moments 0, 15, 15: the triangle inequality with equality), a slightly negative
+/// moment on a small body, and a moment of exactly −tolerance or a largest moment exactly at
+/// the sum plus tolerance (fixed points of the tolerance's own formula; the eigenvalues of a
+/// diagonal tensor are its entries, exactly) all load; beyond them, they are refused.
+#[test]
+fn inertia_checks_allow_rounding_and_the_limits() {
+    let diagonal = |d: [f64; 3]| {
+        format!(
+            r#"ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}""#,
+            d[0], d[1], d[2]
+        )
+    };
+    let load_diagonal = |d: [f64; 3]| {
+        load(&[
+            link("a"),
+            link_with("b", "1", &diagonal(d)),
+            joint("j1", "revolute", "a", "b", &axis("0 0 1")),
+        ])
+    };
+    let tolerance = |d: [f64; 3]| 1e-12 * (1.0 + (d[0] + d[1] + d[2]).abs());
+    assert!(load_diagonal([0.0, 15.0, 15.0]).is_ok(), "thin rod");
+    assert!(load_diagonal([-1e-13, 1e-3, 1e-3]).is_ok(), "small body");
+    assert!(matches!(
+        load_diagonal([-1e-11, 1e-3, 1e-3]),
+        Err(UrdfError::InertiaNotPositiveSemidefinite { .. })
+    ));
+    // A smallest moment of exactly −tolerance.
+    let mut t = 3e-12;
+    for _ in 0..10 {
+        t = tolerance([-t, 1.0, 1.0]);
+    }
+    assert_eq!(t, tolerance([-t, 1.0, 1.0]));
+    assert!(load_diagonal([-t, 1.0, 1.0]).is_ok(), "moment -{t}");
+    assert!(load_diagonal([-2.0 * t, 1.0, 1.0]).is_err());
+    // A largest moment of exactly 1 + 1 + tolerance.
+    let mut c = 2.0;
+    for _ in 0..10 {
+        c = 2.0 + tolerance([1.0, 1.0, c]);
+    }
+    assert_eq!(c, 1.0 + 1.0 + tolerance([1.0, 1.0, c]));
+    assert!(c > 2.0);
+    assert!(load_diagonal([1.0, 1.0, c]).is_ok(), "largest moment {c}");
+    assert!(matches!(
+        load_diagonal([1.0, 1.0, 2.0 + 1e-9]),
+        Err(UrdfError::InertiaTriangleInequality { .. })
+    ));
+}
+
 #[test]
 fn inertia_violating_triangle_inequality_names_the_link() {
     let inertia = r#"ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.5""#;
