@@ -5,9 +5,9 @@
 //!
 //! Run: `cargo bench --bench dynamics`. See `docs/performance.md`.
 
-use ava_control::cost::SplitMix;
 use ava_control::dynamics::{JointKind, JointSpec, TreeBuilder, TreeModel, spatial::Transform};
 use ava_control::model::RobotModel;
+use ava_control::rng::SplitMix;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use std::hint::black_box;

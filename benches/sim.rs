@@ -2,10 +2,11 @@
 //! gains, RK4 one substep per period, sinusoid on every joint): the cost of one simulation.
 
 use ava_control::UnitingController;
-use ava_control::cost::default_gains;
+use ava_control::app::default_gains;
+use ava_control::app::shipped_robot;
+use ava_control::desired::Trajectory;
 use ava_control::global::GlobalRole;
-use ava_control::sim::scenario::shipped_robot;
-use ava_control::sim::{Ava, Mode, Plant, SimOptions, Trajectory, simulate};
+use ava_control::sim::{Mode, Plant, SimOptions, UnitingWithMonitors, simulate};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -39,7 +40,7 @@ fn sim(c: &mut Criterion) {
                 g2.build(GlobalRole::Upstream, n).unwrap(),
             )
             .unwrap();
-            let mut ava = Ava::new("ava", ctrl);
+            let mut ava = UnitingWithMonitors::new("ava", ctrl);
             let r = simulate(&plant, &mut ava, &trajectory, &options).unwrap();
             black_box(r.summary.final_error_max)
         })

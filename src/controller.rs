@@ -7,33 +7,13 @@
 //! `tests/controller_alloc.rs`). A failed call leaves σ and ρ exactly as they were.
 
 use crate::cascade::{Downstream, Upstream};
+pub use crate::desired::Desired;
 use crate::error::{DofMismatch, Input, StateError, check_dof, check_time_step, check_vector};
+use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
 use crate::model::RobotModel;
-use crate::params::{ParamError, Parameter, UnitingGains, check_window_state};
+use crate::params::{UnitingGains, check_window_state};
 use std::fmt;
-
-/// The desired trajectory ξ_d(t) and its first two derivatives at the current instant.
-#[derive(Clone, Copy, Debug)]
-pub struct Desired<'a> {
-    /// ξ_d.
-    pub position: &'a [f64],
-    /// ξ̇_d.
-    pub velocity: &'a [f64],
-    /// ξ̈_d.
-    pub acceleration: &'a [f64],
-}
-
-impl<'a> Desired<'a> {
-    /// A desired trajectory sample from position, velocity and acceleration.
-    pub fn new(position: &'a [f64], velocity: &'a [f64], acceleration: &'a [f64]) -> Self {
-        Self {
-            position,
-            velocity,
-            acceleration,
-        }
-    }
-}
 
 /// Everything one evaluation of the law computes, per joint; overwritten by each call.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -93,15 +73,9 @@ impl ControlOutput {
 pub enum ControlError {
     /// A parameter violates a hypothesis of Theorem 2.
     Param(ParamError),
-    /// Gains, global controllers and model disagree on the degrees of freedom.
-    DofMismatch {
-        /// What disagrees with the model (`"gains"`, `"downstream global controller"`, ...).
-        what: &'static str,
-        /// The model's degrees of freedom.
-        expected: usize,
-        /// What `what` has.
-        found: usize,
-    },
+    /// Gains, global controllers and model disagree on the degrees of freedom (`what` names
+    /// the part that disagrees with the model: `"gains"`, `"downstream global controller"`).
+    DofMismatch(DofMismatch),
     /// A measured state, desired trajectory or time step is unusable.
     State(StateError),
     /// The law produced a non-finite number from finite inputs (an overflow, e.g. from
@@ -119,14 +93,7 @@ impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ControlError::Param(e) => e.fmt(f),
-            ControlError::DofMismatch {
-                what,
-                expected,
-                found,
-            } => write!(
-                f,
-                "{what} has {found} degrees of freedom, the model has {expected}"
-            ),
+            ControlError::DofMismatch(e) => e.fmt(f),
             ControlError::State(e) => e.fmt(f),
             ControlError::NonFiniteOutput { quantity, joint } => write!(
                 f,
@@ -137,7 +104,16 @@ impl fmt::Display for ControlError {
     }
 }
 
-impl std::error::Error for ControlError {}
+impl std::error::Error for ControlError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ControlError::Param(e) => Some(e),
+            ControlError::DofMismatch(e) => Some(e),
+            ControlError::State(e) => Some(e),
+            ControlError::NonFiniteOutput { .. } => None,
+        }
+    }
+}
 
 impl From<ParamError> for ControlError {
     fn from(e: ParamError) -> Self {
@@ -147,11 +123,7 @@ impl From<ParamError> for ControlError {
 
 impl From<DofMismatch> for ControlError {
     fn from(e: DofMismatch) -> Self {
-        ControlError::DofMismatch {
-            what: e.what,
-            expected: e.expected,
-            found: e.found,
-        }
+        ControlError::DofMismatch(e)
     }
 }
 

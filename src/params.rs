@@ -7,221 +7,10 @@
 //! (obligations `T2.gains`, `T1.gains`). A violation is a [`ParamError`] naming the parameter,
 //! the joint and the inequality.
 
+pub use crate::error::{ParamError, Parameter};
 use crate::window::{AdaptiveWindow, WindowRole};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// A parameter of the controller, with its symbol in the paper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Parameter {
-    /// K1: local proportional gain of the downstream subsystem (2a), (6).
-    LocalGain,
-    /// K2: contraction rate of the σ window (2b), (10d).
-    DownstreamContraction,
-    /// K3: expansion rate of the σ window (2b), (10d).
-    DownstreamExpansion,
-    /// H1: damping gain of the upstream subsystem (9).
-    Damping,
-    /// H2: contraction rate of the ρ window (10b).
-    UpstreamContraction,
-    /// H3: expansion rate of the ρ window (10b).
-    UpstreamExpansion,
-    /// σ̄: base width of the σ window (3), (5).
-    DownstreamWidth,
-    /// ρ̄: base width of the ρ window (5).
-    UpstreamWidth,
-    /// Bound b of the downstream global controller v_g1 (a velocity).
-    DownstreamGlobalBound,
-    /// Gain k of the downstream global controller v_g1.
-    DownstreamGlobalGain,
-    /// Bound b of the upstream global controller v_g2 (a torque).
-    UpstreamGlobalBound,
-    /// Gain k of the upstream global controller v_g2.
-    UpstreamGlobalGain,
-    /// Initial window state σ(0).
-    InitialSigma,
-    /// Initial window state ρ(0).
-    InitialRho,
-}
-
-impl Parameter {
-    /// The paper's symbol (`"K2"`, `"sigma_bar"`, ...), also the key in gain files.
-    pub fn symbol(self) -> &'static str {
-        match self {
-            Parameter::LocalGain => "k1",
-            Parameter::DownstreamContraction => "k2",
-            Parameter::DownstreamExpansion => "k3",
-            Parameter::Damping => "h1",
-            Parameter::UpstreamContraction => "h2",
-            Parameter::UpstreamExpansion => "h3",
-            Parameter::DownstreamWidth => "sigma_bar",
-            Parameter::UpstreamWidth => "rho_bar",
-            Parameter::DownstreamGlobalBound => "downstream_global.bound",
-            Parameter::DownstreamGlobalGain => "downstream_global.gain",
-            Parameter::UpstreamGlobalBound => "upstream_global.bound",
-            Parameter::UpstreamGlobalGain => "upstream_global.gain",
-            Parameter::InitialSigma => "sigma0",
-            Parameter::InitialRho => "rho0",
-        }
-    }
-
-    /// What the parameter is, in words.
-    pub fn meaning(self) -> &'static str {
-        match self {
-            Parameter::LocalGain => "local gain",
-            Parameter::DownstreamContraction => "sigma contraction rate",
-            Parameter::DownstreamExpansion => "sigma expansion rate",
-            Parameter::Damping => "damping gain",
-            Parameter::UpstreamContraction => "rho contraction rate",
-            Parameter::UpstreamExpansion => "rho expansion rate",
-            Parameter::DownstreamWidth => "sigma window base width",
-            Parameter::UpstreamWidth => "rho window base width",
-            Parameter::DownstreamGlobalBound => "bound of v_g1",
-            Parameter::DownstreamGlobalGain => "slope of v_g1",
-            Parameter::UpstreamGlobalBound => "bound of v_g2",
-            Parameter::UpstreamGlobalGain => "slope of v_g2",
-            Parameter::InitialSigma => "initial sigma",
-            Parameter::InitialRho => "initial rho",
-        }
-    }
-}
-
-impl fmt::Display for Parameter {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} ({})", self.symbol(), self.meaning())
-    }
-}
-
-/// A hypothesis that a parameter violated.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ParamError {
-    /// A list does not have one value per degree of freedom.
-    WrongLength {
-        /// The parameter.
-        parameter: Parameter,
-        /// The robot's degrees of freedom.
-        expected: usize,
-        /// The list's length.
-        found: usize,
-    },
-    /// The value is NaN or infinite.
-    NotFinite {
-        /// The parameter.
-        parameter: Parameter,
-        /// The joint.
-        joint: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The hypothesis `parameter > 0` fails.
-    NotPositive {
-        /// The parameter.
-        parameter: Parameter,
-        /// The joint.
-        joint: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The hypothesis `parameter ≥ 0` fails (initial window states).
-    Negative {
-        /// The parameter.
-        parameter: Parameter,
-        /// The joint.
-        joint: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The hypothesis `larger > smaller` fails (K2 > K3 or H2 > H3).
-    NotGreater {
-        /// The parameter that must be the larger (K2 or H2).
-        larger: Parameter,
-        /// The parameter that must be the smaller (K3 or H3).
-        smaller: Parameter,
-        /// The joint.
-        joint: usize,
-        /// Value of `larger`.
-        larger_value: f64,
-        /// Value of `smaller`.
-        smaller_value: f64,
-    },
-}
-
-impl ParamError {
-    /// The parameter the error is about (for `NotGreater`, the larger one).
-    pub fn parameter(&self) -> Parameter {
-        match self {
-            ParamError::WrongLength { parameter, .. }
-            | ParamError::NotFinite { parameter, .. }
-            | ParamError::NotPositive { parameter, .. }
-            | ParamError::Negative { parameter, .. } => *parameter,
-            ParamError::NotGreater { larger, .. } => *larger,
-        }
-    }
-
-    /// The joint the error is about, if it is about one.
-    pub fn joint(&self) -> Option<usize> {
-        match self {
-            ParamError::WrongLength { .. } => None,
-            ParamError::NotFinite { joint, .. }
-            | ParamError::NotPositive { joint, .. }
-            | ParamError::Negative { joint, .. }
-            | ParamError::NotGreater { joint, .. } => Some(*joint),
-        }
-    }
-}
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ParamError::WrongLength {
-                parameter,
-                expected,
-                found,
-            } => write!(
-                f,
-                "{parameter} has {found} values, expected one for all joints or {expected}"
-            ),
-            ParamError::NotFinite {
-                parameter,
-                joint,
-                value,
-            } => write!(f, "{parameter} at joint {joint} is {value}, not finite"),
-            ParamError::NotPositive {
-                parameter,
-                joint,
-                value,
-            } => write!(
-                f,
-                "{parameter} at joint {joint} is {value}, the hypothesis {} > 0 fails",
-                parameter.symbol()
-            ),
-            ParamError::Negative {
-                parameter,
-                joint,
-                value,
-            } => write!(
-                f,
-                "{parameter} at joint {joint} is {value}, the hypothesis {} >= 0 fails",
-                parameter.symbol()
-            ),
-            ParamError::NotGreater {
-                larger,
-                smaller,
-                joint,
-                larger_value,
-                smaller_value,
-            } => write!(
-                f,
-                "at joint {joint} the hypothesis {} > {} fails: {larger} = {larger_value}, \
-                 {smaller} = {smaller_value}",
-                larger.symbol(),
-                smaller.symbol()
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 /// A number for every joint, or a list with one value per joint.
 ///
@@ -294,22 +83,38 @@ impl<const N: usize> From<[f64; N]> for PerJoint {
 }
 
 impl PerJoint {
+    /// The value at every joint: the number repeated `dof` times, or the list if it has `dof`
+    /// entries, else `Err` with the list's length. Finiteness and ranges are the caller's
+    /// checks ([`PerJoint::expand`] does them for a parameter of the controller).
+    ///
+    /// # Errors
+    /// The list's length, when it is not `dof`.
+    pub fn values(&self, dof: usize) -> Result<Vec<f64>, usize> {
+        match self {
+            PerJoint::All(v) => Ok(vec![*v; dof]),
+            PerJoint::Each(v) if v.len() == dof => Ok(v.clone()),
+            PerJoint::Each(v) => Err(v.len()),
+        }
+    }
+
+    /// The same number or list with `f` applied to every value.
+    pub fn map(&self, f: impl Fn(f64) -> f64) -> PerJoint {
+        match self {
+            PerJoint::All(v) => PerJoint::All(f(*v)),
+            PerJoint::Each(v) => PerJoint::Each(v.iter().map(|x| f(*x)).collect()),
+        }
+    }
+
     /// The value at every joint, checked for length and finiteness.
     ///
     /// # Errors
     /// [`ParamError::WrongLength`] or [`ParamError::NotFinite`] naming `parameter`.
     pub fn expand(&self, parameter: Parameter, dof: usize) -> Result<Vec<f64>, ParamError> {
-        let values = match self {
-            PerJoint::All(v) => vec![*v; dof],
-            PerJoint::Each(v) if v.len() == dof => v.clone(),
-            PerJoint::Each(v) => {
-                return Err(ParamError::WrongLength {
-                    parameter,
-                    expected: dof,
-                    found: v.len(),
-                });
-            }
-        };
+        let values = self.values(dof).map_err(|found| ParamError::WrongLength {
+            parameter,
+            expected: dof,
+            found,
+        })?;
         if let Some(joint) = values.iter().position(|v| !v.is_finite()) {
             return Err(ParamError::NotFinite {
                 parameter,

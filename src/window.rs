@@ -18,7 +18,7 @@
 //! Hence |w(t)| ≤ max(|w(0)|, sup w*(x(t))) (obligation `L1.sigma-ceiling`, `L3.rho-ceiling`).
 //! w = 0 is an equilibrium: a window whose state starts at 0 never opens.
 
-use crate::params::{ParamError, Parameter};
+use crate::error::{ParamError, Parameter};
 use num_dual::DualNum;
 
 /// Which subsystem a window belongs to; it fixes the parameter names in errors.

@@ -19,9 +19,9 @@
 mod common;
 
 use ava_control::cascade::{Cascade, CascadeState};
+use ava_control::desired::Trajectory;
 use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec};
-use ava_control::sim::Trajectory;
 use ava_control::{ConstantInertia, Desired, GainSpec, RobotModel};
 use common::*;
 use nalgebra::DMatrix;

@@ -80,7 +80,7 @@ fn control_step_allocates_nothing() {
     let model = ConstantInertia::new(m, vec![0.5; 7]).unwrap();
     assert_eq!(run_steps(model.clone()), 0, "fused path allocated");
     assert_eq!(
-        run_steps(common::MatrixPath(model)),
+        run_steps(ava_control::model::MatrixPath(model)),
         0,
         "default matrix path allocated"
     );

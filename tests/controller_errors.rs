@@ -166,11 +166,11 @@ fn dof_mismatch_is_refused() {
     .unwrap();
     assert_eq!(
         err,
-        ControlError::DofMismatch {
+        ControlError::DofMismatch(ava_control::error::DofMismatch {
             what: "gains",
             expected: 2,
             found: 3
-        }
+        })
     );
     let err = UnitingController::new(model, &spec.validate(2).unwrap(), g3, g2)
         .err()

@@ -2,7 +2,7 @@
 //! parents, revolute and prismatic joints with arbitrary or coordinate axes, random placements,
 //! masses and physically consistent inertias: positive definite, principal moments satisfying
 //! the triangle inequality), drawn by the public strategy
-//! `ava_control::strategies::kinematic_tree`. Seeded: the runs are deterministic.
+//! `ava_control::verification::strategies::kinematic_tree`. Seeded: the runs are deterministic.
 //!
 //! Tolerances are written next to each check, relative to the size of the numbers compared
 //! (`scale` below is max(1, the largest magnitude among the quantities involved)).
@@ -10,9 +10,10 @@
 mod common;
 
 use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
-use ava_control::dynamics::{JointKind, TreeModel, algorithms, eigen_bounds, spatial::Transform};
+use ava_control::dynamics::{JointKind, TreeModel, algorithms, spatial::Transform};
 use ava_control::model::RobotModel;
-use ava_control::strategies::kinematic_tree;
+use ava_control::model::eigen_bounds;
+use ava_control::verification::strategies::kinematic_tree;
 use nalgebra::{DMatrix, Vector3};
 use num_dual::Dual64;
 use proptest::prelude::*;
@@ -332,14 +333,15 @@ proptest! {
             prop_assert!((fused[k] - expected).abs() <= 1e-13 * scale,
                 "joint {k}: fused {} vs matrices {expected}", fused[k]);
         }
-        // The trait's default matrix path in the tree's own workspace (a wrapper model that
-        // keeps the default needs the workspace's matrix scratch sized).
-        let plain = common::MatrixPath(model.clone());
-        let mut by_default = vec![0.0; n];
-        plain.passivity_torque(&mut ws, &q, &v, &v_r, &a_r, &mut by_default).unwrap();
+        // The library's matrix path (the reference for models without a fused recursion).
+        let plain = ava_control::model::MatrixPath(model.clone());
+        let mut by_matrices = vec![0.0; n];
+        plain
+            .passivity_torque(&mut plain.workspace(), &q, &v, &v_r, &a_r, &mut by_matrices)
+            .unwrap();
         for k in 0..n {
-            prop_assert!((fused[k] - by_default[k]).abs() <= 1e-13 * scale,
-                "joint {k}: fused {} vs the default path {}", fused[k], by_default[k]);
+            prop_assert!((fused[k] - by_matrices[k]).abs() <= 1e-13 * scale,
+                "joint {k}: fused {} vs the matrix path {}", fused[k], by_matrices[k]);
         }
         let mut tau = vec![0.0; n];
         model.inverse_dynamics(&mut ws, &q, &v, &a_r, &mut tau).unwrap();

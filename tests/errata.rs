@@ -11,12 +11,10 @@
 mod common;
 
 use ava_control::cascade::Downstream;
+use ava_control::desired::Trajectory;
 use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec, check_slope};
-use ava_control::lyapunov::{
-    DownstreamJointReport, DownstreamMonitor, MonitorReport, lemma4_window_floor,
-};
-use ava_control::sim::Trajectory;
+use ava_control::lyapunov::{DownstreamJointReport, DownstreamMonitor, lemma4_window_floor};
 use ava_control::verification::{ClosedLoop, UnforcedDownstream};
 use ava_control::{
     ConstantInertia, ControlOutput, Desired, GlobalController, ParamError, Parameter,
@@ -294,19 +292,7 @@ fn implicit_hypotheses_are_enforced() {
 }
 
 fn empty_report() -> DownstreamJointReport {
-    let r = MonitorReport {
-        value: 0.0,
-        rate: 0.0,
-        bound: 0.0,
-        margin: 0.0,
-        tolerance: 0.0,
-    };
-    DownstreamJointReport {
-        error: r,
-        sigma: r,
-        may_grow: false,
-        ceiling: 0.0,
-    }
+    DownstreamJointReport::default()
 }
 
 /// `E7.explicit-bounds`: the end-set argument is replaced by |ξ̃(t)| ≤ |ξ̃(0)| + ∫|s| and the σ

@@ -13,11 +13,12 @@
 
 mod common;
 
+use ava_control::desired::Trajectory;
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::lyapunov::{
-    DownstreamJointReport, DownstreamMonitor, UpstreamMonitor, lemma4_window_floor, storage,
+    DownstreamJointReport, DownstreamMonitor, SampledDecrease, UpstreamMonitor,
+    lemma4_window_floor, storage,
 };
-use ava_control::sim::Trajectory;
 use ava_control::verification::ClosedLoop;
 use ava_control::{ConstantInertia, Desired, GainSpec, GlobalController, UnitingController};
 use common::*;
@@ -101,43 +102,29 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
         1e-6,
     )
     .unwrap();
-    let mut reports = vec![
-        DownstreamJointReport {
-            error: ava_control::lyapunov::MonitorReport {
-                value: 0.0,
-                rate: 0.0,
-                bound: 0.0,
-                margin: 0.0,
-                tolerance: 0.0
-            },
-            sigma: ava_control::lyapunov::MonitorReport {
-                value: 0.0,
-                rate: 0.0,
-                bound: 0.0,
-                margin: 0.0,
-                tolerance: 0.0
-            },
-            may_grow: false,
-            ceiling: 0.0,
-        };
-        3
-    ];
+    let mut reports = vec![DownstreamJointReport::default(); 3];
+    // The decrease of U along the motion, as the simulator checks it (the plant is the model
+    // here, so no increment may exceed what (17) allows).
+    let mut decrease = SampledDecrease::new(3, 0.05);
+    let mut previous_u: Option<f64> = None;
     let u0 = storage(&mass, &out0.s).unwrap();
     let mut sigma_opened = false;
     let mut sup_s = [0.0f64; 3];
     for (k, (t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
         let out = closed.evaluate(*t, y).unwrap();
-        let sample = up.check(&closed.controller(), &y[..3]).unwrap();
-        assert!(
-            sample.report.holds(),
-            "t = {t}: (17) fails: {:?}",
-            sample.report
-        );
+        let report = up.check(&closed.controller(), &y[..3]).unwrap();
+        assert!(report.holds(), "t = {t}: (17) fails: {report:?}");
         // U nonincreasing up to the integrator's error, and never above U(0).
-        if let Some(d) = sample.increment {
+        if let Some(u) = previous_u {
+            let d = report.value - u;
             assert!(d <= 1e-8 * u0.max(1.0), "t = {t}: U increased by {d}");
         }
-        assert!(sample.report.value <= u0 * (1.0 + 1e-8) + 1e-12);
+        previous_u = Some(report.value);
+        assert!(report.value <= u0 * (1.0 + 1e-8) + 1e-12);
+        let step = decrease
+            .check(&report, &out.s, &out.torque, &[false; 3], dt)
+            .unwrap();
+        assert!(step.is_none_or(|r| r.holds()), "t = {t}: {step:?}");
         for j in 0..3 {
             assert!(
                 out.e_rho[j] >= c * (1.0 - 1e-9),
@@ -163,6 +150,11 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
         }
     }
     assert_eq!((up.violations, down.violations), (0, 0));
+    assert_eq!(decrease.violations, 0);
+    assert!(
+        decrease.checked > 100,
+        "the decrease was checked along the run"
+    );
     assert!(
         sigma_opened,
         "the window never had a reason to open: the test is too easy"
@@ -239,12 +231,8 @@ fn monitor_reports_a_sector_violation() {
     )
     .unwrap();
     let mut mon = UpstreamMonitor::new(&plant(), 1e-12);
-    let sample = mon.check(&ctrl, &q).unwrap();
-    assert!(
-        !sample.report.holds() && sample.report.margin < 0.0,
-        "{:?}",
-        sample.report
-    );
+    let report = mon.check(&ctrl, &q).unwrap();
+    assert!(!report.holds() && report.margin < 0.0, "{report:?}");
     assert_eq!((mon.samples, mon.violations), (1, 1));
     // The same state with a sector-abiding v_g2 holds.
     let g2 = GlobalSpec::Linear { gain: 5.0.into() }
@@ -264,7 +252,6 @@ fn monitor_reports_a_sector_violation() {
         UpstreamMonitor::new(&plant(), 1e-12)
             .check(&ok, &q)
             .unwrap()
-            .report
             .holds()
     );
 }

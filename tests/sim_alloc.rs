@@ -2,7 +2,7 @@
 //! friction, and the saturation, with a global allocator counting this thread's allocations
 //! only (the test harness's threads may allocate meanwhile).
 
-use ava_control::sim::scenario::shipped_robot;
+use ava_control::app::shipped_robot;
 use ava_control::sim::{Payload, Plant, Rk4, with_payload};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -49,14 +49,22 @@ fn rk4_step_and_saturation_allocate_nothing() {
     let cmd = vec![10.0, -200.0, 5.0, 1.0, 40.0, 0.0];
     let mut applied = vec![0.0; 6];
     let before = calls();
-    let mut clipped = 0;
+    let mut clipped = [false; 6];
+    let mut ever = [false; 6];
     for _ in 0..100 {
-        clipped |= plant.saturate(&cmd, &mut applied);
+        plant.saturate(&cmd, &mut applied, &mut clipped);
+        for (e, c) in ever.iter_mut().zip(&clipped) {
+            *e |= *c;
+        }
         rk4.step(&plant, &mut q, &mut v, &applied, 1e-3);
     }
     let after = calls();
     assert_eq!(after - before, 0, "allocations in 100 steps");
-    assert_eq!(clipped, 0b10010, "joints 1 and 4 saturate");
+    assert_eq!(
+        ever,
+        [false, true, false, false, true, false],
+        "joints 1 and 4 saturate"
+    );
     assert!(q.iter().all(|x| x.is_finite()));
     // The counter works.
     let before = calls();

@@ -1,7 +1,7 @@
 //! The claims of the paper's two experiments (Section V), on the shipped scenarios: a test
 //! fails when a claim stops holding. The runs are made once and shared.
 
-use ava_control::sim::{ReproduceReport, reproduce};
+use ava_control::app::{ReproduceReport, reproduce};
 use std::sync::OnceLock;
 
 fn report() -> &'static ReproduceReport {

@@ -2,12 +2,11 @@
 //! tight tolerances), the two simulation modes against each other, and the saturation
 //! accounting.
 
+use ava_control::app::shipped_robot;
 use ava_control::controller::{ControlError, Desired};
+use ava_control::desired::Trajectory;
 use ava_control::dynamics::TreeModel;
-use ava_control::sim::scenario::shipped_robot;
-use ava_control::sim::{
-    Controller, Mode, Payload, Plant, Rk4, SimOptions, Trajectory, simulate, with_payload,
-};
+use ava_control::sim::{Controller, Mode, Payload, Plant, Rk4, SimOptions, simulate, with_payload};
 use differential_equations::prelude::*;
 use std::cell::RefCell;
 
@@ -117,7 +116,7 @@ atol = 1e-10
         )
     };
     let run = |mode, rate, every| {
-        ava_control::sim::Scenario::from_toml(&text(mode, rate, every), ".")
+        ava_control::app::Scenario::from_toml(&text(mode, rate, every), ".")
             .unwrap()
             .run(None)
             .unwrap()

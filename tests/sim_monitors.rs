@@ -1,7 +1,7 @@
 //! The Lyapunov monitors along simulated runs: silent on the nominal loop, reporting the
 //! violations that an unmodeled friction or a saturated torque cause.
 
-use ava_control::sim::Scenario;
+use ava_control::app::Scenario;
 use std::path::Path;
 
 fn tracking(extra_plant: &str) -> ava_control::sim::Summary {
@@ -43,8 +43,8 @@ fn unmodeled_friction_is_reported() {
 fn saturation_is_reported() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/experiment1.toml");
     let mut scenario = Scenario::load(path).unwrap();
-    if let ava_control::sim::scenario::ControllerSpec::Ava { gains, .. } = &scenario.controller {
-        scenario.controller = ava_control::sim::scenario::ControllerSpec::Local {
+    if let ava_control::app::scenario::ControllerSpec::Ava { gains, .. } = &scenario.controller {
+        scenario.controller = ava_control::app::scenario::ControllerSpec::Local {
             gains: gains.clone(),
         };
     }

@@ -3,8 +3,9 @@
 //! target with the shipped gains.
 
 use ava_control::RobotModel;
-use ava_control::sim::scenario::shipped_robot;
-use ava_control::sim::{Payload, Scenario, ScenarioError, with_payload};
+use ava_control::app::shipped_robot;
+use ava_control::app::{Scenario, ScenarioError};
+use ava_control::sim::{Payload, with_payload};
 use nalgebra::DMatrix;
 use std::path::Path;
 

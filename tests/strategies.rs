@@ -1,15 +1,15 @@
-//! Every value the public strategies of `ava_control::strategies` generate satisfies what
+//! Every value the public strategies of `ava_control::verification::strategies` generate satisfies what
 //! their documentation promises. Seeded: the runs are deterministic.
 //!
 //! Tolerances are written next to each check.
 
 mod common;
 
+use ava_control::desired::Trajectory;
 use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec, check_sector_condition};
 use ava_control::model::RobotModel;
-use ava_control::sim::Trajectory;
-use ava_control::strategies::{
+use ava_control::verification::strategies::{
     InitialCondition, constant_inertia, desired_trajectory, gain_spec, global_spec,
     initial_condition, kinematic_tree, log_uniform, spd_matrix,
 };

@@ -11,7 +11,9 @@
 mod common;
 
 use ava_control::global::{GlobalRole, GlobalSpec};
-use ava_control::strategies::{constant_inertia_case, gain_spec, global_spec, tree_case};
+use ava_control::verification::strategies::{
+    constant_inertia_case, gain_spec, global_spec, tree_case,
+};
 use ava_control::verification::{
     CLOSED_LOOP_OBLIGATIONS, CaseReport, CheckOptions, ClosedLoop, check_unforced_downstream,
 };

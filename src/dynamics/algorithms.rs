@@ -45,8 +45,8 @@
 // the natural form here.
 #![allow(clippy::needless_range_loop)]
 
-use super::spatial::{ArticulatedInertia, Force, Motion, Scalar};
-use super::tree::{TreeModel, TreeWorkspace, half};
+use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, half};
+use super::tree::{TreeModel, TreeWorkspace};
 use nalgebra::DMatrix;
 
 #[inline(always)]

@@ -1,19 +1,35 @@
 //! Closed-form models with written-out M, C (Christoffel) and g, to cross-check the tree
 //! algorithms.
 
-use crate::model::{MatrixScratch, RobotModel};
+use crate::model::{MatrixScratch, RobotModel, matrix_passivity_torque};
 use nalgebra::DMatrix;
 
-/// Workspace of the closed-form models: only the [`MatrixScratch`] of the default matrix path.
+/// Workspace of the closed-form models: the [`MatrixScratch`] of their passivity torque, which
+/// they form from their written-out matrices.
 #[derive(Clone, Debug)]
 pub struct ClosedFormWorkspace {
     scratch: MatrixScratch,
 }
 
-impl AsMut<MatrixScratch> for ClosedFormWorkspace {
-    fn as_mut(&mut self) -> &mut MatrixScratch {
-        &mut self.scratch
-    }
+/// The passivity torque of a closed-form model from its matrices: its kernels ignore the
+/// workspace, so the scratch can be lent to the matrix path.
+macro_rules! passivity_from_matrices {
+    () => {
+        /// M a_r + C v_r + g from the written-out matrices ([`matrix_passivity_torque`]).
+        fn do_passivity_torque(
+            &self,
+            ws: &mut ClosedFormWorkspace,
+            q: &[f64],
+            v: &[f64],
+            v_r: &[f64],
+            a_r: &[f64],
+            torque: &mut [f64],
+        ) {
+            let mut scratch = std::mem::take(&mut ws.scratch);
+            matrix_passivity_torque(self, ws, &mut scratch, q, v, v_r, a_r, torque);
+            ws.scratch = scratch;
+        }
+    };
 }
 
 /// A single pendulum about a horizontal axis: mass `mass` at distance `length` from the pivot,
@@ -66,6 +82,8 @@ impl RobotModel for Pendulum {
     fn do_gravity(&self, _: &mut ClosedFormWorkspace, q: &[f64], gravity: &mut [f64]) {
         gravity[0] = self.mass * self.gravity * self.length * q[0].sin();
     }
+
+    passivity_from_matrices!();
 }
 
 /// A planar two-link arm in a vertical plane (Spong's textbook model). Both joints rotate
@@ -146,4 +164,6 @@ impl RobotModel for TwoLinkArm {
         gravity[0] = (m1 * lc1 + m2 * self.length1) * g0 * q[0].cos() + m2 * lc2 * g0 * c12;
         gravity[1] = m2 * lc2 * g0 * c12;
     }
+
+    passivity_from_matrices!();
 }

@@ -33,6 +33,12 @@ pub(crate) fn c<T: Scalar>(x: f64) -> T {
     nalgebra::convert(x)
 }
 
+/// Half in the scalar type (used by the polarized recursions).
+#[inline(always)]
+pub(crate) fn half<T: Scalar>() -> T {
+    c(0.5)
+}
+
 /// The skew-symmetric matrix `[x]×` with `[x]× y = x × y`.
 #[inline(always)]
 pub fn skew<T: Scalar>(x: &Vector3<T>) -> Matrix3<T> {

@@ -17,8 +17,10 @@
 //!   (none for continuous ones); velocity and effort when positive and finite. urdf-rs reads an
 //!   absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as "absent".
 
+use super::builder::{JointSpec, ModelError, TreeBuilder};
+use super::joint::{JointKind, JointLimits};
 use super::spatial::{Inertia, Transform, rotation_rpy};
-use super::tree::{JointKind, JointLimits, JointSpec, ModelError, TreeBuilder, TreeModel};
+use super::tree::TreeModel;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
 use std::fmt;

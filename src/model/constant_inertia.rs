@@ -4,7 +4,7 @@
 //! (a decoupled or coupled set of masses), and the plant of the `constant_inertia` reference
 //! vectors.
 
-use super::{MatrixScratch, RobotModel};
+use super::RobotModel;
 use nalgebra::DMatrix;
 use std::fmt;
 
@@ -144,40 +144,31 @@ impl ConstantInertia {
 }
 
 impl RobotModel for ConstantInertia {
-    type Workspace = MatrixScratch;
+    /// Nothing: every kernel reads the constant matrices.
+    type Workspace = ();
 
     fn dof(&self) -> usize {
         self.gravity.len()
     }
 
-    fn workspace(&self) -> MatrixScratch {
-        // The fused torque below never uses the scratch; sized all the same, for a wrapper
-        // model that keeps the trait's default path in this workspace.
-        MatrixScratch::new(self.dof())
-    }
+    fn workspace(&self) {}
 
-    fn do_mass_matrix(&self, _: &mut MatrixScratch, _q: &[f64], mass: &mut DMatrix<f64>) {
+    fn do_mass_matrix(&self, _: &mut (), _q: &[f64], mass: &mut DMatrix<f64>) {
         mass.copy_from(&self.mass);
     }
 
-    fn do_coriolis_matrix(
-        &self,
-        _: &mut MatrixScratch,
-        _q: &[f64],
-        _v: &[f64],
-        coriolis: &mut DMatrix<f64>,
-    ) {
+    fn do_coriolis_matrix(&self, _: &mut (), _q: &[f64], _v: &[f64], coriolis: &mut DMatrix<f64>) {
         coriolis.fill(0.0);
     }
 
-    fn do_gravity(&self, _: &mut MatrixScratch, _q: &[f64], gravity: &mut [f64]) {
+    fn do_gravity(&self, _: &mut (), _q: &[f64], gravity: &mut [f64]) {
         gravity.copy_from_slice(&self.gravity);
     }
 
     /// M a_r + g, since C = 0.
     fn do_passivity_torque(
         &self,
-        _: &mut MatrixScratch,
+        _: &mut (),
         _q: &[f64],
         _v: &[f64],
         _v_r: &[f64],
@@ -228,57 +219,24 @@ mod tests {
         ));
     }
 
+    /// The fused M a_r + g equals the matrix path M a_r + C v_r + g with C = 0.
     #[test]
     fn fused_torque_equals_matrix_path() {
         let m = model();
-        let mut ws = m.workspace();
         let (q, v, vr, ar) = ([0.3, -0.1], [1.0, 2.0], [0.5, -0.5], [3.0, -4.0]);
         let mut fused = [0.0; 2];
-        m.passivity_torque(&mut ws, &q, &v, &vr, &ar, &mut fused)
+        m.passivity_torque(&mut (), &q, &v, &vr, &ar, &mut fused)
             .unwrap();
-        // The trait's default matrix path, reached through a model that does not override it,
-        // in ConstantInertia's own workspace: a model's workspace must serve that path too.
-        struct Plain(ConstantInertia);
-        impl RobotModel for Plain {
-            type Workspace = MatrixScratch;
-            fn dof(&self) -> usize {
-                2
-            }
-            fn workspace(&self) -> MatrixScratch {
-                self.0.workspace()
-            }
-            fn do_mass_matrix(&self, ws: &mut MatrixScratch, q: &[f64], m: &mut DMatrix<f64>) {
-                self.0.do_mass_matrix(ws, q, m)
-            }
-            fn do_coriolis_matrix(
-                &self,
-                _: &mut MatrixScratch,
-                _: &[f64],
-                v: &[f64],
-                c: &mut DMatrix<f64>,
-            ) {
-                // A nonzero C, so that the C v_r product is exercised.
-                c.copy_from(&DMatrix::from_row_slice(2, 2, &[0.0, v[0], -v[0], 0.0]));
-            }
-            fn do_gravity(&self, ws: &mut MatrixScratch, q: &[f64], g: &mut [f64]) {
-                self.0.do_gravity(ws, q, g)
-            }
-        }
-        let plain = Plain(m.clone());
-        let mut ws2 = plain.workspace();
+        let reference = crate::model::MatrixPath(m.clone());
         let mut matrix = [0.0; 2];
-        plain
-            .passivity_torque(&mut ws2, &q, &v, &vr, &ar, &mut matrix)
+        reference
+            .passivity_torque(&mut reference.workspace(), &q, &v, &vr, &ar, &mut matrix)
             .unwrap();
-        let expected = [
-            2.0 * 3.0 + 0.5 * -4.0 + 0.1 + 1.0 * -0.5,
-            0.5 * 3.0 + 1.0 * -4.0 - 0.2 - 1.0 * 0.5,
-        ];
+        let expected = [2.0 * 3.0 + 0.5 * -4.0 + 0.1, 0.5 * 3.0 + 1.0 * -4.0 - 0.2];
         for i in 0..2 {
-            assert!((matrix[i] - expected[i]).abs() < 1e-15);
+            assert!((fused[i] - expected[i]).abs() < 1e-15, "{fused:?}");
+            assert!((matrix[i] - expected[i]).abs() < 1e-15, "{matrix:?}");
         }
-        assert!((fused[0] - (expected[0] + 0.5)).abs() < 1e-15);
-        assert!((fused[1] - (expected[1] + 0.5)).abs() < 1e-15);
     }
 
     /// The accessors return what was given, and each refusal says which entry or shape.
@@ -317,27 +275,27 @@ mod tests {
     #[test]
     fn passivity_holds_trivially() {
         let m = model();
-        let mut ws = m.workspace();
+        let ws = &mut (); // a constant model needs no scratch
         let mut c = DMatrix::from_element(2, 2, 1.0);
-        m.coriolis_matrix(&mut ws, &[0.3, -2.0], &[5.0, 1.0], &mut c)
+        m.coriolis_matrix(ws, &[0.3, -2.0], &[5.0, 1.0], &mut c)
             .unwrap();
         assert_eq!(c, DMatrix::zeros(2, 2));
         let mut m0 = DMatrix::zeros(2, 2);
         let mut m1 = DMatrix::zeros(2, 2);
-        m.mass_matrix(&mut ws, &[0.0, 0.0], &mut m0).unwrap();
-        m.mass_matrix(&mut ws, &[1.0, -1.0], &mut m1).unwrap();
+        m.mass_matrix(ws, &[0.0, 0.0], &mut m0).unwrap();
+        m.mass_matrix(ws, &[1.0, -1.0], &mut m1).unwrap();
         assert_eq!(m0, m1, "M does not depend on q, so dM/dt = 0");
     }
 
     #[test]
     fn checked_calls_reject_bad_states() {
         let m = model();
-        let mut ws = m.workspace();
+        let ws = &mut ();
         let mut out = [0.0; 2];
-        assert!(m.gravity(&mut ws, &[0.0], &mut out).is_err());
+        assert!(m.gravity(ws, &[0.0], &mut out).is_err());
         assert!(
             m.passivity_torque(
-                &mut ws,
+                ws,
                 &[0.0; 2],
                 &[f64::NAN, 0.0],
                 &[0.0; 2],
@@ -347,6 +305,6 @@ mod tests {
             .is_err()
         );
         let mut wrong = DMatrix::zeros(3, 3);
-        assert!(m.mass_matrix(&mut ws, &[0.0; 2], &mut wrong).is_err());
+        assert!(m.mass_matrix(ws, &[0.0; 2], &mut wrong).is_err());
     }
 }

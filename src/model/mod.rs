@@ -11,55 +11,39 @@
 //! Model and workspace are apart (Pinocchio's `Model`/`Data`): the model is immutable and the
 //! workspace, made once by [`RobotModel::workspace`], holds all scratch memory, so that no kernel
 //! allocates.
+//!
+//! - [`RobotModel`]: M, C, g and the fused passivity torque M a_r + C v_r + g of (8);
+//! - [`ForwardDynamics`]: the acceleration under a torque, for a model a simulation can run;
+//! - [`MatrixPath`]: any model with its passivity torque formed from the three matrices (the
+//!   reference a fused recursion is checked against), and [`matrix_passivity_torque`], the same
+//!   for an implementation of one's own;
+//! - [`ConstantInertia`]: a constant SPD M with C = 0 and a constant g;
+//! - [`eigen_bounds`]: λ_m and λ_M of a mass matrix, for the bound (16) of Lemma 4.
 
 mod constant_inertia;
+mod eigen;
+mod forward;
+mod matrix_path;
 
 pub use constant_inertia::{ConstantInertia, ConstantInertiaError};
+pub use eigen::{EigenBounds, eigen_bounds};
+pub use forward::ForwardDynamics;
+pub use matrix_path::{MatrixPath, MatrixPathWorkspace, MatrixScratch, matrix_passivity_torque};
 
 use crate::error::{Input, StateError, check_length, check_vector};
 use nalgebra::DMatrix;
-
-/// Scratch matrices for the matrix path M a_r + C v_r + g of the default
-/// [`RobotModel::do_passivity_torque`]. Every model workspace carries one (`AsMut`), sized by
-/// [`MatrixScratch::new`]: a model that overrides the fused torque never touches it, but a
-/// wrapper model that delegates the kernels and keeps the default path runs in the wrapped
-/// model's workspace.
-#[derive(Clone, Debug, Default)]
-pub struct MatrixScratch {
-    mass: DMatrix<f64>,
-    coriolis: DMatrix<f64>,
-    gravity: Vec<f64>,
-}
-
-impl MatrixScratch {
-    /// Scratch for a model with `dof` degrees of freedom.
-    pub fn new(dof: usize) -> Self {
-        Self {
-            mass: DMatrix::zeros(dof, dof),
-            coriolis: DMatrix::zeros(dof, dof),
-            gravity: vec![0.0; dof],
-        }
-    }
-}
-
-impl AsMut<MatrixScratch> for MatrixScratch {
-    fn as_mut(&mut self) -> &mut MatrixScratch {
-        self
-    }
-}
 
 /// The rigid-body dynamics (4) of a manipulator with `dof` degrees of freedom.
 ///
 /// Implementations provide the inertia matrix M(ξ) (symmetric positive definite), a Coriolis
 /// matrix C(ξ, ξ̇) satisfying the passivity property Ṁ = C + Cᵀ (obligation `M.passivity`), and the
-/// gravity torque g(ξ). The fused [`RobotModel::do_passivity_torque`], the term
-/// M(ξ)ξ̈_r + C(ξ, ξ̇)ξ̇_r + g(ξ) of the control law (8), defaults to the matrix path and may be
-/// overridden by an O(n) recursion.
+/// gravity torque g(ξ), and the term M(ξ)ξ̈_r + C(ξ, ξ̇)ξ̇_r + g(ξ) of the control law (8)
+/// ([`RobotModel::do_passivity_torque`]), by an O(n) recursion or from the matrices.
 ///
 /// Matrices are [`nalgebra::DMatrix`] of size `dof × dof`; vectors are slices of length `dof`.
 pub trait RobotModel {
     /// Preallocated scratch memory for the kernels; see [`RobotModel::workspace`].
-    type Workspace: AsMut<MatrixScratch>;
+    type Workspace;
 
     /// Degrees of freedom n.
     fn dof(&self) -> usize;
@@ -94,9 +78,9 @@ pub trait RobotModel {
 
     /// Kernel: writes the passivity torque M(q) a_r + C(q, v) v_r + g(q) of (8) into `torque`.
     ///
-    /// The default evaluates the three matrices and two matrix–vector products, O(n²) after the
-    /// cost of the matrices, with the workspace's [`MatrixScratch`]. It equals the inverse
-    /// dynamics (RNEA) when v_r = v and a_r = a.
+    /// It equals the inverse dynamics (RNEA) when v_r = v and a_r = a. A model without an O(n)
+    /// recursion forms it from its matrices with [`matrix_passivity_torque`] (scratch in its own
+    /// workspace), or is wrapped in [`MatrixPath`], which does that for any model.
     ///
     /// # Panics
     /// May panic on wrongly sized arguments; see [`RobotModel::passivity_torque`].
@@ -108,23 +92,7 @@ pub trait RobotModel {
         v_r: &[f64],
         a_r: &[f64],
         torque: &mut [f64],
-    ) {
-        // Taken out and put back so that the kernels can borrow the workspace; moving the
-        // matrices does not allocate.
-        let mut scratch = std::mem::take(ws.as_mut());
-        self.do_mass_matrix(ws, q, &mut scratch.mass);
-        self.do_coriolis_matrix(ws, q, v, &mut scratch.coriolis);
-        self.do_gravity(ws, q, &mut scratch.gravity);
-        let n = self.dof();
-        for (i, out) in torque.iter_mut().enumerate().take(n) {
-            let mut acc = scratch.gravity[i];
-            for j in 0..n {
-                acc += scratch.mass[(i, j)] * a_r[j] + scratch.coriolis[(i, j)] * v_r[j];
-            }
-            *out = acc;
-        }
-        *ws.as_mut() = scratch;
-    }
+    );
 
     /// Checks that `ws` is usable by this model's kernels (for instance, made for a model of
     /// the same size). Every checked entry point below calls it first. The default accepts

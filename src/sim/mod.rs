@@ -1,35 +1,45 @@
-//! Closed-loop simulation: a plant driven by a controller along a desired trajectory, the
-//! baselines the paper compares with, scenario files, outputs (CSV, SVG, JSON) and the paper's
-//! two experiments (Section V) with their claims checked.
+//! The simulation engine: a plant driven by a controller along a desired trajectory, with the
+//! Lyapunov monitors run at every sample. No file formats: scenario files, outputs and the
+//! paper's experiments are the application's ([`crate::app`], cargo feature `app`).
 //!
-//! - [`plant`]: the simulated robot ([`ForwardDynamics`]: ABA on a URDF tree), viscous
-//!   friction, torque saturation, and an unmodeled payload ([`with_payload`]).
+//! - [`plant`]: the simulated robot (a [`ForwardDynamics`](crate::model::ForwardDynamics)
+//!   model: ABA on a URDF tree), viscous friction, torque saturation, and an unmodeled payload
+//!   ([`with_payload`]).
 //! - [`rk4`]: the allocation-free fixed-step integrator of the sampled mode.
-//! - [`trajectory`]: hold, step, minimum jerk, sinusoid.
-//! - [`controllers`]: one [`Controller`] interface for the uniting controller ([`Ava`]),
-//!   PD + gravity and saturated PD ([`PdGravity`]), Slotine–Li / the local controller alone
-//!   ([`SlotineLi`]) and a switch between two controllers ([`Switched`]).
-//! - [`run`]: [`simulate`] in sampled or continuous mode, the Lyapunov monitors along the run,
-//!   the [`Summary`].
-//! - [`scenario`]: TOML scenario files.
-//! - [`output`]: `trajectory.csv`, `summary.json` and the SVG figures.
-//! - [`experiments`]: the paper's experiments on the UR5 and their claims ([`reproduce`]).
+//! - [`controllers`]: one [`Controller`] interface for the uniting controller with its monitors
+//!   ([`UnitingWithMonitors`]), PD + gravity and saturated PD ([`PdGravity`]), Slotine–Li / the
+//!   local controller alone ([`SlotineLi`]) and a switch between two controllers
+//!   ([`Switched`]).
+//! - [`options`]: sampled or continuous mode, rate, duration, initial state ([`SimOptions`]).
+//! - [`run`]: [`simulate`], the loop in either mode.
+//! - [`record`]: the recorded [`Sample`]s, the [`Summary`] and the [`LyapunovSummary`].
+//! - [`error`]: [`SetupError`], [`SimError`].
 //!
-//! See `docs/simulation.md` for the modes, the scenario format and the outputs.
+//! See `docs/simulation.md` for the modes, the monitors and the outputs.
 
 pub mod controllers;
-pub mod experiments;
-pub mod output;
+pub mod error;
+pub mod options;
 pub mod plant;
+pub mod record;
 pub mod rk4;
 pub mod run;
-pub mod scenario;
-pub mod trajectory;
 
-pub use controllers::{Ava, Controller, LyapunovSample, PdGravity, SlotineLi, Switched, Telemetry};
-pub use experiments::{Claim, ReproduceReport, reproduce};
-pub use plant::{ForwardDynamics, Payload, Plant, PlantError, with_payload};
+#[allow(deprecated)]
+pub use controllers::Ava;
+pub use controllers::{
+    Controller, LyapunovSample, PdGravity, SlotineLi, Switched, Telemetry, UnitingWithMonitors,
+};
+pub use error::{SetupError, SimError};
+pub use options::{Mode, SimOptions};
+pub use plant::{Payload, Plant, PlantError, with_payload};
+pub use record::{LyapunovSummary, Sample, SimResult, Summary};
 pub use rk4::Rk4;
-pub use run::{LyapunovSummary, Mode, Sample, SimError, SimOptions, SimResult, Summary, simulate};
-pub use scenario::{Scenario, ScenarioError};
-pub use trajectory::Trajectory;
+pub use run::{MAX_PERIODS, check_periods, simulate};
+
+/// The desired trajectory: moved to [`crate::desired::Trajectory`].
+#[deprecated(note = "moved to `ava_control::desired::Trajectory`")]
+pub type Trajectory = crate::desired::Trajectory;
+
+/// Forward dynamics: moved to [`crate::model::ForwardDynamics`].
+pub use crate::model::ForwardDynamics;

@@ -1,43 +1,13 @@
 //! The simulated robot: a [`ForwardDynamics`] model (a URDF tree through ABA), optional viscous
-//! joint friction, and the unmodeled payload of the second experiment, built by copying a tree
-//! through the public [`TreeBuilder`]/[`JointSpec`] API with the payload's inertia added to
-//! one body.
+//! joint friction and output torque saturation, and the unmodeled payload of the second
+//! experiment, built by copying a tree through the public [`TreeBuilder`]/[`JointSpec`] API
+//! with the payload's inertia added to one body.
 
-use crate::dynamics::{JointSpec, TreeBuilder, TreeModel, TreeWorkspace, algorithms};
-use crate::model::RobotModel;
+use crate::dynamics::spatial::Inertia;
+use crate::dynamics::{JointSpec, ModelError, TreeBuilder, TreeModel};
+use crate::model::ForwardDynamics;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
-
-/// A model whose forward dynamics can be simulated: the acceleration `a` with
-/// M(q) a + C(q, v) v + g(q) = τ.
-pub trait ForwardDynamics: RobotModel {
-    /// Kernel: writes the acceleration into `a`; inputs of length [`RobotModel::dof`], finite.
-    ///
-    /// # Panics
-    /// May panic on wrongly sized slices or a workspace made for another model.
-    fn do_forward_dynamics(
-        &self,
-        ws: &mut Self::Workspace,
-        q: &[f64],
-        v: &[f64],
-        tau: &[f64],
-        a: &mut [f64],
-    );
-}
-
-impl ForwardDynamics for TreeModel<f64> {
-    /// The articulated-body algorithm ([`algorithms::aba`]), O(n), allocation-free.
-    fn do_forward_dynamics(
-        &self,
-        ws: &mut TreeWorkspace<f64>,
-        q: &[f64],
-        v: &[f64],
-        tau: &[f64],
-        a: &mut [f64],
-    ) {
-        algorithms::aba(self, ws, q, v, tau, a);
-    }
-}
 
 /// A point mass rigidly attached to the body moved by a named joint.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,17 +30,35 @@ pub enum PlantError {
         /// The joints the tree has.
         known: Vec<String>,
     },
-    /// The payload's mass is negative or a number is not finite.
-    InvalidPayload(String),
-    /// Rebuilding the tree failed.
-    Model(String),
-    /// A per-joint list (friction, torque limits) does not match the degrees of freedom, or
-    /// has a negative or non-finite entry.
-    InvalidList {
+    /// The payload's mass is negative or not finite, or its offset is not finite.
+    InvalidPayload {
+        /// The mass given (kg).
+        mass: f64,
+        /// The offset given (m).
+        offset: [f64; 3],
+    },
+    /// Rebuilding the tree with the payload failed.
+    Model(ModelError),
+    /// A per-joint list (friction, torque limits) does not have one value per joint.
+    WrongLength {
+        /// What the list is (`"friction"`, `"torque limits"`).
+        what: &'static str,
+        /// The plant's joints.
+        expected: usize,
+        /// The list's length.
+        found: usize,
+    },
+    /// An entry of a per-joint list is not finite or out of its range (friction ≥ 0, torque
+    /// limits > 0).
+    OutOfRange {
         /// What the list is.
         what: &'static str,
-        /// Why.
-        reason: String,
+        /// The joint.
+        joint: usize,
+        /// The value.
+        value: f64,
+        /// What it must satisfy.
+        condition: &'static str,
     },
 }
 
@@ -82,14 +70,38 @@ impl fmt::Display for PlantError {
                 "payload joint `{joint}` is not a joint of the robot (joints: {})",
                 known.join(", ")
             ),
-            PlantError::InvalidPayload(m) => write!(f, "invalid payload: {m}"),
-            PlantError::Model(m) => write!(f, "rebuilding the plant failed: {m}"),
-            PlantError::InvalidList { what, reason } => write!(f, "{what}: {reason}"),
+            PlantError::InvalidPayload { mass, offset } => write!(
+                f,
+                "invalid payload: mass {mass} kg at offset {offset:?} m (need a finite mass ≥ 0 \
+                 and a finite offset)"
+            ),
+            PlantError::Model(e) => write!(f, "rebuilding the plant failed: {e}"),
+            PlantError::WrongLength {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: {found} values for {expected} joints"),
+            PlantError::OutOfRange {
+                what,
+                joint,
+                value,
+                condition,
+            } => write!(
+                f,
+                "{what}: joint {joint} has {value}, need a finite value {condition}"
+            ),
         }
     }
 }
 
-impl std::error::Error for PlantError {}
+impl std::error::Error for PlantError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            PlantError::Model(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 /// A copy of `model` with `payload`'s point mass added to the inertia of its body, rebuilt
 /// through [`TreeBuilder`]; names, placements, axes, limits and gravity are kept.
@@ -110,12 +122,12 @@ pub fn with_payload(model: &TreeModel, payload: &Payload) -> Result<TreeModel, P
         && payload.mass.is_finite()
         && payload.offset.iter().all(|x| x.is_finite());
     if !valid {
-        return Err(PlantError::InvalidPayload(format!(
-            "mass {} kg at offset {:?} m (need a finite mass ≥ 0 and a finite offset)",
-            payload.mass, payload.offset
-        )));
+        return Err(PlantError::InvalidPayload {
+            mass: payload.mass,
+            offset: payload.offset,
+        });
     }
-    let extra = crate::dynamics::spatial::Inertia::from_com(
+    let extra = Inertia::from_com(
         payload.mass,
         Vector3::from(payload.offset),
         Matrix3::zeros(),
@@ -135,13 +147,9 @@ pub fn with_payload(model: &TreeModel, payload: &Payload) -> Result<TreeModel, P
         // Symmetrize against rounding in the parallel-axis transfer.
         spec.inertia_com = (spec.inertia_com + spec.inertia_com.transpose()) * 0.5;
         spec.limits = *joint.limits();
-        builder
-            .add_joint(spec)
-            .map_err(|e| PlantError::Model(e.to_string()))?;
+        builder.add_joint(spec).map_err(PlantError::Model)?;
     }
-    builder
-        .build()
-        .map_err(|e| PlantError::Model(e.to_string()))
+    builder.build().map_err(PlantError::Model)
 }
 
 /// The simulated robot: its dynamics, viscous friction τ_f = −b v per joint (b ≥ 0), and the
@@ -160,20 +168,22 @@ fn check_list(
     positive: bool,
 ) -> Result<(), PlantError> {
     if values.len() != n {
-        return Err(PlantError::InvalidList {
+        return Err(PlantError::WrongLength {
             what,
-            reason: format!("{} values for {n} joints", values.len()),
+            expected: n,
+            found: values.len(),
         });
     }
-    if let Some((j, x)) = values
+    if let Some((joint, x)) = values
         .iter()
         .enumerate()
         .find(|(_, x)| !x.is_finite() || **x < 0.0 || (positive && **x == 0.0))
     {
-        let need = if positive { "> 0" } else { "≥ 0" };
-        return Err(PlantError::InvalidList {
+        return Err(PlantError::OutOfRange {
             what,
-            reason: format!("joint {j} has {x}, need a finite value {need}"),
+            joint,
+            value: *x,
+            condition: if positive { "> 0" } else { "≥ 0" },
         });
     }
     Ok(())
@@ -193,7 +203,8 @@ impl<P: ForwardDynamics> Plant<P> {
     /// Sets the viscous friction coefficients b (N·m·s/rad), one per joint.
     ///
     /// # Errors
-    /// [`PlantError::InvalidList`] unless one finite b ≥ 0 per joint.
+    /// [`PlantError::WrongLength`] or [`PlantError::OutOfRange`] unless one finite b ≥ 0 per
+    /// joint.
     pub fn with_friction(mut self, friction: Vec<f64>) -> Result<Self, PlantError> {
         check_list("friction", &friction, self.model.dof(), false)?;
         self.friction = friction;
@@ -203,7 +214,8 @@ impl<P: ForwardDynamics> Plant<P> {
     /// Sets the torque limits τ_max (N·m), one positive value per joint, or none.
     ///
     /// # Errors
-    /// [`PlantError::InvalidList`] unless one finite τ_max > 0 per joint.
+    /// [`PlantError::WrongLength`] or [`PlantError::OutOfRange`] unless one finite τ_max > 0
+    /// per joint.
     pub fn with_torque_limit(mut self, limit: Option<Vec<f64>>) -> Result<Self, PlantError> {
         if let Some(l) = &limit {
             check_list("torque limits", l, self.model.dof(), true)?;
@@ -232,22 +244,25 @@ impl<P: ForwardDynamics> Plant<P> {
         self.torque_limit.as_deref()
     }
 
-    /// Writes the applied torque clamp(commanded, ±τ_max) and returns, per joint, whether it
-    /// was clipped (a bit per joint, joints ≥ 64 not reported).
-    pub fn saturate(&self, commanded: &[f64], applied: &mut [f64]) -> u64 {
-        let mut clipped = 0u64;
+    /// Writes the applied torque clamp(commanded, ±τ_max) and, per joint, whether it was
+    /// clipped; returns whether any joint was.
+    ///
+    /// # Panics
+    /// If a slice is shorter than `commanded`.
+    pub fn saturate(&self, commanded: &[f64], applied: &mut [f64], clipped: &mut [bool]) -> bool {
+        let mut any = false;
         for j in 0..commanded.len() {
             applied[j] = commanded[j];
+            clipped[j] = false;
             if let Some(l) = &self.torque_limit
                 && commanded[j].abs() > l[j]
             {
                 applied[j] = commanded[j].clamp(-l[j], l[j]);
-                if j < 64 {
-                    clipped |= 1 << j;
-                }
+                clipped[j] = true;
+                any = true;
             }
         }
-        clipped
+        any
     }
 
     /// The acceleration under the applied motor torque `tau` and the friction −b v, into `a`;

@@ -5,7 +5,8 @@
 //! It is checked against Dormand–Prince 5(4) (`differential-equations`' dopri5, tight
 //! tolerances) in `tests/sim_integrators.rs`.
 
-use super::plant::{ForwardDynamics, Plant};
+use super::plant::Plant;
+use crate::model::ForwardDynamics;
 
 /// Preallocated RK4 stages for a plant of `dof` joints.
 pub struct Rk4<P: ForwardDynamics> {

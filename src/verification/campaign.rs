@@ -3,9 +3,15 @@
 //! campaign's seed and its index. Needs the cargo feature `campaign`.
 
 use super::case::{Case, CaseModel};
-use super::check::{CLOSED_LOOP_OBLIGATIONS, CheckOptions, Outcome};
+use super::check::CLOSED_LOOP_OBLIGATIONS;
+use super::report::{CheckOptions, InitialCondition, Outcome};
+use super::strategies::{case_on, constant_inertia_case, tree_case};
+use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;
-use crate::strategies::{case_on, constant_inertia_case, tree_case};
+use crate::global::GlobalSpec;
+use crate::obligation::ObligationId;
+use crate::params::GainSpec;
+use crate::rng::SplitMix;
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use rayon::prelude::*;
@@ -143,14 +149,10 @@ fn draw<S: Strategy>(runner: &mut TestRunner, strategy: S) -> S::Value {
 
 /// The RNG of one case: ChaCha seeded from SplitMix64 of (seed, index).
 fn case_rng(seed: u64, index: u64) -> TestRng {
-    let mut state = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut mix = SplitMix(seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let mut bytes = [0u8; 32];
     for chunk in bytes.chunks_mut(8) {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        chunk.copy_from_slice(&(z ^ (z >> 31)).to_le_bytes());
+        chunk.copy_from_slice(&mix.next_u64().to_le_bytes());
     }
     TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
 }
@@ -181,7 +183,7 @@ pub struct CaseRecord {
 #[derive(Clone, Debug, Serialize)]
 pub struct ObligationSummary {
     /// The obligation ID.
-    pub id: &'static str,
+    pub id: ObligationId,
     /// Cases where it failed.
     pub failures: u64,
     /// Cases where it was inconclusive.
@@ -301,7 +303,7 @@ fn summarize(
     let mut obligations: Vec<ObligationSummary> = CLOSED_LOOP_OBLIGATIONS
         .iter()
         .map(|id| ObligationSummary {
-            id,
+            id: *id,
             failures: 0,
             inconclusive: 0,
             worst_margin: f64::INFINITY,
@@ -381,15 +383,15 @@ pub struct DrawnCase {
     /// M's rows, for a constant inertia.
     pub mass: Option<Vec<Vec<f64>>>,
     /// The gains.
-    pub gains: crate::params::GainSpec,
+    pub gains: GainSpec,
     /// v_g1.
-    pub downstream_global: crate::global::GlobalSpec,
+    pub downstream_global: GlobalSpec,
     /// v_g2.
-    pub upstream_global: crate::global::GlobalSpec,
+    pub upstream_global: GlobalSpec,
     /// The initial condition.
-    pub initial: super::check::InitialCondition,
+    pub initial: InitialCondition,
     /// ξ_d.
-    pub trajectory: crate::sim::Trajectory,
+    pub trajectory: Trajectory,
 }
 
 impl CaseFile {

@@ -1,12 +1,13 @@
 //! One closed-loop case: a model, gains, global controllers, an initial condition and a
 //! desired trajectory; what the property tests and campaigns draw and check.
 
-use super::check::{CaseReport, CheckError, CheckOptions, InitialCondition, check_closed_loop};
+use super::check::check_closed_loop;
+use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition};
+use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;
 use crate::global::{GlobalRole, GlobalSpec};
 use crate::model::{ConstantInertia, RobotModel};
 use crate::params::GainSpec;
-use crate::sim::Trajectory;
 
 /// The robot of a case.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,11 +54,11 @@ impl Case {
     /// Runs [`check_closed_loop`] on the case.
     ///
     /// # Errors
-    /// [`CheckError::Setup`] if the gains or global controllers are invalid for the model, or
+    /// [`CheckError::Param`] if the gains or global controllers are invalid for the model, or
     /// as [`check_closed_loop`].
     pub fn check(&self, options: &CheckOptions) -> Result<CaseReport, CheckError> {
         let n = self.dof();
-        let setup = |e: crate::ParamError| CheckError::Setup(e.to_string());
+        let setup = CheckError::Param;
         let gains = self.gains.validate(n).map_err(setup)?;
         let g1 = self
             .downstream_global

@@ -2,21 +2,28 @@
 //! margin, so that a test asserts them and a campaign collects the worst margins.
 
 use super::closed_loop::{ClosedLoop, UnforcedDownstream};
-use super::envelope::{CascadeStart, Envelope, InertiaRange, Tolerances};
-use super::judge::{Inside, Since, Tracker, convergence};
+use super::envelope::{CascadeStart, Envelope, InertiaRange};
+use super::judge::{Inside, Since, Tracker, Trackers, convergence};
+use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};
 use crate::cascade::Downstream;
 use crate::controller::UnitingController;
-use crate::global::Global;
-use crate::lyapunov::{lemma4_window_floor, upstream_report};
+use crate::desired::Trajectory;
+use crate::error::{Input, check_vector};
+use crate::global::{Global, NoGlobal};
+use crate::lyapunov::{lemma4_window_floor, storage, upstream_report};
 use crate::model::RobotModel;
+use crate::obligation::{
+    L1_ERROR_BOUND, L1_ERROR_ENVELOPE, L1_SIGMA_CEILING, L2_ZERO_GAS, L3_CONVERGING_INPUT,
+    L3_RHO_CEILING, L4_DECREASE, L4_UNIFORM_C, ObligationId, T2_HORIZON, T2_RATE_BOUND, T2_UGAS,
+    T2_UGB, T2_UPSTREAM_UGAS, T3_CASCADE,
+};
 use crate::params::UnitingGains;
-use crate::sim::Trajectory;
+use differential_equations::ode::ODE;
 use differential_equations::prelude::*;
 use nalgebra::DMatrix;
-use serde::{Deserialize, Serialize};
 
 /// DOP853 at the options' tolerances (fewer steps than dopri5 at these tolerances).
-macro_rules! dopri {
+macro_rules! dop853 {
     ($options:expr) => {
         ExplicitRungeKutta::dop853()
             .rtol($options.rtol)
@@ -30,214 +37,8 @@ macro_rules! dopri {
     };
 }
 
-/// An initial condition of the closed loop, one value per joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InitialCondition {
-    /// Tracking error ξ̃(0) = ξ(0) − ξ_d(0) (rad or m).
-    pub error: Vec<f64>,
-    /// Joint velocity ξ̇(0) (rad/s or m/s).
-    pub velocity: Vec<f64>,
-    /// Downstream window state σ(0) ≥ 0.
-    pub sigma: Vec<f64>,
-    /// Upstream window state ρ(0) ≥ 0.
-    pub rho: Vec<f64>,
-}
-
-/// How a case is integrated and judged.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CheckOptions {
-    /// The ball that "converged" means.
-    pub tolerances: Tolerances,
-    /// The integrator's (DOP853) relative tolerance.
-    pub rtol: f64,
-    /// The integrator's absolute tolerance.
-    pub atol: f64,
-    /// The largest step of the integrator (s). The checks run at every accepted step, where
-    /// the solution has the solver's accuracy (its interpolant between steps has less).
-    pub max_step: f64,
-    /// Once inside the ball, the run goes on for max(`dwell`, a quarter of the time it took)
-    /// to show that it stays (and stops at the derived horizon at the latest) (s).
-    pub dwell: f64,
-    /// The simulation budget (s): a case not converged by then, with a derived horizon beyond
-    /// it, is reported as not converged.
-    pub max_time: f64,
-    /// A bound `value ≤ bound` holds if value ≤ bound + `abs_slack` + `rel_slack`·(bound +
-    /// `abs_slack`): the integrator's error.
-    pub rel_slack: f64,
-    /// See `rel_slack`.
-    pub abs_slack: f64,
-}
-
-impl Default for CheckOptions {
-    fn default() -> Self {
-        Self {
-            tolerances: Tolerances::default(),
-            rtol: 1e-10,
-            atol: 1e-13,
-            max_step: 0.1,
-            dwell: 1.0,
-            max_time: 100.0,
-            rel_slack: 1e-6,
-            abs_slack: 1e-8,
-        }
-    }
-}
-
-/// The result of one obligation on one case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Outcome {
-    /// The obligation ID (`proofs/register.toml`).
-    pub id: &'static str,
-    /// Whether it held at every sample (a convergence not yet seen when the simulation budget
-    /// ran out before the derived horizon counts as held, and `inconclusive`).
-    pub holds: bool,
-    /// A convergence neither seen nor refuted: the budget ended before the derived horizon.
-    pub inconclusive: bool,
-    /// The smallest relative margin seen: (bound − value + abs)/(bound + abs) for a bound, the
-    /// relative slack of the horizon for a convergence; ≥ −rel_slack where it holds.
-    pub margin: f64,
-    /// Time of the smallest margin (s).
-    pub at: f64,
-    /// What the smallest margin was about.
-    pub detail: String,
-}
-
-/// Everything checked on one case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CaseReport {
-    /// One per obligation, in a fixed order.
-    pub outcomes: Vec<Outcome>,
-    /// The time from which the state stayed inside the tolerances, if it did (s).
-    pub convergence_time: Option<f64>,
-    /// The derived horizon by which it must be inside (s).
-    pub horizon: f64,
-    /// The derived horizon of the upstream (s, ρ) (s).
-    pub upstream_horizon: f64,
-    /// Simulated time (s).
-    pub simulated: f64,
-    /// Samples checked.
-    pub samples: usize,
-    /// The range of M's eigenvalues along the motion.
-    pub inertia: (f64, f64),
-}
-
-impl CaseReport {
-    /// Whether every obligation held.
-    pub fn holds(&self) -> bool {
-        self.outcomes.iter().all(|o| o.holds)
-    }
-
-    /// Whether every convergence was seen (none left open by the simulation budget).
-    pub fn conclusive(&self) -> bool {
-        self.outcomes.iter().all(|o| !o.inconclusive)
-    }
-
-    /// The outcome of `id`, if checked.
-    pub fn outcome(&self, id: &str) -> Option<&Outcome> {
-        self.outcomes.iter().find(|o| o.id == id)
-    }
-}
-
-/// Why a case could not be checked at all.
-#[derive(Clone, Debug, PartialEq)]
-pub enum CheckError {
-    /// The controller refused the setup (sizes, gains, initial state).
-    Setup(String),
-}
-
-impl std::fmt::Display for CheckError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            CheckError::Setup(m) => write!(f, "case setup: {m}"),
-        }
-    }
-}
-
-impl std::error::Error for CheckError {}
-
-/// Checks Lemma 2 (`L2.zero-gas`) on the downstream (12b) with s ≡ 0 from (ξ̃(0), σ(0)): it
-/// stays below the derived envelope (A = 0) and enters the tolerances by the derived horizon.
-///
-/// Returns the outcome and the time from which it stayed inside.
-///
-/// # Errors
-/// [`CheckError::Setup`] if the global controller does not fit the gains.
-pub fn check_unforced_downstream(
-    gains: &UnitingGains,
-    g1: &Global,
-    xi_tilde: &[f64],
-    sigma: &[f64],
-    options: &CheckOptions,
-) -> Result<(Outcome, Option<f64>), CheckError> {
-    let n = gains.dof();
-    let down = Downstream::new(gains, g1.clone()).map_err(|e| CheckError::Setup(e.to_string()))?;
-    let start = CascadeStart {
-        s: vec![0.0; n],
-        rho: vec![0.0; n],
-        xi_tilde: xi_tilde.to_vec(),
-        sigma: sigma.to_vec(),
-        storage: 0.0,
-    };
-    // With s ≡ 0 the upstream plays no part; any inertia range gives the same bounds.
-    let unit = InertiaRange { min: 1.0, max: 1.0 };
-    let env = Envelope::new(gains, g1, &Global::None(crate::NoGlobal), unit, &start);
-    let horizons = env.horizons(&options.tolerances, gains);
-    let horizon = horizons.all();
-    let mut tracker = Tracker::new("L2.zero-gas", options);
-    let system = UnforcedDownstream::new(&down);
-    let mut y: Vec<f64> = xi_tilde.iter().chain(sigma).copied().collect();
-    let mut t = 0.0;
-    let mut since = Since::default();
-    let tol = options.tolerances;
-    let within = |x: f64, level: f64| x <= level * (1.0 + options.rel_slack) + options.abs_slack;
-    let inside = |y: &[f64]| {
-        (0..n).all(|i| {
-            within(y[i].abs(), tol.error)
-                && within(y[n + i], tol.window * gains.downstream_windows()[i].width())
-        })
-    };
-    since.update(0.0, inside(&y));
-    while t < horizon.min(options.max_time) {
-        let end = (t + CHUNK)
-            .min(horizon.min(options.max_time))
-            .max(t + options.max_step);
-        let sol = match IVP::ode(&system, t, end, y.clone())
-            .method(dopri!(options))
-            .solve()
-        {
-            Ok(sol) => sol,
-            Err(e) => {
-                tracker.fail(t, format!("the integrator failed after t = {t} s: {e:?}"));
-                break;
-            }
-        };
-        for (tk, yk) in sol.t.iter().zip(&sol.y).skip(1) {
-            for i in 0..n {
-                let (e, s) = (yk[i], yk[n + i]);
-                if !(e.is_finite() && s.is_finite()) {
-                    tracker.fail(*tk, format!("non-finite state at joint {i}"));
-                }
-                tracker.bound(*tk, e.abs(), env.error(i, *tk), || {
-                    format!("|xi_tilde[{i}]| against its envelope")
-                });
-                tracker.bound(*tk, s, env.sigma(i, *tk), || {
-                    format!("sigma[{i}] against its envelope")
-                });
-            }
-            since.update(*tk, inside(yk));
-        }
-        t = end;
-        y = restart_state(sol.y.last().cloned().unwrap_or(y));
-        if let Some(s) = since.0
-            && t >= s + options.dwell.max(0.25 * s)
-        {
-            break;
-        }
-    }
-    convergence(&mut tracker, &since, horizon, t, "the unforced downstream");
-    Ok((tracker.finish(), since.0))
-}
+/// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
+const CHUNK: f64 = 1.0;
 
 /// The state the integrator restarts from at the end of a chunk: `y` with entries below 1e-100
 /// in magnitude set to 0. A converged state decays towards the origin's subnormal range, where
@@ -253,25 +54,160 @@ fn restart_state(mut y: Vec<f64>) -> Vec<f64> {
     y
 }
 
-/// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
-const CHUNK: f64 = 1.0;
+/// How a chunked integration ended: the time reached (the end of the last whole chunk), and the
+/// failure that stopped it, if one did (its time and what happened).
+struct Integrated {
+    reached: f64,
+    failure: Option<(f64, String)>,
+}
+
+/// Integrates `system` from y(0) = `y` by DOP853 in chunks of [`CHUNK`] (at least one maximal
+/// step), calling `visit(t, y)` at every accepted step after the first; before each chunk,
+/// `stop_at(t)` gives the time to integrate to, or `None` to stop. A `visit` error or a solver
+/// failure stops the integration and is returned with its time.
+fn integrate_in_chunks<S: ODE<f64, Vec<f64>>>(
+    system: &S,
+    mut y: Vec<f64>,
+    options: &CheckOptions,
+    mut stop_at: impl FnMut(f64) -> Option<f64>,
+    mut visit: impl FnMut(f64, &[f64]) -> Result<(), String>,
+) -> Integrated {
+    let mut t = 0.0;
+    while let Some(stop) = stop_at(t) {
+        let end = (t + CHUNK).min(stop).max(t + options.max_step);
+        let sol = match IVP::ode(system, t, end, y.clone())
+            .method(dop853!(options))
+            .solve()
+        {
+            Ok(sol) => sol,
+            Err(e) => {
+                let failure = format!("the integrator failed after t = {t} s: {e:?}");
+                return Integrated {
+                    reached: t,
+                    failure: Some((t, failure)),
+                };
+            }
+        };
+        for (tk, yk) in sol.t.iter().zip(&sol.y).skip(1) {
+            if let Err(what) = visit(*tk, yk) {
+                return Integrated {
+                    reached: t,
+                    failure: Some((*tk, what)),
+                };
+            }
+        }
+        t = end;
+        y = restart_state(sol.y.last().cloned().unwrap_or(y));
+    }
+    Integrated {
+        reached: t,
+        failure: None,
+    }
+}
+
+/// Whether a run that has been inside its tolerance ball since `since` has stayed long enough
+/// at `t`: max(`dwell`, a quarter of the time it took).
+fn dwelt(since: &Since, t: f64, options: &CheckOptions) -> bool {
+    since
+        .0
+        .is_some_and(|s| t >= s + options.dwell.max(0.25 * s))
+}
+
+/// Checks Lemma 2 (`L2.zero-gas`) on the downstream (12b) with s ≡ 0 from (ξ̃(0), σ(0)): it
+/// stays below the derived envelope (A = 0) and enters the tolerances by the derived horizon.
+///
+/// Returns the outcome and the time from which it stayed inside.
+///
+/// # Errors
+/// [`CheckError::Dof`] if the global controller was made for another number of joints than the
+/// gains.
+// obligation: L2.zero-gas
+pub fn check_unforced_downstream(
+    gains: &UnitingGains,
+    g1: &Global,
+    xi_tilde: &[f64],
+    sigma: &[f64],
+    options: &CheckOptions,
+) -> Result<(Outcome, Option<f64>), CheckError> {
+    let n = gains.dof();
+    let down = Downstream::new(gains, g1.clone()).map_err(CheckError::Dof)?;
+    let start = CascadeStart {
+        s: vec![0.0; n],
+        rho: vec![0.0; n],
+        xi_tilde: xi_tilde.to_vec(),
+        sigma: sigma.to_vec(),
+        storage: 0.0,
+    };
+    // With s ≡ 0 the upstream plays no part; any inertia range gives the same bounds.
+    let unit = InertiaRange { min: 1.0, max: 1.0 };
+    let env = Envelope::new(gains, g1, &Global::None(NoGlobal), unit, &start);
+    let horizon = env.horizons(&options.tolerances, gains).all();
+    let mut tracker = Tracker::new(L2_ZERO_GAS, options);
+    let y: Vec<f64> = xi_tilde.iter().chain(sigma).copied().collect();
+    let tol = options.tolerances;
+    let within = |x: f64, level: f64| x <= level * (1.0 + options.rel_slack) + options.abs_slack;
+    let inside = |y: &[f64]| {
+        (0..n).all(|i| {
+            within(y[i].abs(), tol.error)
+                && within(y[n + i], tol.window * gains.downstream_windows()[i].width())
+        })
+    };
+    let mut since = Since::default();
+    since.update(0.0, inside(&y));
+    let since = std::cell::RefCell::new(since);
+    let end = horizon.min(options.max_time);
+    let run = integrate_in_chunks(
+        &UnforcedDownstream::new(&down),
+        y,
+        options,
+        |t| (t < end && !dwelt(&since.borrow(), t, options)).then_some(end),
+        |tk, yk| {
+            for i in 0..n {
+                let (e, s) = (yk[i], yk[n + i]);
+                if !(e.is_finite() && s.is_finite()) {
+                    tracker.fail(tk, format!("non-finite state at joint {i}"));
+                }
+                tracker.bound(tk, e.abs(), env.error(i, tk), || {
+                    format!("|xi_tilde[{i}]| against its envelope")
+                });
+                tracker.bound(tk, s, env.sigma(i, tk), || {
+                    format!("sigma[{i}] against its envelope")
+                });
+            }
+            since.borrow_mut().update(tk, inside(yk));
+            Ok(())
+        },
+    );
+    if let Some((t, what)) = run.failure {
+        tracker.fail(t, what);
+    }
+    let since = since.into_inner();
+    convergence(
+        &mut tracker,
+        &since,
+        horizon,
+        run.reached,
+        "the unforced downstream",
+    );
+    Ok((tracker.finish(), since.0))
+}
 
 /// The obligations [`check_closed_loop`] reports, in its order.
-pub const CLOSED_LOOP_OBLIGATIONS: [&str; 14] = [
-    "T2.ugas",
-    "T2.upstream-ugas",
-    "T2.ugb",
-    "T2.rate-bound",
-    "T2.horizon",
-    "L1.error-envelope",
-    "L1.error-bound",
-    "L1.sigma-ceiling",
-    "L2.zero-gas",
-    "L3.rho-ceiling",
-    "L3.converging-input",
-    "L4.decrease",
-    "L4.uniform-c",
-    "T3.cascade",
+pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
+    T2_UGAS,
+    T2_UPSTREAM_UGAS,
+    T2_UGB,
+    T2_RATE_BOUND,
+    T2_HORIZON,
+    L1_ERROR_ENVELOPE,
+    L1_ERROR_BOUND,
+    L1_SIGMA_CEILING,
+    L2_ZERO_GAS,
+    L3_RHO_CEILING,
+    L3_CONVERGING_INPUT,
+    L4_DECREASE,
+    L4_UNIFORM_C,
+    T3_CASCADE,
 ];
 
 /// Integrates the closed loop of Theorem 2 (robot `model` with the uniting controller of
@@ -294,9 +230,9 @@ pub const CLOSED_LOOP_OBLIGATIONS: [&str; 14] = [
 /// M's eigenvalue range is taken along the samples (for a constant M, exact from the start).
 ///
 /// # Errors
-/// [`CheckError::Setup`] if the controller refuses the model, gains, globals or initial state,
-/// or the sizes disagree.
-#[allow(clippy::too_many_lines)]
+/// [`CheckError`] if the initial condition or the trajectory does not fit the model, the
+/// controller refuses the model, gains, globals or initial state, or M(q0) is not positive
+/// definite.
 pub fn check_closed_loop<R: RobotModel>(
     model: R,
     gains: &UnitingGains,
@@ -307,46 +243,41 @@ pub fn check_closed_loop<R: RobotModel>(
     options: &CheckOptions,
 ) -> Result<CaseReport, CheckError> {
     let n = model.dof();
-    let setup = |m: String| CheckError::Setup(m);
-    for (what, x) in [
-        ("error", &initial.error),
-        ("velocity", &initial.velocity),
-        ("sigma", &initial.sigma),
-        ("rho", &initial.rho),
+    for (input, x) in [
+        (Input::TrackingError, &initial.error),
+        (Input::Velocity, &initial.velocity),
+        (Input::Sigma, &initial.sigma),
+        (Input::Rho, &initial.rho),
     ] {
-        if x.len() != n || !x.iter().all(|v| v.is_finite()) {
-            return Err(setup(format!("initial {what} needs {n} finite values")));
-        }
+        check_vector(input, x, n).map_err(CheckError::InitialCondition)?;
     }
-    trajectory.validate(n).map_err(setup)?;
+    trajectory.validate(n).map_err(CheckError::Trajectory)?;
     let mut controller = UnitingController::new(model, gains, g1.clone(), g2.clone())
-        .map_err(|e| setup(e.to_string()))?;
+        .map_err(CheckError::Control)?;
     controller
         .set_state(&initial.sigma, &initial.rho)
-        .map_err(|e| setup(e.to_string()))?;
+        .map_err(CheckError::Control)?;
     let closed = ClosedLoop::new(controller, trajectory.clone());
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     trajectory.sample(0.0, &mut qd, &mut vd, &mut ad);
-    let mut y: Vec<f64> = (0..n)
+    let y: Vec<f64> = (0..n)
         .map(|i| qd[i] + initial.error[i])
         .chain(initial.velocity.iter().copied())
         .chain(initial.sigma.iter().copied())
         .chain(initial.rho.iter().copied())
         .chain(std::iter::repeat_n(0.0, n))
         .collect();
-    let out0 = closed
-        .evaluate(0.0, &y)
-        .ok_or_else(|| setup("the controller refuses the initial state".into()))?;
+    let out0 = closed.try_evaluate(0.0, &y).map_err(CheckError::Control)?;
     let mut mass = DMatrix::zeros(n, n);
     closed.mass(&y, &mut mass);
-    let mut range = InertiaRange::of(&mass);
+    let range = InertiaRange::of(&mass);
     if !(range.min > 0.0 && range.max.is_finite()) {
-        return Err(setup(format!(
-            "M(q0) is not positive definite: eigenvalues in [{}, {}]",
-            range.min, range.max
-        )));
+        return Err(CheckError::NotPositiveDefinite {
+            min: range.min,
+            max: range.max,
+        });
     }
-    let storage0 = crate::lyapunov::storage(&mass, &out0.s).map_err(|e| setup(e.to_string()))?;
+    let storage0 = storage(&mass, &out0.s).map_err(CheckError::InitialCondition)?;
     let start = CascadeStart {
         s: out0.s.clone(),
         rho: initial.rho.clone(),
@@ -354,37 +285,163 @@ pub fn check_closed_loop<R: RobotModel>(
         sigma: initial.sigma.clone(),
         storage: storage0,
     };
-    let mut env = Envelope::new(gains, g1, g2, range, &start);
+    let mut sampler = SampleChecks {
+        n,
+        gains,
+        g1,
+        g2,
+        initial,
+        options,
+        start: &start,
+        env: Envelope::new(gains, g1, g2, range, &start),
+        range,
+        mass,
+        trackers: Trackers::new(&CLOSED_LOOP_OBLIGATIONS, options),
+        sup_s: vec![0.0; n],
+        since: [Since::default(), Since::default(), Since::default()],
+        samples: 0,
+    };
     let tol = options.tolerances;
-    let up = gains.upstream_windows();
-    let down = gains.downstream_windows();
+    let run = match sampler.check(&closed, 0.0, &y) {
+        Err(what) => Integrated {
+            reached: 0.0,
+            failure: Some((0.0, what)),
+        },
+        Ok(()) => {
+            let sampler = std::cell::RefCell::new(&mut sampler);
+            integrate_in_chunks(
+                &closed,
+                y,
+                options,
+                |t| {
+                    let s = sampler.borrow();
+                    let stop = s.env.horizons(&tol, gains).all().min(options.max_time);
+                    (t < stop && !dwelt(&s.since[0], t, options)).then_some(stop)
+                },
+                |tk, yk| sampler.borrow_mut().check(&closed, tk, yk),
+            )
+        }
+    };
+    let horizons = sampler.env.horizons(&tol, gains);
+    let (horizon, upstream_horizon) = (horizons.all(), horizons.upstream());
+    let rho_horizon = horizons.rho.iter().copied().fold(0.0, f64::max);
+    let trackers = &mut sampler.trackers;
+    let [all_in, up_in, rho_in] = &sampler.since;
+    if let Some((at, what)) = run.failure {
+        for id in [T2_UGAS, T2_UPSTREAM_UGAS, L3_CONVERGING_INPUT] {
+            trackers.get(id).fail(at, what.clone());
+        }
+    } else {
+        let t = run.reached;
+        convergence(trackers.get(T2_UGAS), all_in, horizon, t, "the closed loop");
+        convergence(
+            trackers.get(T2_UPSTREAM_UGAS),
+            up_in,
+            upstream_horizon,
+            t,
+            "the upstream (s, rho)",
+        );
+        convergence(
+            trackers.get(L3_CONVERGING_INPUT),
+            rho_in,
+            rho_horizon,
+            t,
+            "rho",
+        );
+    }
+    let (zero_gas, _) =
+        check_unforced_downstream(gains, g1, &start.xi_tilde, &initial.sigma, options)?;
+    let mut outcomes = std::mem::replace(trackers, Trackers::new(&[], options)).finish();
+    let find = |outcomes: &[Outcome], id: ObligationId| {
+        outcomes
+            .iter()
+            .position(|o| o.id == id)
+            .expect("a closed-loop obligation")
+    };
+    let at = find(&outcomes, L2_ZERO_GAS);
+    outcomes[at] = zero_gas;
+    let cascade = cascade_outcome([
+        &outcomes[find(&outcomes, T2_UPSTREAM_UGAS)],
+        &outcomes[find(&outcomes, L2_ZERO_GAS)],
+        &outcomes[find(&outcomes, T2_UGB)],
+    ]);
+    let at = find(&outcomes, T3_CASCADE);
+    outcomes[at] = cascade;
+    Ok(CaseReport {
+        outcomes,
+        convergence_time: all_in.0,
+        horizon,
+        upstream_horizon,
+        simulated: run.reached,
+        samples: sampler.samples,
+        inertia: (sampler.range.min, sampler.range.max),
+    })
+}
 
-    let mut t_ugas = Tracker::new("T2.ugas", options);
-    let mut t_up = Tracker::new("T2.upstream-ugas", options);
-    let mut t_ugb = Tracker::new("T2.ugb", options);
-    let mut t_rate = Tracker::new("T2.rate-bound", options);
-    let mut t_horizon = Tracker::new("T2.horizon", options);
-    let mut t_env = Tracker::new("L1.error-envelope", options);
-    let mut t_l1e = Tracker::new("L1.error-bound", options);
-    let mut t_l1s = Tracker::new("L1.sigma-ceiling", options);
-    let mut t_l3g = Tracker::new("L3.rho-ceiling", options);
-    let mut t_l3c = Tracker::new("L3.converging-input", options);
-    let mut t_l4 = Tracker::new("L4.decrease", options);
-    let mut t_c = Tracker::new("L4.uniform-c", options);
+/// `T3.cascade` on one case: Theorem 3's three hypotheses (upstream UGAS, downstream 0-GAS,
+/// UGB) all held; its margin is the weakest one's.
+// obligation: T3.cascade
+fn cascade_outcome(parts: [&Outcome; 3]) -> Outcome {
+    let worst = parts
+        .iter()
+        .min_by(|a, b| a.margin.total_cmp(&b.margin))
+        .expect("three parts");
+    Outcome {
+        id: T3_CASCADE,
+        holds: parts.iter().all(|p| p.holds),
+        inconclusive: parts.iter().any(|p| p.inconclusive),
+        margin: worst.margin,
+        at: worst.at,
+        detail: format!("weakest hypothesis {}: {}", worst.id, worst.detail),
+    }
+}
 
-    let mut sup_s = vec![0.0f64; n];
-    let (mut all_in, mut up_in, mut rho_in) =
-        (Since::default(), Since::default(), Since::default());
-    let mut samples = 0usize;
-    let mut t = 0.0;
+/// The checks of [`check_closed_loop`] at one sample, with what they carry from sample to
+/// sample: the envelope (re-derived when the eigenvalue range of M grows), sup|s_i|, since when
+/// each ball holds, and the trackers.
+struct SampleChecks<'a> {
+    n: usize,
+    gains: &'a UnitingGains,
+    g1: &'a Global,
+    g2: &'a Global,
+    initial: &'a InitialCondition,
+    options: &'a CheckOptions,
+    start: &'a CascadeStart,
+    env: Envelope,
+    range: InertiaRange,
+    mass: DMatrix<f64>,
+    trackers: Trackers,
+    sup_s: Vec<f64>,
+    /// Since when the whole state, the upstream (s, ρ), and ρ alone are inside their balls.
+    since: [Since; 3],
+    samples: usize,
+}
 
-    // The checks of one sample.
-    let mut check = |tk: f64,
-                     yk: &[f64],
-                     env: &mut Envelope,
-                     range: &mut InertiaRange,
-                     mass: &mut DMatrix<f64>|
-     -> Result<Inside, String> {
+impl SampleChecks<'_> {
+    /// Checks the sample (tk, yk) of the closed loop; an error is a state no check can judge
+    /// (non-finite, or refused by the controller).
+    fn check<R: RobotModel>(
+        &mut self,
+        closed: &ClosedLoop<R, Global, Global>,
+        tk: f64,
+        yk: &[f64],
+    ) -> Result<(), String> {
+        let inside = self.bounds(closed, tk, yk)?;
+        self.samples += 1;
+        let [all, upstream, rho] = &mut self.since;
+        all.update(tk, inside.all);
+        upstream.update(tk, inside.upstream);
+        rho.update(tk, inside.rho);
+        Ok(())
+    }
+
+    fn bounds<R: RobotModel>(
+        &mut self,
+        closed: &ClosedLoop<R, Global, Global>,
+        tk: f64,
+        yk: &[f64],
+    ) -> Result<Inside, String> {
+        let (n, gains, options) = (self.n, self.gains, self.options);
         if !yk.iter().all(|v| v.is_finite()) {
             return Err("non-finite state".into());
         }
@@ -394,84 +451,90 @@ pub fn check_closed_loop<R: RobotModel>(
         if !out.torque.iter().all(|v| v.is_finite()) {
             return Err("non-finite torque".into());
         }
-        closed.mass(yk, mass);
-        let here = InertiaRange::of(mass);
-        if here.min < range.min || here.max > range.max {
-            *range = range.union(here);
-            *env = Envelope::new(gains, g1, g2, *range, &start);
+        closed.mass(yk, &mut self.mass);
+        let here = InertiaRange::of(&self.mass);
+        if here.min < self.range.min || here.max > self.range.max {
+            self.range = self.range.union(here);
+            self.env = Envelope::new(gains, self.g1, self.g2, self.range, self.start);
         }
+        let (env, t) = (&self.env, &mut self.trackers);
+        let up = gains.upstream_windows();
+        let down = gains.downstream_windows();
         let (sigma, rho, integral) = (&yk[2 * n..3 * n], &yk[3 * n..4 * n], &yk[4 * n..]);
-        let u = crate::lyapunov::storage(mass, &out.s).unwrap_or(f64::NAN);
+        let u = storage(&self.mass, &out.s).unwrap_or(f64::NAN);
         let s_norm = out.s.iter().map(|x| x * x).sum::<f64>().sqrt();
         // T2.ugb: the explicit bounds of proofs/theorem-2.md step 3.
-        t_ugb.bound(tk, u, env.storage0, || "U against U(0)".into());
-        t_ugb.bound(tk, s_norm, env.sliding_radius, || "|s| against A".into());
-        // T2.rate-bound.
-        t_rate.bound(tk, u, env.storage(tk), || {
+        t.get(T2_UGB)
+            .bound(tk, u, env.storage0, || "U against U(0)".into());
+        t.get(T2_UGB)
+            .bound(tk, s_norm, env.sliding_radius, || "|s| against A".into());
+        t.get(T2_RATE_BOUND).bound(tk, u, env.storage(tk), || {
             "U against U(0)exp(-2ht/lambda_M)".into()
         });
-        t_rate.bound(tk, s_norm, env.sliding(tk), || {
+        t.get(T2_RATE_BOUND).bound(tk, s_norm, env.sliding(tk), || {
             "|s| against A exp(-mu t)".into()
         });
         for i in 0..n {
             let e = out.xi_tilde[i].abs();
-            t_ugb.bound(tk, e, env.error_radius[i], || {
+            t.get(T2_UGB).bound(tk, e, env.error_radius[i], || {
                 format!("|xi_tilde[{i}]| against X")
             });
-            t_ugb.bound(tk, sigma[i], env.sigma_bound[i], || {
+            t.get(T2_UGB).bound(tk, sigma[i], env.sigma_bound[i], || {
                 format!("sigma[{i}] against its bound")
             });
-            t_ugb.bound(tk, rho[i], env.rho_bound[i], || {
+            t.get(T2_UGB).bound(tk, rho[i], env.rho_bound[i], || {
                 format!("rho[{i}] against its bound")
             });
-            t_env.bound(tk, e, env.error(i, tk), || {
+            t.get(L1_ERROR_ENVELOPE).bound(tk, e, env.error(i, tk), || {
                 format!("|xi_tilde[{i}]| against its envelope")
             });
-            t_horizon.bound(tk, sigma[i], env.sigma(i, tk), || {
+            t.get(T2_HORIZON).bound(tk, sigma[i], env.sigma(i, tk), || {
                 format!("sigma[{i}] against its envelope")
             });
-            t_horizon.bound(tk, rho[i], env.rho(i, tk), || {
+            t.get(T2_HORIZON).bound(tk, rho[i], env.rho(i, tk), || {
                 format!("rho[{i}] against its envelope")
             });
-            sup_s[i] = sup_s[i].max(out.s[i].abs());
-            let gain = initial.rho[i].max(up[i].ceiling(sup_s[i]));
-            t_l3g.bound(tk, rho[i], gain, || {
+            self.sup_s[i] = self.sup_s[i].max(out.s[i].abs());
+            let gain = self.initial.rho[i].max(up[i].ceiling(self.sup_s[i]));
+            t.get(L3_RHO_CEILING).bound(tk, rho[i], gain, || {
                 format!("rho[{i}] against max(rho0, rho*(sup|s|))")
             });
         }
         // L4.decrease: (17) on this sample, U̇ ≤ −sᵀE_ρH1 s within the monitor's rounding
         // tolerance, and with (18)'s c, U̇ ≤ −c sᵀH1 s.
-        if let Ok(r) = upstream_report(mass, &out, gains.damping(), options.rel_slack) {
+        let c = lemma4_window_floor(up, &self.start.s, self.range.min, self.range.max);
+        if let Ok(r) = upstream_report(&self.mass, &out, gains.damping(), options.rel_slack) {
             let scale = r.bound.abs() + r.rate.abs() + options.abs_slack;
-            t_l4.record(tk, (r.margin + r.tolerance) / scale, || {
-                "(17): dU/dt against -s'E_rho H1 s".into()
-            });
-            let c = lemma4_window_floor(up, &start.s, range.min, range.max);
+            t.get(L4_DECREASE)
+                .record(tk, (r.margin + r.tolerance) / scale, || {
+                    "(17): dU/dt against -s'E_rho H1 s".into()
+                });
             let damped: f64 = (0..n)
                 .map(|i| gains.damping()[i] * out.s[i] * out.s[i])
                 .sum();
-            t_l4.bound(tk, r.rate, -c * damped, || {
+            t.get(L4_DECREASE).bound(tk, r.rate, -c * damped, || {
                 "(18): dU/dt against -c s'H1 s".into()
             });
         }
         // L4.uniform-c: E_ρ ≥ c of (18), c from s(0) and the eigenvalue range.
-        let c = lemma4_window_floor(up, &start.s, range.min, range.max);
         for i in 0..n {
-            t_c.bound(tk, c, out.e_rho[i], || {
+            t.get(L4_UNIFORM_C).bound(tk, c, out.e_rho[i], || {
                 format!("c of (18) against E_rho[{i}]")
             });
         }
         // L1 with the trajectory's own ∫|s_i| (integrated with the state).
         for i in 0..n {
-            let reach = start.xi_tilde[i].abs() + integral[i];
-            t_l1e.bound(tk, out.xi_tilde[i].abs(), reach, || {
-                format!("|xi_tilde[{i}]| against |xi_tilde(0)| + int|s|")
-            });
-            let ceiling = initial.sigma[i].max(down[i].ceiling(reach));
-            t_l1s.bound(tk, sigma[i], ceiling, || {
+            let reach = self.start.xi_tilde[i].abs() + integral[i];
+            t.get(L1_ERROR_BOUND)
+                .bound(tk, out.xi_tilde[i].abs(), reach, || {
+                    format!("|xi_tilde[{i}]| against |xi_tilde(0)| + int|s|")
+                });
+            let ceiling = self.initial.sigma[i].max(down[i].ceiling(reach));
+            t.get(L1_SIGMA_CEILING).bound(tk, sigma[i], ceiling, || {
                 format!("sigma[{i}] against its ceiling")
             });
         }
+        let tol = options.tolerances;
         let within =
             |x: f64, level: f64| x <= level * (1.0 + options.rel_slack) + options.abs_slack;
         let rho_inside = (0..n).all(|i| within(rho[i], tol.window * up[i].width()));
@@ -481,124 +544,10 @@ pub fn check_closed_loop<R: RobotModel>(
                 within(out.xi_tilde[i].abs(), tol.error)
                     && within(sigma[i], tol.window * down[i].width())
             });
-        samples += 1;
         Ok(Inside {
             all: inside,
             upstream: up_inside,
             rho: rho_inside,
         })
-    };
-    let update =
-        |all_in: &mut Since, up_in: &mut Since, rho_in: &mut Since, tk: f64, inside: Inside| {
-            all_in.update(tk, inside.all);
-            up_in.update(tk, inside.upstream);
-            rho_in.update(tk, inside.rho);
-        };
-
-    let mut failure: Option<(f64, String)> = None;
-    match check(0.0, &y, &mut env, &mut range, &mut mass) {
-        Ok(inside) => update(&mut all_in, &mut up_in, &mut rho_in, 0.0, inside),
-        Err(e) => failure = Some((0.0, e)),
     }
-    let horizon_now = |env: &Envelope| env.horizons(&tol, gains).all();
-    while failure.is_none() {
-        let horizon = horizon_now(&env);
-        let stop = horizon.min(options.max_time);
-        if t >= stop {
-            break;
-        }
-        if let Some(s) = all_in.0
-            && t >= s + options.dwell.max(0.25 * s)
-        {
-            break;
-        }
-        let end = (t + CHUNK).min(stop).max(t + options.max_step);
-        let sol = match IVP::ode(&closed, t, end, y.clone())
-            .method(dopri!(options))
-            .solve()
-        {
-            Ok(sol) => sol,
-            Err(e) => {
-                failure = Some((t, format!("the integrator failed after t = {t} s: {e:?}")));
-                break;
-            }
-        };
-        for (tk, yk) in sol.t.iter().zip(&sol.y).skip(1) {
-            match check(*tk, yk, &mut env, &mut range, &mut mass) {
-                Ok(inside) => update(&mut all_in, &mut up_in, &mut rho_in, *tk, inside),
-                Err(e) => {
-                    failure = Some((*tk, e));
-                    break;
-                }
-            }
-        }
-        if failure.is_some() {
-            break;
-        }
-        t = end;
-        y = restart_state(sol.y.last().cloned().unwrap_or(y));
-    }
-    let horizons = env.horizons(&tol, gains);
-    let (horizon, upstream_horizon) = (horizons.all(), horizons.upstream());
-    let rho_horizon = horizons.rho.iter().copied().fold(0.0, f64::max);
-    if let Some((at, what)) = failure {
-        t_ugas.fail(at, what.clone());
-        t_up.fail(at, what.clone());
-        t_l3c.fail(at, what);
-    } else {
-        convergence(&mut t_ugas, &all_in, horizon, t, "the closed loop");
-        convergence(
-            &mut t_up,
-            &up_in,
-            upstream_horizon,
-            t,
-            "the upstream (s, rho)",
-        );
-        convergence(&mut t_l3c, &rho_in, rho_horizon, t, "rho");
-    }
-    let (zero_gas, _) =
-        check_unforced_downstream(gains, g1, &start.xi_tilde, &initial.sigma, options)?;
-    let ugb = t_ugb.finish();
-    let upstream = t_up.finish();
-    let cascade = {
-        let parts = [&upstream, &zero_gas, &ugb];
-        let worst = parts
-            .iter()
-            .min_by(|a, b| a.margin.total_cmp(&b.margin))
-            .expect("three parts");
-        Outcome {
-            id: "T3.cascade",
-            holds: parts.iter().all(|p| p.holds),
-            inconclusive: parts.iter().any(|p| p.inconclusive),
-            margin: worst.margin,
-            at: worst.at,
-            detail: format!("weakest hypothesis {}: {}", worst.id, worst.detail),
-        }
-    };
-    let outcomes = vec![
-        t_ugas.finish(),
-        upstream,
-        ugb,
-        t_rate.finish(),
-        t_horizon.finish(),
-        t_env.finish(),
-        t_l1e.finish(),
-        t_l1s.finish(),
-        zero_gas,
-        t_l3g.finish(),
-        t_l3c.finish(),
-        t_l4.finish(),
-        t_c.finish(),
-        cascade,
-    ];
-    debug_assert!(outcomes.iter().map(|o| o.id).eq(CLOSED_LOOP_OBLIGATIONS));
-    Ok(CaseReport {
-        outcomes,
-        convergence_time: all_in.0,
-        horizon,
-        upstream_horizon,
-        simulated: t,
-        samples,
-        inertia: (range.min, range.max),
-    })
 }

@@ -4,12 +4,13 @@
 //! the input of Lemma 1's bounds, to the solver's accuracy.
 
 use crate::cascade::{Downstream, DownstreamState};
-use crate::controller::{ControlOutput, Desired, UnitingController};
+use crate::controller::{ControlError, ControlOutput, UnitingController};
+use crate::desired::Desired;
+use crate::desired::Trajectory;
 use crate::global::GlobalController;
 use crate::model::RobotModel;
-use crate::sim::Trajectory;
 use differential_equations::ode::ODE;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVectorViewMut};
 use std::cell::RefCell;
 
 /// The scratch of one evaluation: M, C, g and the desired trajectory's sample.
@@ -69,12 +70,25 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
     /// rounding (both are ≥ 0 along the exact flow); `None` if the controller refuses the
     /// state (a non-finite entry).
     pub fn evaluate(&self, t: f64, y: &[f64]) -> Option<ControlOutput> {
+        self.try_evaluate(t, y).ok()
+    }
+
+    /// As [`ClosedLoop::evaluate`], with the controller's reason for a refusal.
+    ///
+    /// # Errors
+    /// The [`ControlError`] of the controller's `set_state` or `evaluate`.
+    pub fn try_evaluate(&self, t: f64, y: &[f64]) -> Result<ControlOutput, ControlError> {
         self.with_output(t, y, |out| out.clone())
     }
 
     /// Runs `f` on the controller's output at (t, y) without copying it (see
     /// [`ClosedLoop::evaluate`]).
-    fn with_output<T>(&self, t: f64, y: &[f64], f: impl FnOnce(&ControlOutput) -> T) -> Option<T> {
+    fn with_output<T>(
+        &self,
+        t: f64,
+        y: &[f64],
+        f: impl FnOnce(&ControlOutput) -> T,
+    ) -> Result<T, ControlError> {
         let n = self.dof();
         let mut scratch = self.scratch.borrow_mut();
         let Scratch {
@@ -87,9 +101,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
             *w = x.max(0.0);
         }
         let mut c = self.controller.borrow_mut();
-        c.set_state(&window_state[..n], &window_state[n..]).ok()?;
+        c.set_state(&window_state[..n], &window_state[n..])?;
         c.evaluate(&y[..n], &y[n..2 * n], Desired::new(qd, vd, ad))
-            .ok()
             .map(f)
     }
 
@@ -116,7 +129,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ODE<f64, Vec<f64
                 *d = s.abs();
             }
         });
-        if copied.is_none() {
+        if copied.is_err() {
             // A refused state is non-finite: propagate NaN so that the caller sees it.
             dydt.iter_mut().for_each(|d| *d = f64::NAN);
             return;
@@ -129,13 +142,22 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ODE<f64, Vec<f64
         model.do_mass_matrix(&mut s.workspace, q, &mut s.mass);
         model.do_coriolis_matrix(&mut s.workspace, q, v, &mut s.coriolis);
         model.do_gravity(&mut s.workspace, q, &mut s.gravity);
-        // ξ̈ = M⁻¹(u − C ξ̇ − g), the robot (4), by Cholesky in place (M is SPD).
+        // ξ̈ = M⁻¹(u − C ξ̇ − g), the robot (4), by nalgebra's Cholesky (M is SPD), factored
+        // in the scratch matrix itself (taken and given back: no allocation).
         for i in 0..n {
             let cv: f64 = (0..n).map(|j| s.coriolis[(i, j)] * v[j]).sum();
             dydt[n + i] -= s.gravity[i] + cv;
         }
-        if !cholesky_solve(&mut s.mass, &mut dydt[n..2 * n]) {
-            dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN);
+        match std::mem::take(&mut s.mass).cholesky() {
+            Some(llt) => {
+                llt.solve_mut(&mut DVectorViewMut::from_slice(&mut dydt[n..2 * n], n));
+                s.mass = llt.unpack();
+            }
+            None => {
+                // M is not positive definite: no acceleration to report (a refused state).
+                s.mass = DMatrix::zeros(n, n);
+                dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN);
+            }
         }
         dydt[..n].copy_from_slice(v);
     }
@@ -175,67 +197,5 @@ impl<G1: GlobalController> ODE<f64, Vec<f64>> for UnforcedDownstream<'_, G1> {
         }
         dydt[..n].copy_from_slice(&out.xi_tilde);
         dydt[n..].copy_from_slice(&out.sigma);
-    }
-}
-
-/// Solves A x = b in place for SPD A (overwritten by its Cholesky factor); false if A is not
-/// positive definite.
-fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
-    let n = b.len();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut x = a[(i, j)];
-            for k in 0..j {
-                x -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = x / d;
-        }
-    }
-    for i in 0..n {
-        let mut x = b[i];
-        for k in 0..i {
-            x -= a[(i, k)] * b[k];
-        }
-        b[i] = x / a[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut x = b[i];
-        for k in i + 1..n {
-            x -= a[(k, i)] * b[k];
-        }
-        b[i] = x / a[(i, i)];
-    }
-    true
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn cholesky_solve_solves_and_refuses_indefinite() {
-        let a = nalgebra::DMatrix::from_row_slice(
-            3,
-            3,
-            &[4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0],
-        );
-        let x = [1.0, -2.0, 0.5];
-        let mut b: Vec<f64> = (0..3)
-            .map(|i| (0..3).map(|j| a[(i, j)] * x[j]).sum())
-            .collect();
-        let mut f = a.clone();
-        assert!(super::cholesky_solve(&mut f, &mut b));
-        for i in 0..3 {
-            assert!((b[i] - x[i]).abs() < 1e-14);
-        }
-        let mut bad = nalgebra::DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!super::cholesky_solve(&mut bad, &mut [1.0, 1.0]));
     }
 }

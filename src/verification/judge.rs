@@ -2,7 +2,8 @@
 //! and convergence on the grid of the integrator's steps (`proofs/verification.md`, "How the
 //! checks judge").
 
-use super::check::{CheckOptions, Outcome};
+use super::report::{CheckOptions, Outcome};
+use crate::obligation::ObligationId;
 
 /// The running worst margin of one obligation.
 pub(super) struct Tracker {
@@ -12,7 +13,7 @@ pub(super) struct Tracker {
 }
 
 impl Tracker {
-    pub(super) fn new(id: &'static str, options: &CheckOptions) -> Self {
+    pub(super) fn new(id: ObligationId, options: &CheckOptions) -> Self {
         Self {
             outcome: Outcome {
                 id,
@@ -63,6 +64,32 @@ impl Tracker {
             o.margin = 1.0;
         }
         o
+    }
+}
+
+/// One tracker per obligation of a list, in its order: what a check of several obligations
+/// carries, looked up by ID.
+pub(super) struct Trackers(Vec<Tracker>);
+
+impl Trackers {
+    pub(super) fn new(ids: &[ObligationId], options: &CheckOptions) -> Self {
+        Self(ids.iter().map(|id| Tracker::new(*id, options)).collect())
+    }
+
+    /// The tracker of `id`.
+    ///
+    /// # Panics
+    /// If `id` is not in the list the set was made from (a harness bug, caught by its tests).
+    pub(super) fn get(&mut self, id: ObligationId) -> &mut Tracker {
+        self.0
+            .iter_mut()
+            .find(|t| t.outcome.id == id)
+            .unwrap_or_else(|| panic!("{id} is not tracked here"))
+    }
+
+    /// The outcomes, in the list's order.
+    pub(super) fn finish(self) -> Vec<Outcome> {
+        self.0.into_iter().map(Tracker::finish).collect()
     }
 }
 

@@ -1,17 +1,21 @@
 //! Theorem 2 and its lemmas checked on closed-loop trajectories against numbers derived from
 //! the gains and the initial condition (`proofs/verification.md`), each check reported under
-//! its obligation ID with a margin.
+//! its obligation ID with a margin; the strategies that draw the cases, and campaigns of many.
 //!
 //! - [`envelope`]: the derived bounds and horizons ([`Envelope`]);
 //! - [`closed_loop`]: the closed loop robot + controller as an ODE;
+//! - [`report`]: what a check reports ([`Outcome`], [`CaseReport`]) and how it is configured
+//!   ([`CheckOptions`], [`InitialCondition`]);
 //! - [`check`]: [`check_closed_loop`] (every obligation of [`CLOSED_LOOP_OBLIGATIONS`] on one
-//!   case) and [`check_unforced_downstream`] (Lemma 2).
-//!
+//!   case) and [`check_unforced_downstream`] (Lemma 2);
+//! - [`case`]: one case (model, gains, globals, initial condition, trajectory);
+//! - `strategies` (cargo feature `strategies`): proptest strategies that draw cases and their
+//!   parts, for property tests of one's own;
 //! - `campaign` (cargo feature `campaign`, on by default): many cases in parallel, each
 //!   reproducible from a seed and an index.
 //!
 //! The crate's property tests (`tests/verification.rs`) and `ava campaign` run the same
-//! checks, on cases drawn by the strategies of `ava_control::strategies`.
+//! checks, on cases drawn by the strategies.
 
 #[cfg(feature = "campaign")]
 pub mod campaign;
@@ -20,11 +24,12 @@ pub mod check;
 pub mod closed_loop;
 pub mod envelope;
 mod judge;
+pub mod report;
+#[cfg(feature = "strategies")]
+pub mod strategies;
 
 pub use case::{Case, CaseModel};
-pub use check::{
-    CLOSED_LOOP_OBLIGATIONS, CaseReport, CheckError, CheckOptions, InitialCondition, Outcome,
-    check_closed_loop, check_unforced_downstream,
-};
+pub use check::{CLOSED_LOOP_OBLIGATIONS, check_closed_loop, check_unforced_downstream};
 pub use closed_loop::{ClosedLoop, UnforcedDownstream};
 pub use envelope::{CascadeStart, Envelope, Horizons, InertiaRange, Tolerances, sector_floor};
+pub use report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};

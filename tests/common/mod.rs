@@ -1,13 +1,13 @@
 //! Shared test support: seeded proptest configuration, a fixed gain spec, a controller
 //! builder, and forward dynamics by the matrices (the closed loop itself is
 //! `ava_control::verification::ClosedLoop`). The random gains, global controllers, inertia matrices and
-//! trajectories are the public strategies of `ava_control::strategies`, re-exported here.
+//! trajectories are the public strategies of `ava_control::verification::strategies`, re-exported here.
 #![allow(dead_code)]
 
 use ava_control::global::{GlobalRole, GlobalSpec};
 // Each test binary uses some of them.
 #[allow(unused_imports)]
-pub use ava_control::strategies::{
+pub use ava_control::verification::strategies::{
     constant_inertia, gain_spec, global_spec, log_uniform, sinusoid, spd_matrix,
 };
 use ava_control::{GainSpec, Global, RobotModel, UnitingController, UnitingGains};
@@ -80,33 +80,4 @@ pub fn forward_dynamics<R: RobotModel>(
         .solve(&rhs)
         .as_slice()
         .to_vec()
-}
-
-/// A model on the trait's default (matrix) passivity torque M a_r + C v_r + g, in the
-/// wrapped model's own workspace: the kernels are `M`'s, the fused override is not.
-pub struct MatrixPath<M>(pub M);
-
-impl<M: RobotModel> RobotModel for MatrixPath<M> {
-    type Workspace = M::Workspace;
-    fn dof(&self) -> usize {
-        self.0.dof()
-    }
-    fn workspace(&self) -> M::Workspace {
-        self.0.workspace()
-    }
-    fn do_mass_matrix(&self, ws: &mut M::Workspace, q: &[f64], m: &mut DMatrix<f64>) {
-        self.0.do_mass_matrix(ws, q, m)
-    }
-    fn do_coriolis_matrix(
-        &self,
-        ws: &mut M::Workspace,
-        q: &[f64],
-        v: &[f64],
-        c: &mut DMatrix<f64>,
-    ) {
-        self.0.do_coriolis_matrix(ws, q, v, c)
-    }
-    fn do_gravity(&self, ws: &mut M::Workspace, q: &[f64], g: &mut [f64]) {
-        self.0.do_gravity(ws, q, g)
-    }
 }

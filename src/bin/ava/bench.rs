@@ -1,7 +1,7 @@
 //! `ava bench`: what the uniting controller costs on a robot of one's own.
 
 use crate::error::CliError;
-use ava_control::cost::{CostOptions, CostReport, measure};
+use ava_control::app::cost::{CostOptions, CostReport, measure};
 use ava_control::dynamics::TreeModel;
 use std::io::Write;
 use std::path::PathBuf;

@@ -1,8 +1,8 @@
 //! `ava campaign`: the property checks of Theorem 2 as a Monte Carlo campaign on all cores.
 
 use crate::error::CliError;
+use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
-use ava_control::sim::scenario::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::verification::CheckOptions;
 use ava_control::verification::campaign::{self, CampaignReport, CaseFile, Family, Sampler};
 use clap::Args as ClapArgs;

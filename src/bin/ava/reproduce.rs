@@ -2,7 +2,7 @@
 //! folder written under DIR, and the table of the paper's claims checked on them.
 
 use crate::error::CliError;
-use ava_control::sim::reproduce;
+use ava_control::app::reproduce;
 use std::io::Write;
 use std::path::PathBuf;
 

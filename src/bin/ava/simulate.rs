@@ -2,7 +2,7 @@
 //! (trajectory.csv, summary.json, SVG figures); prints the summary.
 
 use crate::error::CliError;
-use ava_control::sim::{Scenario, ScenarioError};
+use ava_control::app::{Scenario, ScenarioError};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -24,10 +24,11 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// Scenario-file errors are the user's input (exit 2); a failed run is a computation (exit 1).
+/// Scenario-file errors are the user's input (exit 2); a failed run or output is a computation
+/// (exit 1).
 pub fn cli_error(e: ScenarioError) -> CliError {
     match e {
-        ScenarioError::Run(_) => CliError::Computation(e.to_string()),
+        ScenarioError::Run(_) | ScenarioError::Output(_) => CliError::Computation(e.to_string()),
         ScenarioError::Io { .. } | ScenarioError::Parse(_) | ScenarioError::Invalid { .. } => {
             CliError::Input(e.to_string())
         }
@@ -42,11 +43,7 @@ pub fn cli_error(e: ScenarioError) -> CliError {
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let scenario = Scenario::load(&args.scenario).map_err(cli_error)?;
     let dir = scenario.output_dir(args.out.as_deref());
-    let result = scenario.run(Some(&dir)).map_err(|e| match e {
-        // Writing the outputs is part of the run here, not a fault of the scenario file.
-        ScenarioError::Io { .. } => CliError::Computation(e.to_string()),
-        other => cli_error(other),
-    })?;
+    let result = scenario.run(Some(&dir)).map_err(cli_error)?;
     let json = serde_json::to_string_pretty(&result.summary).expect("a summary serializes");
     writeln!(out, "{json}")?;
     eprintln!("wrote {}", dir.display());

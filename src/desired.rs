@@ -1,7 +1,103 @@
-//! Desired trajectories ξ_d(t) with ξ̇_d and ξ̈_d: hold, step, minimum-jerk point-to-point, and
-//! a sinusoid per joint. Each value is one per joint (lists of equal length).
+//! The desired trajectory ξ_d(t): a [`Desired`] sample of ξ_d, ξ̇_d and ξ̈_d at one instant
+//! (what the control law takes), and the [`Trajectory`] kinds a scenario or a test writes: hold,
+//! step, minimum-jerk point-to-point, and a sinusoid per joint. Each list has one value per
+//! joint.
 
 use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The desired trajectory ξ_d(t) and its first two derivatives at the current instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Desired<'a> {
+    /// ξ_d.
+    pub position: &'a [f64],
+    /// ξ̇_d.
+    pub velocity: &'a [f64],
+    /// ξ̈_d.
+    pub acceleration: &'a [f64],
+}
+
+impl<'a> Desired<'a> {
+    /// A desired trajectory sample from position, velocity and acceleration.
+    pub fn new(position: &'a [f64], velocity: &'a [f64], acceleration: &'a [f64]) -> Self {
+        Self {
+            position,
+            velocity,
+            acceleration,
+        }
+    }
+}
+
+/// Why a [`Trajectory`] does not fit a robot: the key (`target`, `duration`, ...) of the
+/// `[trajectory]` table, the joint where it applies, and what is wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrajectoryError {
+    /// A list does not have one value per joint.
+    WrongLength {
+        /// The key of the list.
+        key: &'static str,
+        /// The robot's joints.
+        expected: usize,
+        /// The list's length.
+        found: usize,
+    },
+    /// A value is NaN or infinite.
+    NonFinite {
+        /// The key.
+        key: &'static str,
+        /// The joint, for a list.
+        joint: Option<usize>,
+        /// The value.
+        value: f64,
+    },
+    /// The duration of a minimum-jerk motion is not > 0.
+    NonPositiveDuration {
+        /// The duration given (s).
+        value: f64,
+    },
+}
+
+impl TrajectoryError {
+    /// The key of the `[trajectory]` table the error is about (`target`, `duration`, ...).
+    pub fn key(&self) -> &'static str {
+        match self {
+            TrajectoryError::WrongLength { key, .. } | TrajectoryError::NonFinite { key, .. } => {
+                key
+            }
+            TrajectoryError::NonPositiveDuration { .. } => "duration",
+        }
+    }
+}
+
+impl fmt::Display for TrajectoryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrajectoryError::WrongLength {
+                key,
+                expected,
+                found,
+            } => write!(
+                f,
+                "trajectory.{key}: {found} values for a robot with {expected} joints"
+            ),
+            TrajectoryError::NonFinite {
+                key,
+                joint: Some(j),
+                ..
+            } => write!(f, "trajectory.{key}: joint {j} is not finite"),
+            TrajectoryError::NonFinite {
+                key,
+                joint: None,
+                value,
+            } => write!(f, "trajectory.{key}: {value} is not finite"),
+            TrajectoryError::NonPositiveDuration { value } => {
+                write!(f, "trajectory.duration: {value} must be > 0")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TrajectoryError {}
 
 /// A desired joint trajectory, as written in a scenario's `[trajectory]` table (`kind = ...`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,29 +146,37 @@ pub enum Trajectory {
 }
 
 impl Trajectory {
-    /// Checks that every list has `dof` finite entries and the duration is positive; the error
-    /// names the key.
+    /// Checks that every list has `dof` finite entries and the duration is positive.
     ///
     /// # Errors
-    /// A message naming the offending key (`trajectory.target`, ...).
-    pub fn validate(&self, dof: usize) -> Result<(), String> {
-        let check = |key: &str, v: &[f64]| {
+    /// [`TrajectoryError`] naming the offending key (and joint).
+    pub fn validate(&self, dof: usize) -> Result<(), TrajectoryError> {
+        let check = |key: &'static str, v: &[f64]| {
             if v.len() != dof {
-                return Err(format!(
-                    "trajectory.{key}: {} values for a robot with {dof} joints",
-                    v.len()
-                ));
+                return Err(TrajectoryError::WrongLength {
+                    key,
+                    expected: dof,
+                    found: v.len(),
+                });
             }
             match v.iter().position(|x| !x.is_finite()) {
-                Some(j) => Err(format!("trajectory.{key}: joint {j} is not finite")),
+                Some(j) => Err(TrajectoryError::NonFinite {
+                    key,
+                    joint: Some(j),
+                    value: v[j],
+                }),
                 None => Ok(()),
             }
         };
-        let finite = |key: &str, x: f64| {
+        let finite = |key: &'static str, x: f64| {
             if x.is_finite() {
                 Ok(())
             } else {
-                Err(format!("trajectory.{key}: {x} is not finite"))
+                Err(TrajectoryError::NonFinite {
+                    key,
+                    joint: None,
+                    value: x,
+                })
             }
         };
         match self {
@@ -96,7 +200,7 @@ impl Trajectory {
                 check("target", target)?;
                 finite("start", *start)?;
                 if !(duration.is_finite() && *duration > 0.0) {
-                    return Err(format!("trajectory.duration: {duration} must be > 0"));
+                    return Err(TrajectoryError::NonPositiveDuration { value: *duration });
                 }
                 Ok(())
             }
@@ -222,6 +326,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The error names the key and the joint, and says what is wrong.
+    #[test]
+    fn validation_names_the_key_and_the_joint() {
+        let step = Trajectory::Step {
+            initial: vec![0.0, 0.0],
+            target: vec![1.0, f64::NAN],
+            at: 0.0,
+        };
+        let err = step.validate(2).unwrap_err();
+        assert_eq!(err.key(), "target");
+        assert!(matches!(
+            err,
+            TrajectoryError::NonFinite { joint: Some(1), .. }
+        ));
+        assert_eq!(err.to_string(), "trajectory.target: joint 1 is not finite");
+        let err = step.validate(3).unwrap_err();
+        assert_eq!(
+            err,
+            TrajectoryError::WrongLength {
+                key: "initial",
+                expected: 3,
+                found: 2
+            }
+        );
+        let jerk = Trajectory::MinimumJerk {
+            initial: vec![0.0],
+            target: vec![1.0],
+            start: 0.0,
+            duration: 0.0,
+        };
+        assert_eq!(
+            jerk.validate(1),
+            Err(TrajectoryError::NonPositiveDuration { value: 0.0 })
+        );
+        assert_eq!(jerk.validate(1).unwrap_err().key(), "duration");
     }
 
     #[test]

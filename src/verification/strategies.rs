@@ -12,7 +12,7 @@
 //! ```
 //!
 //! ```
-//! use ava_control::strategies::{gain_spec, kinematic_tree};
+//! use ava_control::verification::strategies::{gain_spec, kinematic_tree};
 //! use proptest::prelude::*;
 //! use proptest::test_runner::TestRunner;
 //!
@@ -29,14 +29,14 @@
 //!     .unwrap();
 //! ```
 
+use super::case::{Case, CaseModel};
+pub use super::report::InitialCondition;
+use crate::desired::Trajectory;
 use crate::dynamics::spatial::Transform;
 use crate::dynamics::{JointKind, JointSpec, TreeBuilder, TreeModel};
 use crate::global::GlobalSpec;
 use crate::model::ConstantInertia;
 use crate::params::GainSpec;
-use crate::sim::Trajectory;
-pub use crate::verification::InitialCondition;
-use crate::verification::{Case, CaseModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -427,14 +427,7 @@ struct CaseParts {
 impl CaseParts {
     /// Multiplies the torque-side gains (H1, v_g2's bound and slope) by `scale`.
     fn scaled(mut self, scale: f64) -> Self {
-        let times = |p: &crate::params::PerJoint| -> crate::params::PerJoint {
-            match p {
-                crate::params::PerJoint::All(x) => crate::params::PerJoint::All(x * scale),
-                crate::params::PerJoint::Each(v) => {
-                    crate::params::PerJoint::Each(v.iter().map(|x| x * scale).collect())
-                }
-            }
-        };
+        let times = |p: &crate::params::PerJoint| p.map(|x| x * scale);
         self.gains.h1 = times(&self.gains.h1);
         self.g2 = match &self.g2 {
             GlobalSpec::Tanh { bound, gain } => GlobalSpec::Tanh {

@@ -4,11 +4,13 @@
 //! This is a quick measurement for a user's own URDF; the project's benchmarks (criterion,
 //! `benches/`) and their side-by-side comparison with Pinocchio are in `docs/performance.md`.
 
-use crate::controller::{ControlError, Desired, UnitingController};
+use super::gains::default_gains;
+use crate::controller::{ControlError, UnitingController};
+use crate::desired::Desired;
 use crate::dynamics::{TreeModel, algorithms};
-use crate::global::{Global, GlobalRole, GlobalSpec};
+use crate::global::{Global, GlobalRole};
 use crate::model::RobotModel;
-use crate::params::{GainSpec, ParamError};
+use crate::rng::SplitMix;
 use nalgebra::DMatrix;
 use serde::Serialize;
 use std::hint::black_box;
@@ -49,77 +51,6 @@ impl Default for CostOptions {
             calls: 2000,
             seed: 0x5EED,
         }
-    }
-}
-
-/// Gains for a first run on an unknown robot, scaled to it: K1 = 10/s, K2 = 20/s, K3 = 5/s,
-/// σ̄ = 0.1 rad; H1ᵢ = 20·Mᵢᵢ(0) (damping proportional to the inertia each joint sees at
-/// q = 0), H2 = 10/s, H3 = 2/s, ρ̄ = 0.5 rad/s; v_g1 = −1·tanh(2ξ̃/1) (at most 1 rad/s);
-/// v_g2 = −bᵢ·tanh(H1ᵢ s/bᵢ) with bᵢ the joint's effort limit, or 10·H1ᵢ without one.
-///
-/// # Errors
-/// [`ParamError`] if the scaled values violate a hypothesis (a joint with no inertia at q = 0
-/// gives H1 = 0).
-pub fn default_gains(model: &TreeModel) -> Result<(GainSpec, GlobalSpec, GlobalSpec), ParamError> {
-    let n = model.dof();
-    let mut ws = model.workspace();
-    let mut mass = DMatrix::zeros(n, n);
-    model.do_mass_matrix(&mut ws, &vec![0.0; n], &mut mass);
-    let h1: Vec<f64> = (0..n).map(|i| 20.0 * mass[(i, i)]).collect();
-    let bound: Vec<f64> = model
-        .joints()
-        .iter()
-        .zip(&h1)
-        .map(|(j, h)| j.limits().effort.unwrap_or(10.0 * h))
-        .collect();
-    let spec = GainSpec {
-        k1: 10.0.into(),
-        k2: 20.0.into(),
-        k3: 5.0.into(),
-        h1: h1.clone().into(),
-        h2: 10.0.into(),
-        h3: 2.0.into(),
-        sigma_bar: 0.1.into(),
-        rho_bar: 0.5.into(),
-    };
-    spec.validate(n)?;
-    let g1 = GlobalSpec::Tanh {
-        bound: 1.0.into(),
-        gain: 2.0.into(),
-    };
-    let g2 = GlobalSpec::Tanh {
-        bound: bound.into(),
-        gain: h1.into(),
-    };
-    g1.build(GlobalRole::Downstream, n)?;
-    g2.build(GlobalRole::Upstream, n)?;
-    Ok((spec, g1, g2))
-}
-
-/// A small deterministic generator (SplitMix64) for seeded inputs: the random states here and
-/// the benchmarks' inputs.
-#[derive(Clone, Debug)]
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [−1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        2.0 * self.unit() - 1.0
-    }
-
-    /// `n` values uniform in [−half_width, half_width).
-    pub fn vector(&mut self, n: usize, half_width: f64) -> Vec<f64> {
-        (0..n).map(|_| self.symmetric() * half_width).collect()
     }
 }
 
@@ -251,22 +182,5 @@ mod tests {
         ] {
             assert!(json.get(key).is_some(), "missing {key}");
         }
-    }
-
-    #[test]
-    fn default_gains_use_the_effort_limits() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data/reference/ur5_robot.urdf");
-        let model = TreeModel::from_urdf_file(path).unwrap();
-        let (_, _, g2) = default_gains(&model).unwrap();
-        let GlobalSpec::Tanh { bound, .. } = g2 else {
-            panic!("tanh expected")
-        };
-        let effort: Vec<f64> = model
-            .joints()
-            .iter()
-            .map(|j| j.limits().effort.unwrap())
-            .collect();
-        assert_eq!(bound, effort.into());
     }
 }

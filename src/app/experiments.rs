@@ -11,10 +11,14 @@
 //! The scenarios are embedded in the binary; [`reproduce`] runs them, writes each run's folder
 //! and returns the claims table. `docs/claims.md` explains each claim and its threshold.
 
-use super::run::{SimResult, Summary};
+use super::output::{OutputError, write_file};
 use super::scenario::{ControllerSpec, Scenario, ScenarioError};
-use crate::params::{GainSpec, PerJoint};
+use crate::desired::Trajectory;
+use crate::error::{ParamError, Parameter};
+use crate::params::GainSpec;
+use crate::sim::{SimResult, Summary};
 use serde::Serialize;
+use std::fmt;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -91,13 +95,6 @@ pub fn claims_table(claims: &[Claim]) -> String {
     s
 }
 
-fn per_joint(p: &PerJoint, n: usize) -> Vec<f64> {
-    match p {
-        PerJoint::All(v) => vec![*v; n],
-        PerJoint::Each(v) => v.clone(),
-    }
-}
-
 fn ava_gains(spec: &ControllerSpec) -> Option<&GainSpec> {
     match spec {
         ControllerSpec::Ava { gains, .. } => gains.as_ref(),
@@ -105,8 +102,52 @@ fn ava_gains(spec: &ControllerSpec) -> Option<&GainSpec> {
     }
 }
 
-fn internal(message: impl Into<String>) -> ScenarioError {
-    ScenarioError::Run(message.into())
+/// Why the experiments could not be reproduced.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReproduceError {
+    /// A shipped scenario failed to build or run.
+    Scenario(ScenarioError),
+    /// A shipped scenario does not have the shape its claims read (a broken build).
+    Shape(&'static str),
+    /// A joint the claims read is missing from the robot (a broken build).
+    MissingJoint(&'static str),
+    /// A gain the claims read is invalid (a broken build).
+    Param(ParamError),
+    /// `claims.md` or `claims.json` could not be written.
+    Output(OutputError),
+}
+
+impl fmt::Display for ReproduceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReproduceError::Scenario(e) => e.fmt(f),
+            ReproduceError::Shape(what) => write!(f, "shipped scenario: {what}"),
+            ReproduceError::MissingJoint(j) => write!(f, "shipped robot: no joint `{j}`"),
+            ReproduceError::Param(e) => write!(f, "shipped scenario: {e}"),
+            ReproduceError::Output(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for ReproduceError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ReproduceError::Scenario(e) => Some(e),
+            ReproduceError::Param(e) => Some(e),
+            ReproduceError::Output(e) => Some(e),
+            ReproduceError::Shape(_) | ReproduceError::MissingJoint(_) => None,
+        }
+    }
+}
+
+impl From<ScenarioError> for ReproduceError {
+    fn from(e: ScenarioError) -> Self {
+        ReproduceError::Scenario(e)
+    }
+}
+
+fn internal(what: &'static str) -> ReproduceError {
+    ReproduceError::Shape(what)
 }
 
 /// The first time after which E_σ,j rose through 0.5 having been below it.
@@ -122,11 +163,11 @@ fn transition_time(r: &SimResult, j: usize) -> Option<f64> {
     None
 }
 
-fn joint_index(names: &[String], name: &str) -> Result<usize, ScenarioError> {
+fn joint_index(names: &[String], name: &'static str) -> Result<usize, ReproduceError> {
     names
         .iter()
         .position(|n| n == name)
-        .ok_or_else(|| internal(format!("no joint `{name}`")))
+        .ok_or(ReproduceError::MissingJoint(name))
 }
 
 /// Runs both experiments (and experiment 1 with the local controller alone), writes
@@ -134,9 +175,9 @@ fn joint_index(names: &[String], name: &str) -> Result<usize, ScenarioError> {
 /// and returns the runs with the claims table.
 ///
 /// # Errors
-/// [`ScenarioError`] if a shipped scenario fails to build or run, or an output cannot be
-/// written.
-pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ScenarioError> {
+/// [`ReproduceError::Scenario`] if a shipped scenario fails to build or run (or its outputs
+/// cannot be written), [`ReproduceError::Output`] if the claims cannot be written.
+pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ReproduceError> {
     let e1 = Scenario::from_toml(EXPERIMENT1, ".")?;
     let mut local = e1.clone();
     local.name = Some("experiment1_local".into());
@@ -163,17 +204,10 @@ pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ScenarioError> {
         claims,
     };
     if let Some(o) = out {
-        let path = o.join("claims.md");
-        std::fs::write(&path, report.table()).map_err(|e| ScenarioError::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        let path = o.join("claims.json");
-        let json = serde_json::to_string_pretty(&report.claims).unwrap_or_default();
-        std::fs::write(&path, json + "\n").map_err(|e| ScenarioError::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+        write_file(&o.join("claims.md"), report.table().as_bytes())
+            .map_err(ReproduceError::Output)?;
+        let json = serde_json::to_string_pretty(&report.claims).unwrap_or_default() + "\n";
+        write_file(&o.join("claims.json"), json.as_bytes()).map_err(ReproduceError::Output)?;
     }
     Ok(report)
 }
@@ -193,17 +227,20 @@ fn experiment1_claims(
     ava: &SimResult,
     local: &SimResult,
     names: &[String],
-) -> Result<Vec<Claim>, ScenarioError> {
+) -> Result<Vec<Claim>, ReproduceError> {
     let n = names.len();
     let (initial, target) = match &scenario.trajectory {
-        super::trajectory::Trajectory::Step {
+        Trajectory::Step {
             initial, target, ..
         } => (initial.clone(), target.clone()),
         _ => return Err(internal("experiment 1 must be a step")),
     };
     let stepped: Vec<usize> = (0..n).filter(|&j| initial[j] != target[j]).collect();
     let gains = ava_gains(&scenario.controller).ok_or_else(|| internal("AVA gains"))?;
-    let sigma_bar = per_joint(&gains.sigma_bar, n);
+    let sigma_bar = gains
+        .sigma_bar
+        .expand(Parameter::DownstreamWidth, n)
+        .map_err(ReproduceError::Param)?;
     let s = &ava.summary;
     let limit = s.torque_limit.clone().ok_or_else(|| internal("limits"))?;
     let mut claims = Vec::new();
@@ -300,7 +337,7 @@ fn experiment2_claims(
     r: &SimResult,
     nominal: &Summary,
     names: &[String],
-) -> Result<Vec<Claim>, ScenarioError> {
+) -> Result<Vec<Claim>, ReproduceError> {
     let n = names.len();
     let elbow = joint_index(names, "elbow_joint")?;
     let switch = scenario
@@ -308,7 +345,14 @@ fn experiment2_claims(
         .as_ref()
         .ok_or_else(|| internal("experiment 2 switches"))?;
     let gains = ava_gains(&switch.controller).ok_or_else(|| internal("AVA gains"))?;
-    let (sigma_bar, rho_bar) = (per_joint(&gains.sigma_bar, n), per_joint(&gains.rho_bar, n));
+    let sigma_bar = gains
+        .sigma_bar
+        .expand(Parameter::DownstreamWidth, n)
+        .map_err(ReproduceError::Param)?;
+    let rho_bar = gains
+        .rho_bar
+        .expand(Parameter::UpstreamWidth, n)
+        .map_err(ReproduceError::Param)?;
     let error_at = |t: f64, j: usize| -> f64 {
         // The last sample before t.
         r.samples

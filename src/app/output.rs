@@ -6,18 +6,57 @@
 //! `e_rho_<name>`, `tau_cmd_<name>`, `tau_<name>` (applied), then `U`. Quantities a controller
 //! does not have are written `NaN`.
 
-use super::run::{Sample, SimResult};
-use super::scenario::ScenarioError;
 use crate::dynamics::TreeModel;
+use crate::sim::{Sample, SimResult};
 use plotters::prelude::*;
+use std::fmt;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-fn io(path: &Path, e: impl std::fmt::Display) -> ScenarioError {
-    ScenarioError::Io {
-        path: path.to_owned(),
-        message: e.to_string(),
+/// An output file or folder could not be written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// The kind of I/O failure (`PermissionDenied`, `NotADirectory`, ...); `Other` for a
+    /// failure of the SVG backend.
+    pub kind: std::io::ErrorKind,
+    /// The system's or the backend's message.
+    pub message: String,
+}
+
+impl OutputError {
+    fn io(path: &Path, e: &std::io::Error) -> Self {
+        Self {
+            path: path.to_owned(),
+            kind: e.kind(),
+            message: e.to_string(),
+        }
     }
+
+    fn other(path: &Path, e: impl fmt::Display) -> Self {
+        Self {
+            path: path.to_owned(),
+            kind: std::io::ErrorKind::Other,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for OutputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "cannot write {}: {}", self.path.display(), self.message)
+    }
+}
+
+impl std::error::Error for OutputError {}
+
+/// Writes `bytes` to `path`.
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    std::fs::write(path, bytes).map_err(|e| OutputError::io(path, &e))
 }
 
 /// The CSV header for a model's joint names.
@@ -64,20 +103,23 @@ pub fn csv(samples: &[Sample], names: &[String]) -> String {
 /// (σ, ρ), `windows.svg` (E_σ, E_ρ), `torques.svg`, `storage.svg` (U) into `dir`.
 ///
 /// # Errors
-/// [`ScenarioError::Io`] if a file cannot be written.
+/// [`OutputError`] naming the file or folder that cannot be written.
 pub fn write_all(
     dir: &Path,
     title: &str,
     result: &SimResult,
     model: &TreeModel,
-) -> Result<(), ScenarioError> {
-    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, &e))?;
     let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
-    let path = dir.join("trajectory.csv");
-    std::fs::write(&path, csv(&result.samples, &names)).map_err(|e| io(&path, e))?;
+    write_file(
+        &dir.join("trajectory.csv"),
+        csv(&result.samples, &names).as_bytes(),
+    )?;
     let path = dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&result.summary).map_err(|e| io(&path, e))?;
-    std::fs::write(&path, json + "\n").map_err(|e| io(&path, e))?;
+    let json =
+        serde_json::to_string_pretty(&result.summary).map_err(|e| OutputError::other(&path, e))?;
+    write_file(&path, (json + "\n").as_bytes())?;
     let s = &result.samples;
     let n = names.len();
     let per = |f: fn(&Sample) -> &Vec<f64>, label: &str| -> Lines {
@@ -122,7 +164,8 @@ pub fn write_all(
     ];
     for (file, caption, groups) in figures {
         let path = dir.join(file);
-        plot(&path, &format!("{title}: {caption}"), &groups).map_err(|e| io(&path, e))?;
+        plot(&path, &format!("{title}: {caption}"), &groups)
+            .map_err(|e| OutputError::other(&path, e))?;
     }
     Ok(())
 }

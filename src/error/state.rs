@@ -1,8 +1,6 @@
-//! Typed errors of the checked entry points.
-//!
-//! Every error names what was wrong (which parameter or input, which joint, which inequality),
-//! so that a user can fix the call without reading the source. A call that fails leaves every
-//! piece of state it was handed exactly as it was.
+//! Errors of states, references and buffers handed to a checked entry point ([`StateError`],
+//! naming the [`Input`] and the joint), of parts made for different numbers of joints
+//! ([`DofMismatch`]), and the checks that produce them.
 
 use std::fmt;
 

@@ -1,0 +1,390 @@
+//! A scenario turned into the objects a simulation needs, each value checked and its key named
+//! in the error.
+
+use super::super::gains::default_gains;
+use super::super::robots::shipped_robot;
+use super::error::{InvalidValue, ScenarioError, invalid};
+use super::{ControllerSpec, ModeName, Scenario, TorqueLimitSpec};
+use crate::controller::UnitingController;
+use crate::desired::Trajectory;
+use crate::dynamics::TreeModel;
+use crate::error::Parameter;
+use crate::global::{GlobalRole, GlobalSpec};
+use crate::params::{GainSpec, PerJoint};
+use crate::sim::{
+    Controller, Mode, Payload, PdGravity, Plant, SimOptions, SlotineLi, Switched,
+    UnitingWithMonitors, check_periods, with_payload,
+};
+
+/// A scenario turned into the objects a simulation needs.
+pub struct Built {
+    /// The controller's model (no payload, no friction).
+    pub model: TreeModel,
+    /// The simulated robot.
+    pub plant: Plant<TreeModel>,
+    /// The controller (possibly switched).
+    pub controller: Box<dyn Controller>,
+    /// The desired trajectory.
+    pub trajectory: Trajectory,
+    /// The options.
+    pub options: SimOptions,
+}
+
+/// The per-joint values of `key`, each finite and ≥ 0 (> 0 if `positive`).
+fn expand(key: &str, p: &PerJoint, n: usize, positive: bool) -> Result<Vec<f64>, ScenarioError> {
+    let values = p
+        .values(n)
+        .map_err(|found| invalid(key, InvalidValue::WrongLength { expected: n, found }))?;
+    for (j, v) in values.iter().enumerate() {
+        if !v.is_finite() || *v < 0.0 || (positive && *v == 0.0) {
+            let condition = if positive {
+                "finite and > 0"
+            } else {
+                "finite and ≥ 0"
+            };
+            return Err(invalid(
+                key,
+                InvalidValue::OutOfRange {
+                    joint: Some(j),
+                    value: *v,
+                    condition,
+                },
+            ));
+        }
+    }
+    Ok(values)
+}
+
+fn param_key(prefix: &str, p: Parameter) -> String {
+    let symbol = p.symbol();
+    match symbol.split_once('.') {
+        // downstream_global.bound and upstream_global.bound live beside `gains`.
+        Some(_) => format!("{prefix}.{symbol}"),
+        None if matches!(p, Parameter::InitialSigma | Parameter::InitialRho) => {
+            format!("{prefix}.{symbol}")
+        }
+        None => format!("{prefix}.gains.{symbol}"),
+    }
+}
+
+impl Scenario {
+    /// The robot model of `[robot]`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `robot.name`/`robot.urdf`.
+    pub fn robot_model(&self) -> Result<TreeModel, ScenarioError> {
+        match (&self.robot.name, &self.robot.urdf) {
+            (Some(name), None) => {
+                shipped_robot(name).map_err(|e| invalid("robot.name", InvalidValue::Robot(e)))
+            }
+            (None, Some(urdf)) => {
+                let path = self.base_dir.join(urdf);
+                TreeModel::from_urdf_file(&path)
+                    .map_err(|error| invalid("robot.urdf", InvalidValue::Urdf { path, error }))
+            }
+            (Some(_), Some(_)) => Err(invalid(
+                "robot",
+                InvalidValue::Conflict("give either `name` or `urdf`, not both"),
+            )),
+            (None, None) => Err(invalid(
+                "robot",
+                InvalidValue::Conflict("missing `name` (a shipped robot) or `urdf`"),
+            )),
+        }
+    }
+
+    /// Builds the plant, the controller, the trajectory and the options.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the key of the first invalid value.
+    pub fn build(&self) -> Result<Built, ScenarioError> {
+        let model = self.robot_model()?;
+        let n = model.dof();
+        let mut plant_model = model.clone();
+        if let Some(p) = &self.plant.payload {
+            let payload = Payload {
+                joint: p.joint.clone(),
+                mass: p.mass,
+                offset: p.offset,
+            };
+            plant_model = with_payload(&model, &payload)
+                .map_err(|e| invalid("plant.payload", InvalidValue::Plant(e)))?;
+        }
+        let mut plant = Plant::new(plant_model);
+        if let Some(f) = &self.plant.friction {
+            plant = plant
+                .with_friction(expand("plant.friction", f, n, false)?)
+                .map_err(|e| invalid("plant.friction", InvalidValue::Plant(e)))?;
+        }
+        let limit = match &self.plant.torque_limit {
+            None => None,
+            Some(TorqueLimitSpec::Keyword(k)) if k == "urdf" => Some(
+                model
+                    .joints()
+                    .iter()
+                    .map(|j| {
+                        j.limits().effort.ok_or_else(|| {
+                            invalid(
+                                "plant.torque_limit",
+                                InvalidValue::MissingEffortLimit {
+                                    joint: j.name().to_owned(),
+                                },
+                            )
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+            Some(TorqueLimitSpec::Keyword(k)) => {
+                return Err(invalid(
+                    "plant.torque_limit",
+                    InvalidValue::UnknownKeyword {
+                        value: k.clone(),
+                        expected: "\"urdf\", a number or a list",
+                    },
+                ));
+            }
+            Some(TorqueLimitSpec::Values(v)) => Some(expand("plant.torque_limit", v, n, true)?),
+        };
+        let plant = plant
+            .with_torque_limit(limit)
+            .map_err(|e| invalid("plant.torque_limit", InvalidValue::Plant(e)))?;
+        let first = build_controller(&self.controller, &model, "controller")?;
+        let controller = match &self.switch {
+            None => first,
+            Some(sw) => {
+                if !(sw.at.is_finite() && sw.at >= 0.0 && sw.at <= self.simulation.duration) {
+                    return Err(invalid(
+                        "switch.at",
+                        InvalidValue::OutOfRange {
+                            joint: None,
+                            value: sw.at,
+                            condition: "in [0, simulation.duration]",
+                        },
+                    ));
+                }
+                let second = build_controller(&sw.controller, &model, "switch.controller")?;
+                Box::new(Switched::new(first, second, sw.at))
+            }
+        };
+        self.trajectory.validate(n).map_err(|e| {
+            invalid(
+                format!("trajectory.{}", e.key()),
+                InvalidValue::Trajectory(e),
+            )
+        })?;
+        let sim = &self.simulation;
+        let positive = |key: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(
+                    format!("simulation.{key}"),
+                    InvalidValue::OutOfRange {
+                        joint: None,
+                        value: x,
+                        condition: "finite and > 0",
+                    },
+                ))
+            }
+        };
+        positive("duration", sim.duration)?;
+        positive("rate", sim.rate)?;
+        check_periods(sim.duration, sim.rate)
+            .map_err(|e| invalid("simulation.duration", InvalidValue::Setup(e)))?;
+        positive("convergence_tolerance", sim.convergence_tolerance)?;
+        positive("lyapunov_tolerance", sim.lyapunov_tolerance)?;
+        for (key, value) in [
+            ("simulation.substeps", sim.substeps),
+            ("simulation.record_every", sim.record_every),
+        ] {
+            if value == 0 {
+                return Err(invalid(
+                    key,
+                    InvalidValue::OutOfRange {
+                        joint: None,
+                        value: 0.0,
+                        condition: "≥ 1",
+                    },
+                ));
+            }
+        }
+        let mode = match sim.mode {
+            ModeName::Sampled => Mode::Sampled {
+                substeps: sim.substeps,
+            },
+            ModeName::Continuous => {
+                positive("rtol", sim.rtol)?;
+                positive("atol", sim.atol)?;
+                Mode::Continuous {
+                    rtol: sim.rtol,
+                    atol: sim.atol,
+                }
+            }
+        };
+        for (key, v) in [
+            ("robot.initial_position", &self.robot.initial_position),
+            ("robot.initial_velocity", &self.robot.initial_velocity),
+        ] {
+            if let Some(v) = v {
+                expand_signed(key, v, n)?;
+            }
+        }
+        let options = SimOptions {
+            mode,
+            rate: sim.rate,
+            duration: sim.duration,
+            initial_position: self.robot.initial_position.clone(),
+            initial_velocity: self.robot.initial_velocity.clone(),
+            record_every: sim.record_every,
+            convergence_tolerance: sim.convergence_tolerance,
+            lyapunov_rel_tol: sim.lyapunov_tolerance,
+        };
+        Ok(Built {
+            model,
+            plant,
+            controller,
+            trajectory: self.trajectory.clone(),
+            options,
+        })
+    }
+}
+
+/// `v` has one finite value per joint, of either sign.
+fn expand_signed(key: &str, v: &[f64], n: usize) -> Result<(), ScenarioError> {
+    if v.len() != n {
+        return Err(invalid(
+            key,
+            InvalidValue::WrongLength {
+                expected: n,
+                found: v.len(),
+            },
+        ));
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(j) => Err(invalid(
+            key,
+            InvalidValue::OutOfRange {
+                joint: Some(j),
+                value: v[j],
+                condition: "finite",
+            },
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The default gains of [`default_gains`], or the given ones, validated; the error names the
+/// key under `prefix`.
+fn gains_of(
+    prefix: &str,
+    gains: &Option<GainSpec>,
+    model: &TreeModel,
+) -> Result<(GainSpec, GlobalSpec, GlobalSpec), ScenarioError> {
+    let (d, g1, g2) = default_gains(model).map_err(|e| invalid(prefix, InvalidValue::Param(e)))?;
+    Ok((gains.clone().unwrap_or(d), g1, g2))
+}
+
+/// Builds one controller of a scenario; errors name keys under `prefix`.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] naming the key.
+pub fn build_controller(
+    spec: &ControllerSpec,
+    model: &TreeModel,
+    prefix: &str,
+) -> Result<Box<dyn Controller>, ScenarioError> {
+    let n = model.dof();
+    let pkey = |p: Parameter| param_key(prefix, p);
+    Ok(match spec {
+        ControllerSpec::Ava {
+            gains,
+            downstream_global,
+            upstream_global,
+            sigma0,
+            rho0,
+        } => {
+            let (spec, dg1, dg2) = gains_of(prefix, gains, model)?;
+            let validated = spec
+                .validate(n)
+                .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            let g1 = downstream_global
+                .clone()
+                .unwrap_or(dg1)
+                .build(GlobalRole::Downstream, n)
+                .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            let g2 = upstream_global
+                .clone()
+                .unwrap_or(dg2)
+                .build(GlobalRole::Upstream, n)
+                .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            let mut c = UnitingController::new(model.clone(), &validated, g1, g2)
+                .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?;
+            if sigma0.is_some() || rho0.is_some() {
+                let s0 = match sigma0 {
+                    Some(s) => expand(&format!("{prefix}.sigma0"), s, n, false)?,
+                    None => c.sigma().to_vec(),
+                };
+                let r0 = match rho0 {
+                    Some(r) => expand(&format!("{prefix}.rho0"), r, n, false)?,
+                    None => c.rho().to_vec(),
+                };
+                c.set_state(&s0, &r0)
+                    .map_err(|e| invalid(format!("{prefix}.sigma0"), InvalidValue::Control(e)))?;
+            }
+            Box::new(UnitingWithMonitors::new("ava", c))
+        }
+        ControllerSpec::Local { gains } => {
+            let (spec, _, _) = gains_of(prefix, gains, model)?;
+            let validated = spec
+                .validate(n)
+                .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            Box::new(
+                SlotineLi::new(
+                    "local",
+                    model.clone(),
+                    validated.local_gain().to_vec(),
+                    validated.damping().to_vec(),
+                )
+                .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?,
+            )
+        }
+        ControllerSpec::SlotineLi { lambda, kd } => Box::new(
+            SlotineLi::new(
+                "slotine_li",
+                model.clone(),
+                expand(&format!("{prefix}.lambda"), lambda, n, true)?,
+                expand(&format!("{prefix}.kd"), kd, n, true)?,
+            )
+            .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?,
+        ),
+        ControllerSpec::Pd { kp, kd } => Box::new(
+            PdGravity::new(
+                "pd",
+                model.clone(),
+                expand(&format!("{prefix}.kp"), kp, n, false)?,
+                expand(&format!("{prefix}.kd"), kd, n, false)?,
+                None,
+            )
+            .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?,
+        ),
+        ControllerSpec::SaturatedPd {
+            kp,
+            kd,
+            stiffness_limit,
+        } => Box::new(
+            PdGravity::new(
+                "saturated_pd",
+                model.clone(),
+                expand(&format!("{prefix}.kp"), kp, n, false)?,
+                expand(&format!("{prefix}.kd"), kd, n, false)?,
+                Some(expand(
+                    &format!("{prefix}.stiffness_limit"),
+                    stiffness_limit,
+                    n,
+                    true,
+                )?),
+            )
+            .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?,
+        ),
+    })
+}
