@@ -1,7 +1,8 @@
 //! The downstream subsystem z₂ = (ξ̃, σ) of the cascade (12b), equations (10c)–(10d), driven
 //! by the sliding variable s of the upstream subsystem.
 
-use super::{SlidingVariable, blend};
+use super::blend::blend;
+use super::sliding::SlidingVariable;
 use crate::error::{DofMismatch, Input, StateError, check_dof, check_length, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;

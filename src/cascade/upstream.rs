@@ -1,6 +1,8 @@
 //! The upstream subsystem z₁ = (s, ρ) of the cascade (12a), equations (10a)–(10b).
 
-use super::{CascadeError, SlidingVariable, blend};
+use super::blend::blend;
+use super::error::CascadeError;
+use super::sliding::SlidingVariable;
 use crate::error::{
     DofMismatch, Input, check_dof, check_length, check_square_matrix, check_vector,
 };

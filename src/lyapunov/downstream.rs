@@ -1,6 +1,6 @@
 //! Lemma 1's bounds on the downstream (ξ̃, σ) along a trajectory, driven by the s it sees.
 
-use super::MonitorReport;
+use super::report::MonitorReport;
 use crate::controller::ControlOutput;
 use crate::error::{Input, StateError, check_length, check_time_step, check_vector};
 use crate::window::AdaptiveWindow;

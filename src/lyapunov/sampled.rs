@@ -7,7 +7,7 @@
 //! the law's (saturation). On the nominal model the only gaps are the integrator's error and the
 //! zero-order hold, which the tolerance covers (see [`SampledDecrease::check`]).
 
-use super::MonitorReport;
+use super::report::MonitorReport;
 use crate::error::{Input, StateError, check_length, check_time_step, check_vector};
 
 /// Below this U (J) increments are rounding: the absolute floor of the decrease check.

@@ -1,7 +1,7 @@
 //! Lemma 4's inequality (17) at one instant, U̇ = sᵀ v ≤ −sᵀ E_ρ H1 s, on the controller's
 //! output, and the constant c of (18).
 
-use super::MonitorReport;
+use super::report::MonitorReport;
 use super::storage::quadratic_form;
 use crate::controller::{ControlOutput, UnitingController};
 use crate::error::{Input, StateError, check_square_matrix, check_vector};

@@ -4,7 +4,7 @@
 //! (a decoupled or coupled set of masses), and the plant of the `constant_inertia` reference
 //! vectors.
 
-use super::RobotModel;
+use super::robot_model::RobotModel;
 use nalgebra::DMatrix;
 use std::fmt;
 
@@ -227,7 +227,7 @@ mod tests {
         let mut fused = [0.0; 2];
         m.passivity_torque(&mut (), &q, &v, &vr, &ar, &mut fused)
             .unwrap();
-        let reference = crate::model::MatrixPath(m.clone());
+        let reference = crate::model::matrix_path::MatrixPath(m.clone());
         let mut matrix = [0.0; 2];
         reference
             .passivity_torque(&mut reference.workspace(), &q, &v, &vr, &ar, &mut matrix)

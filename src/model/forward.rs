@@ -1,6 +1,6 @@
 //! Forward dynamics: what a model needs for a simulation to run it as a plant.
 
-use super::RobotModel;
+use super::robot_model::RobotModel;
 
 /// A model whose forward dynamics can be simulated: the acceleration `a` with
 /// M(q) a + C(q, v) v + g(q) = τ.

@@ -1,7 +1,8 @@
 //! The passivity torque M a_r + C v_r + g formed from the three matrices: O(n²) after their
 //! cost, the reference that a fused O(n) recursion must equal to rounding.
 
-use super::{ForwardDynamics, RobotModel};
+use super::forward::ForwardDynamics;
+use super::robot_model::RobotModel;
 use crate::error::{Input, StateError, check_length};
 use nalgebra::DMatrix;
 

@@ -1,5 +1,6 @@
 //! Why a simulation could not start ([`SetupError`]) or did not finish ([`SimError`]).
 
+use super::options::MAX_PERIODS;
 use crate::controller::ControlError;
 use crate::desired::TrajectoryError;
 use crate::error::{DofMismatch, StateError};
@@ -23,7 +24,7 @@ pub enum SetupError {
         condition: &'static str,
     },
     /// The duration is not a whole number of control periods from 1 to
-    /// [`MAX_PERIODS`](super::MAX_PERIODS) (a fraction would silently change the simulated
+    /// [`MAX_PERIODS`] (a fraction would silently change the simulated
     /// time).
     Periods {
         /// Duration (s).
@@ -55,7 +56,7 @@ impl fmt::Display for SetupError {
                 f,
                 "{duration} s at {rate} Hz is {periods} control periods: it must be a whole \
                  number from 1 to {:e}",
-                super::MAX_PERIODS
+                MAX_PERIODS
             ),
             SetupError::InitialState(e) => write!(f, "initial state: {e}"),
         }

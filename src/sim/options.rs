@@ -52,3 +52,6 @@ impl Default for SimOptions {
         }
     }
 }
+
+/// The most control periods one run may have (the record grows with them).
+pub const MAX_PERIODS: f64 = 1e8;

@@ -15,7 +15,7 @@
 
 use super::controllers::Controller;
 use super::error::{SetupError, SimError};
-use super::options::{Mode, SimOptions};
+use super::options::{MAX_PERIODS, Mode, SimOptions};
 use super::plant::Plant;
 use super::record::{Recorder, SimResult};
 use super::rk4::Rk4;
@@ -87,9 +87,6 @@ pub fn simulate<P: ForwardDynamics>(
         }
     }
 }
-
-/// The most control periods one run may have (the record grows with them).
-pub const MAX_PERIODS: f64 = 1e8;
 
 /// Checks that `duration` is a whole number of control periods at `rate`, between 1 and
 /// [`MAX_PERIODS`] (a fraction would silently change the simulated time).

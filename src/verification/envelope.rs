@@ -428,12 +428,12 @@ mod tests {
             let beta = sector_floor(&tanh, 0, r);
             for k in 0..=100 {
                 let x = r * k as f64 / 100.0;
-                let v: f64 = crate::GlobalController::value(&tanh, 0, x);
+                let v: f64 = crate::global::GlobalController::value(&tanh, 0, x);
                 assert!(v.abs() >= beta * x * (1.0 - 1e-12), "r {r} x {x}");
             }
             // And it is attained at |x| = r (the largest such β).
             if r > 0.0 {
-                let v: f64 = crate::GlobalController::value(&tanh, 0, r);
+                let v: f64 = crate::global::GlobalController::value(&tanh, 0, r);
                 assert!((v.abs() - beta * r).abs() <= 1e-12 * v.abs().max(1e-300));
             }
         }

@@ -1,10 +1,10 @@
 //! A scenario turned into the objects a simulation needs, each value checked and its key named
 //! in the error.
 
-use super::super::gains::default_gains;
-use super::super::robots::shipped_robot;
 use super::error::{InvalidValue, ScenarioError, invalid};
-use super::{ControllerSpec, ModeName, Scenario, TorqueLimitSpec};
+use super::schema::{ControllerSpec, ModeName, Scenario, TorqueLimitSpec};
+use crate::app::gains::default_gains;
+use crate::app::robots::shipped_robot;
 use crate::controller::UnitingController;
 use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;

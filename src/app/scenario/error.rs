@@ -1,8 +1,8 @@
 //! Why a scenario could not be read, built or run: [`ScenarioError`], and for an invalid value
 //! the key and the typed reason ([`InvalidValue`]), wrapping the library's own errors.
 
-use super::super::output::OutputError;
-use super::super::robots::RobotError;
+use crate::app::output::OutputError;
+use crate::app::robots::RobotError;
 use crate::controller::ControlError;
 use crate::desired::TrajectoryError;
 use crate::dynamics::UrdfError;

@@ -1,6 +1,6 @@
 //! PD with gravity compensation, optionally with the stiffness torque saturated per joint.
 
-use super::Controller;
+use super::interface::Controller;
 use super::slotine_li::check_inputs;
 use crate::controller::ControlError;
 use crate::desired::Desired;

@@ -1,6 +1,6 @@
 //! Slotine–Li, the uniting controller's local action alone.
 
-use super::{Controller, LyapunovSample, Telemetry};
+use super::interface::{Controller, LyapunovSample, Telemetry};
 use crate::controller::{ControlError, ControlOutput};
 use crate::desired::Desired;
 use crate::error::{DofMismatch, Input, check_vector};

@@ -1,6 +1,6 @@
 //! A switch from one controller to another at a given time.
 
-use super::{Controller, LyapunovSample, Telemetry};
+use super::interface::{Controller, LyapunovSample, Telemetry};
 use crate::controller::ControlError;
 use crate::desired::Desired;
 

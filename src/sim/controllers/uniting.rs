@@ -1,6 +1,6 @@
 //! The uniting controller of Theorem 2 in a simulation, with its Lyapunov monitors.
 
-use super::{Controller, LyapunovSample, Telemetry};
+use super::interface::{Controller, LyapunovSample, Telemetry};
 use crate::controller::{ControlError, ControlOutput, UnitingController};
 use crate::desired::Desired;
 use crate::error::{Input, check_length};
