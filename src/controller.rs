@@ -84,7 +84,7 @@ pub enum ControlError {
     NonFiniteOutput {
         /// Which quantity.
         quantity: Input,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
     },
 }

@@ -47,7 +47,7 @@ pub enum TrajectoryError {
         key: &'static str,
         /// The joint, for a list.
         joint: Option<usize>,
-        /// The value.
+        /// The value given.
         value: f64,
     },
     /// The duration of a minimum-jerk motion is not > 0.

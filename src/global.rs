@@ -38,8 +38,8 @@ pub trait GlobalController {
 
 /// Smooth saturation v(x) = −b·tanh(k·x/b) per joint, b > 0 its bound and k > 0 its slope at 0.
 ///
-/// The formula of Section IV-A carries a stray factor τ; this is the convention of DESIGN.md
-/// (errata entry `E2`). |v| < b, x·v(x) ≤ 0, v'(x) = −k·(1 − tanh²(k·x/b)) ∈ [−k, 0).
+/// The formula of Section IV-A carries a stray factor τ; this is the crate's convention
+/// (erratum `E2.tanh-saturation`, `proofs/errata.md`). |v| < b, x·v(x) ≤ 0, v'(x) = −k·(1 − tanh²(k·x/b)) ∈ [−k, 0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TanhSaturation {
     bound: Vec<f64>,
@@ -313,7 +313,7 @@ impl GlobalController for Global {
 /// non-finite value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SectorViolation {
-    /// The joint.
+    /// The joint: its index in the coordinates q.
     pub joint: usize,
     /// The argument.
     pub x: f64,
@@ -356,7 +356,7 @@ pub fn check_sector_condition<G: GlobalController>(
 /// The slope reported by `controller` differs from the exact derivative of its value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlopeMismatch {
-    /// The joint.
+    /// The joint: its index in the coordinates q.
     pub joint: usize,
     /// The argument.
     pub x: f64,

@@ -7,7 +7,7 @@
 //! ```
 //!
 //! GAS for k1 > 0, k2 > k3 > 0 (obligation `T1.gas`; the proof is in `proofs/theorem-1.md`).
-//! As DESIGN.md says, this reference system is the downstream subsystem of the cascade with one
+//! This reference system is the downstream subsystem of the cascade with one
 //! joint, s ≡ 0 and no global controller, so it shares every line of its vector field with the
 //! uniting controller.
 
@@ -19,6 +19,15 @@ use crate::window::{AdaptiveWindow, WindowRole};
 use differential_equations::prelude::*;
 use std::fmt;
 
+/// A solved run of (1)–(3): the old name of [`Solution`] (a desired trajectory is
+/// [`crate::desired::Trajectory`]).
+#[deprecated(note = "renamed `Solution`: `Trajectory` is the desired trajectory's name")]
+pub type Trajectory = Solution;
+
+/// The summary of a [`Solution`]: the old name of [`SolutionSummary`].
+#[deprecated(note = "renamed `SolutionSummary`")]
+pub type TrajectorySummary = SolutionSummary;
+
 /// The closed loop (1)–(3) of Theorem 1.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalarAva {
@@ -27,7 +36,7 @@ pub struct ScalarAva {
 
 /// A sampled solution of (1)–(3).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Trajectory {
+pub struct Solution {
     /// Times.
     pub t: Vec<f64>,
     /// ξ(t).
@@ -36,9 +45,9 @@ pub struct Trajectory {
     pub sigma: Vec<f64>,
 }
 
-/// What a trajectory shows about the claims of Theorem 1 and Section II.
+/// What a solution shows about the claims of Theorem 1 and Section II.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrajectorySummary {
+pub struct SolutionSummary {
     /// ξ(0).
     pub xi0: f64,
     /// σ(0).
@@ -158,7 +167,7 @@ impl ScalarAva {
         horizon: f64,
         output_dt: f64,
         tol: f64,
-    ) -> Result<Trajectory, IntegrationError> {
+    ) -> Result<Solution, IntegrationError> {
         let positive = |input, value: f64| {
             if value.is_finite() && value > 0.0 {
                 Ok(())
@@ -185,7 +194,7 @@ impl ScalarAva {
             .even(output_dt)
             .solve()
             .map_err(|e| IntegrationError::Solver(format!("{e:?}")))?;
-        let mut trajectory = Trajectory {
+        let mut trajectory = Solution {
             xi: solution.y.iter().map(|y| y[0]).collect(),
             sigma: solution.y.iter().map(|y| y[1]).collect(),
             t: solution.t,
@@ -201,7 +210,7 @@ impl ScalarAva {
     }
 
     /// The summary of a trajectory of this system, with settling tolerance `tolerance` on |ξ|.
-    pub fn summarize(&self, trajectory: &Trajectory, tolerance: f64) -> TrajectorySummary {
+    pub fn summarize(&self, trajectory: &Solution, tolerance: f64) -> SolutionSummary {
         let (t, xi, sigma) = (&trajectory.t, &trajectory.xi, &trajectory.sigma);
         // The first of equal maxima: a constant σ peaks at t = 0.
         let (peak_index, sigma_peak) =
@@ -223,7 +232,7 @@ impl ScalarAva {
             .zip(sigma)
             .map(|(&x, &s)| self.gain() * self.window().value(x, s))
             .fold(f64::INFINITY, f64::min);
-        TrajectorySummary {
+        SolutionSummary {
             xi0: xi.first().copied().unwrap_or(0.0),
             sigma0: sigma.first().copied().unwrap_or(0.0),
             sigma_peak,
@@ -259,7 +268,7 @@ mod tests {
     fn summary_of_a_hand_made_trajectory() {
         let ava = ScalarAva::new(2.0, 3.0, 1.0, 0.5).unwrap();
         assert_eq!(ava.gain(), 2.0);
-        let trajectory = Trajectory {
+        let trajectory = Solution {
             t: vec![0.0, 1.0, 2.0, 3.0, 4.0],
             xi: vec![1.0, -0.6, 0.1, 0.05, 0.01],
             sigma: vec![0.2, 0.4, 0.4, 0.3, 0.1],

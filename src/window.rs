@@ -1,7 +1,7 @@
 //! The adaptive Gaussian window of AVA, one type for both subsystems.
 //!
 //! For an error x (ξ̃ downstream, s upstream) and the window state w (σ or ρ) with base width
-//! w̄ (σ̄ or ρ̄), equations (3) and (5) (with ρ̄ squared, DESIGN.md) define
+//! w̄ (σ̄ or ρ̄), equations (3) and (5) (with ρ̄ squared: erratum E1, `proofs/errata.md`) define
 //!
 //! ```text
 //! V(x, w) = x² / (2 (w̄² + w²)),    E(x, w) = exp(−V) ∈ (0, 1],

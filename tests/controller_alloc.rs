@@ -6,38 +6,12 @@ mod common;
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::{ConstantInertia, Desired, RobotModel, UnitingController};
 use nalgebra::DMatrix;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
-struct Counting;
+use counting_alloc::allocations_in;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
-
+/// The allocations of 1000 steps and evaluations (and one refused step) after a warm-up.
 fn run_steps<R: RobotModel>(model: R) -> usize {
     let n = model.dof();
     let g1 = GlobalSpec::Tanh {
@@ -58,7 +32,7 @@ fn run_steps<R: RobotModel>(model: R) -> usize {
     // Warm up once (nothing is lazily allocated, but make the count independent of it).
     ctrl.step(&q, &v, Desired::new(&qd, &vd, &ad), 1e-3)
         .unwrap();
-    allocations_in(|| {
+    let (calls, _bytes) = allocations_in(|| {
         for _ in 0..1000 {
             ctrl.step(&q, &v, Desired::new(&qd, &vd, &ad), 1e-3)
                 .unwrap();
@@ -69,10 +43,11 @@ fn run_steps<R: RobotModel>(model: R) -> usize {
             ctrl.step(&q, &v, Desired::new(&qd, &vd, &ad), -1.0)
                 .is_err()
         );
-    })
+    });
+    calls
 }
 
-/// `C.no-alloc` on the constant-inertia model, on the trait's default matrix path, and on a
+/// `C.no-alloc` on the constant-inertia model, on the matrix path of the same model, and on a
 /// URDF arm (panda, 9 dof, a tree) with the fused O(n) passivity torque.
 #[test]
 fn control_step_allocates_nothing() {
@@ -82,7 +57,7 @@ fn control_step_allocates_nothing() {
     assert_eq!(
         run_steps(ava_control::model::MatrixPath(model)),
         0,
-        "default matrix path allocated"
+        "matrix path allocated"
     );
     let panda =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference/panda.urdf");
@@ -90,11 +65,11 @@ fn control_step_allocates_nothing() {
     assert_eq!(run_steps(panda), 0, "tree model path allocated");
 }
 
-/// The counter works: an allocation is seen.
+/// The counter works: an allocation is seen, exactly once for one vector.
 #[test]
 fn counter_sees_allocations() {
-    let n = allocations_in(|| {
+    let (n, bytes) = allocations_in(|| {
         std::hint::black_box(vec![1u8; 16]);
     });
-    assert_eq!(n, 1);
+    assert_eq!((n, bytes), (1, 16));
 }

@@ -1,51 +1,14 @@
 //! No dynamics call allocates: a counting global allocator records the allocations made by
 //! each algorithm on the Panda model (9 joints, a tree) after one warm-up call.
-//!
-//! The counters are per thread: the test harness's own threads allocate while we count (a
-//! global counter made this test flaky), and only this thread's allocations are the calls'.
+//! The counter is `tests/common/counting_alloc.rs` (per thread).
 
 use ava_control::dynamics::{TreeModel, algorithms};
 use ava_control::model::RobotModel;
 use nalgebra::DMatrix;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
-struct Counting;
-
-thread_local! {
-    static CALLS: Cell<usize> = const { Cell::new(0) };
-    static BYTES: Cell<usize> = const { Cell::new(0) };
-}
-
-fn record(bytes: usize) {
-    CALLS.with(|c| c.set(c.get() + 1));
-    BYTES.with(|b| b.set(b.get() + bytes));
-}
-
-fn counts() -> (usize, usize) {
-    (CALLS.with(Cell::get), BYTES.with(Cell::get))
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        record(layout.size());
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        record(layout.size());
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        record(new_size);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use counting_alloc::counts;
 
 /// Calls `f` once to warm up, then counts the allocations of ten more calls.
 fn allocations(mut f: impl FnMut()) -> (usize, usize) {

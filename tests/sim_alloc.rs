@@ -4,31 +4,10 @@
 
 use ava_control::app::shipped_robot;
 use ava_control::sim::{Payload, Plant, Rk4, with_payload};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
-struct Counting;
-
-thread_local! {
-    static CALLS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn calls() -> usize {
-    CALLS.with(Cell::get)
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = CALLS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use counting_alloc::{allocations_in, assert_counter_works};
 
 #[test]
 fn rk4_step_and_saturation_allocate_nothing() {
@@ -48,26 +27,23 @@ fn rk4_step_and_saturation_allocate_nothing() {
     let mut v = vec![0.1; 6];
     let cmd = vec![10.0, -200.0, 5.0, 1.0, 40.0, 0.0];
     let mut applied = vec![0.0; 6];
-    let before = calls();
     let mut clipped = [false; 6];
     let mut ever = [false; 6];
-    for _ in 0..100 {
-        plant.saturate(&cmd, &mut applied, &mut clipped);
-        for (e, c) in ever.iter_mut().zip(&clipped) {
-            *e |= *c;
+    let (calls, _) = allocations_in(|| {
+        for _ in 0..100 {
+            plant.saturate(&cmd, &mut applied, &mut clipped);
+            for (e, c) in ever.iter_mut().zip(&clipped) {
+                *e |= *c;
+            }
+            rk4.step(&plant, &mut q, &mut v, &applied, 1e-3);
         }
-        rk4.step(&plant, &mut q, &mut v, &applied, 1e-3);
-    }
-    let after = calls();
-    assert_eq!(after - before, 0, "allocations in 100 steps");
+    });
+    assert_eq!(calls, 0, "allocations in 100 steps");
     assert_eq!(
         ever,
         [false, true, false, false, true, false],
         "joints 1 and 4 saturate"
     );
     assert!(q.iter().all(|x| x.is_finite()));
-    // The counter works.
-    let before = calls();
-    std::hint::black_box(vec![0u8; 16]);
-    assert!(calls() > before);
+    assert_counter_works();
 }

@@ -18,26 +18,26 @@ pub enum ModelError {
     },
     /// The parent is not a body added before this joint.
     InvalidParent {
-        /// The joint.
+        /// The joint's name.
         joint: String,
         /// The parent index given.
         parent: usize,
     },
     /// The axis is zero (cannot be normalized).
     ZeroAxis {
-        /// The joint.
+        /// The joint's name.
         joint: String,
     },
     /// A number is NaN or infinite.
     NonFinite {
-        /// The joint.
+        /// The joint's name.
         joint: String,
         /// Which quantity (`"axis"`, `"placement"`, `"mass"`, `"inertia"`, `"gravity"`, ...).
         what: &'static str,
     },
     /// The placement's rotation is not orthonormal with determinant 1 (to 1e-9).
     NotARotation {
-        /// The joint.
+        /// The joint's name.
         joint: String,
     },
     /// The body's mass is negative.
@@ -59,7 +59,7 @@ pub enum ModelError {
     /// singular and the hypothesis `M.spd` fails (a moving joint whose subtree is massless, or a
     /// revolute joint whose subtree's inertia about its axis vanishes).
     NoInertia {
-        /// The joint.
+        /// The joint's name.
         joint: String,
     },
     /// M(0) is not positive definite although every joint moves some inertia: the joints'

@@ -31,7 +31,7 @@ use std::path::Path;
 pub enum UrdfError {
     /// The file could not be read.
     Io {
-        /// The path.
+        /// The file.
         path: String,
         /// The system's message.
         message: String,
@@ -43,14 +43,14 @@ pub enum UrdfError {
     },
     /// A `floating`, `planar` or `spherical` joint.
     UnsupportedJoint {
-        /// The joint.
+        /// The joint's name.
         joint: String,
         /// Its URDF type.
         kind: String,
     },
     /// A joint's parent or child link does not exist.
     MissingLink {
-        /// The joint.
+        /// The joint's name.
         joint: String,
         /// The missing link's name.
         link: String,
@@ -76,17 +76,17 @@ pub enum UrdfError {
     },
     /// Two links have the same name.
     DuplicateLink {
-        /// The name.
+        /// The repeated link name.
         link: String,
     },
     /// Two joints have the same name.
     DuplicateJoint {
-        /// The name.
+        /// The repeated joint name.
         joint: String,
     },
     /// A moving joint has a zero axis.
     ZeroAxis {
-        /// The joint.
+        /// The joint's name.
         joint: String,
     },
     /// A link has a negative mass.

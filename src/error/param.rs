@@ -101,27 +101,27 @@ pub enum ParamError {
     NotFinite {
         /// The parameter.
         parameter: Parameter,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
-        /// The value.
+        /// The value given.
         value: f64,
     },
     /// The hypothesis `parameter > 0` fails.
     NotPositive {
         /// The parameter.
         parameter: Parameter,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
-        /// The value.
+        /// The value given.
         value: f64,
     },
     /// The hypothesis `parameter ≥ 0` fails (initial window states).
     Negative {
         /// The parameter.
         parameter: Parameter,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
-        /// The value.
+        /// The value given.
         value: f64,
     },
     /// The hypothesis `larger > smaller` fails (K2 > K3 or H2 > H3).
@@ -130,7 +130,7 @@ pub enum ParamError {
         larger: Parameter,
         /// The parameter that must be the smaller (K3 or H3).
         smaller: Parameter,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
         /// Value of `larger`.
         larger_value: f64,

@@ -106,6 +106,25 @@ pub enum StateError {
     },
 }
 
+impl StateError {
+    /// The input the error is about.
+    pub fn input(&self) -> Input {
+        match self {
+            StateError::WrongLength { input, .. }
+            | StateError::NonFinite { input, .. }
+            | StateError::OutOfDomain { input, .. } => *input,
+        }
+    }
+
+    /// The joint the error is about, if it is about one entry.
+    pub fn joint(&self) -> Option<usize> {
+        match self {
+            StateError::NonFinite { joint, .. } => Some(*joint),
+            StateError::WrongLength { .. } | StateError::OutOfDomain { .. } => None,
+        }
+    }
+}
+
 impl fmt::Display for StateError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -280,6 +299,7 @@ mod tests {
             }
         ));
         assert!(err.to_string().contains("v at joint 1"));
+        assert_eq!((err.input(), err.joint()), (Input::Velocity, Some(1)));
         let err = check_vector(Input::Position, &[0.0], 2).unwrap_err();
         assert_eq!(
             err,

@@ -1,6 +1,5 @@
 //! Why a simulation could not start ([`SetupError`]) or did not finish ([`SimError`]).
 
-use super::options::MAX_PERIODS;
 use crate::controller::ControlError;
 use crate::desired::TrajectoryError;
 use crate::error::{DofMismatch, StateError};
@@ -23,9 +22,8 @@ pub enum SetupError {
         /// What it must satisfy.
         condition: &'static str,
     },
-    /// The duration is not a whole number of control periods from 1 to
-    /// [`MAX_PERIODS`] (a fraction would silently change the simulated
-    /// time).
+    /// The duration is not a whole number of control periods from 1 to `max_periods` (a
+    /// fraction would silently change the simulated time).
     Periods {
         /// Duration (s).
         duration: f64,
@@ -33,6 +31,8 @@ pub enum SetupError {
         rate: f64,
         /// duration × rate.
         periods: f64,
+        /// The most periods a run may have ([`MAX_PERIODS`](super::MAX_PERIODS)).
+        max_periods: f64,
     },
     /// The initial position or velocity is unusable (`Input::Position` or `Input::Velocity`).
     InitialState(StateError),
@@ -52,11 +52,11 @@ impl fmt::Display for SetupError {
                 duration,
                 rate,
                 periods,
+                max_periods,
             } => write!(
                 f,
                 "{duration} s at {rate} Hz is {periods} control periods: it must be a whole \
-                 number from 1 to {:e}",
-                MAX_PERIODS
+                 number from 1 to {max_periods:e}"
             ),
             SetupError::InitialState(e) => write!(f, "initial state: {e}"),
         }
@@ -81,14 +81,14 @@ pub enum SimError {
     Setup(SetupError),
     /// The controller refused a call (time of the sample).
     Control {
-        /// Time (s).
+        /// The time of the sample (s).
         t: f64,
-        /// The error.
+        /// The controller's error.
         error: ControlError,
     },
     /// The plant's state became non-finite (time).
     Diverged {
-        /// Time (s).
+        /// The time of the sample (s).
         t: f64,
     },
     /// The ODE solver of the continuous mode gave up (its message).

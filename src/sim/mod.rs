@@ -31,11 +31,11 @@ pub use controllers::{
     Controller, LyapunovSample, PdGravity, SlotineLi, Switched, Telemetry, UnitingWithMonitors,
 };
 pub use error::{SetupError, SimError};
-pub use options::{MAX_PERIODS, Mode, SimOptions};
+pub use options::{MAX_PERIODS, Mode, SimOptions, check_periods};
 pub use plant::{Payload, Plant, PlantError, with_payload};
 pub use record::{LyapunovSummary, Sample, SimResult, Summary};
 pub use rk4::Rk4;
-pub use run::{check_periods, simulate};
+pub use run::simulate;
 
 /// The desired trajectory: moved to [`crate::desired::Trajectory`].
 #[deprecated(note = "moved to `ava_control::desired::Trajectory`")]

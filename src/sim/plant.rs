@@ -53,9 +53,9 @@ pub enum PlantError {
     OutOfRange {
         /// What the list is.
         what: &'static str,
-        /// The joint.
+        /// The joint: its index in the coordinates q.
         joint: usize,
-        /// The value.
+        /// The value given.
         value: f64,
         /// What it must satisfy.
         condition: &'static str,

@@ -9,7 +9,7 @@ use serde::Serialize;
 /// One recorded sample (per-joint vectors; NaN where the controller has no such quantity).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {
-    /// Time (s).
+    /// The time of the sample (s).
     pub t: f64,
     /// q.
     pub q: Vec<f64>,

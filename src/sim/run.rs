@@ -15,12 +15,12 @@
 
 use super::controllers::Controller;
 use super::error::{SetupError, SimError};
-use super::options::{MAX_PERIODS, Mode, SimOptions};
+use super::options::{Mode, SimOptions};
 use super::plant::Plant;
 use super::record::{Recorder, SimResult};
 use super::rk4::Rk4;
 use crate::desired::{Desired, Trajectory};
-use crate::error::{DofMismatch, Input, check_vector};
+use crate::error::DofMismatch;
 use crate::model::ForwardDynamics;
 use differential_equations::prelude::*;
 use std::cell::RefCell;
@@ -40,20 +40,7 @@ fn check_setup<P: ForwardDynamics>(
         }));
     }
     trajectory.validate(n).map_err(SetupError::Trajectory)?;
-    let positive = |option: &'static str, value: f64| {
-        if value.is_finite() && value > 0.0 {
-            Ok(())
-        } else {
-            Err(SetupError::Option {
-                option,
-                value,
-                condition: "> 0 and finite",
-            })
-        }
-    };
-    positive("rate", options.rate)?;
-    positive("duration", options.duration)?;
-    check_periods(options.duration, options.rate)?;
+    options.check(n)?;
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     trajectory.sample(0.0, &mut qd, &mut vd, &mut ad);
     let q0 = options.initial_position.clone().unwrap_or(qd);
@@ -61,8 +48,6 @@ fn check_setup<P: ForwardDynamics>(
         .initial_velocity
         .clone()
         .unwrap_or_else(|| vec![0.0; n]);
-    check_vector(Input::Position, &q0, n).map_err(SetupError::InitialState)?;
-    check_vector(Input::Velocity, &v0, n).map_err(SetupError::InitialState)?;
     Ok((q0, v0))
 }
 
@@ -88,29 +73,6 @@ pub fn simulate<P: ForwardDynamics>(
     }
 }
 
-/// Checks that `duration` is a whole number of control periods at `rate`, between 1 and
-/// [`MAX_PERIODS`] (a fraction would silently change the simulated time).
-///
-/// # Errors
-/// [`SetupError::Periods`].
-pub fn check_periods(duration: f64, rate: f64) -> Result<(), SetupError> {
-    let periods = duration * rate;
-    let whole = (periods - periods.round()).abs() <= 1e-9 * periods.max(1.0);
-    if (1.0 - 1e-9..=MAX_PERIODS).contains(&periods) && whole {
-        Ok(())
-    } else {
-        Err(SetupError::Periods {
-            duration,
-            rate,
-            periods,
-        })
-    }
-}
-
-fn steps(options: &SimOptions) -> usize {
-    (options.duration * options.rate).round() as usize
-}
-
 fn simulate_sampled<P: ForwardDynamics>(
     plant: &Plant<P>,
     controller: &mut dyn Controller,
@@ -127,7 +89,7 @@ fn simulate_sampled<P: ForwardDynamics>(
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut cmd, mut applied) = (vec![0.0; n], vec![0.0; n]);
     let mut clipped = vec![false; n];
-    let total = steps(options);
+    let total = options.periods();
     for k in 0..=total {
         let t = k as f64 * dt;
         trajectory.sample(t, &mut qd, &mut vd, &mut ad);
@@ -229,7 +191,7 @@ fn simulate_continuous<P: ForwardDynamics>(
     controller.state(&mut x0);
     y0.extend(&x0);
     let dt = 1.0 / options.rate;
-    let tf = steps(options) as f64 * dt;
+    let tf = options.periods() as f64 * dt;
     let z = || vec![0.0; n];
     let sys = ContinuousLoop {
         plant,

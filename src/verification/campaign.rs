@@ -64,6 +64,49 @@ impl Family {
     }
 }
 
+/// Why a [`Family`] cannot be sampled.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FamilyError {
+    /// The joint range is empty or starts at 0.
+    Joints {
+        /// Fewest joints asked for.
+        dof_min: usize,
+        /// Most joints asked for.
+        dof_max: usize,
+    },
+    /// The largest condition number is not finite or below 1.
+    Condition {
+        /// The value given.
+        max_condition: f64,
+    },
+    /// [`Family::Robot`] without its loaded model.
+    RobotNotLoaded,
+}
+
+impl std::fmt::Display for FamilyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FamilyError::Joints { dof_min, dof_max } => {
+                write!(f, "joints {dof_min}..={dof_max}: need 1 <= min <= max")
+            }
+            FamilyError::Condition { max_condition } => {
+                write!(f, "max condition {max_condition} must be finite and >= 1")
+            }
+            FamilyError::RobotNotLoaded => write!(f, "the family's robot is not loaded"),
+        }
+    }
+}
+
+impl std::error::Error for FamilyError {}
+
+fn check_joints(dof_min: usize, dof_max: usize) -> Result<(), FamilyError> {
+    if dof_min == 0 || dof_min > dof_max {
+        Err(FamilyError::Joints { dof_min, dof_max })
+    } else {
+        Ok(())
+    }
+}
+
 /// A family with its robot loaded (for [`Family::Robot`]).
 #[derive(Clone, Debug)]
 pub struct Sampler {
@@ -76,35 +119,25 @@ impl Sampler {
     /// URDF and reports its errors).
     ///
     /// # Errors
-    /// A message if the family's ranges are empty or its robot is missing.
-    pub fn new(family: Family, robot: Option<TreeModel>) -> Result<Self, String> {
+    /// [`FamilyError`] if the family's ranges are empty or its robot is missing.
+    pub fn new(family: Family, robot: Option<TreeModel>) -> Result<Self, FamilyError> {
         match &family {
             Family::Constant {
                 dof_min,
                 dof_max,
                 max_condition,
             } => {
-                if *dof_min == 0 || dof_min > dof_max {
-                    return Err(format!(
-                        "joints {dof_min}..={dof_max}: need 1 <= min <= max"
-                    ));
-                }
+                check_joints(*dof_min, *dof_max)?;
                 if !(max_condition.is_finite() && *max_condition >= 1.0) {
-                    return Err(format!(
-                        "max condition {max_condition} must be finite and >= 1"
-                    ));
+                    return Err(FamilyError::Condition {
+                        max_condition: *max_condition,
+                    });
                 }
             }
-            Family::Trees { dof_min, dof_max } => {
-                if *dof_min == 0 || dof_min > dof_max {
-                    return Err(format!(
-                        "joints {dof_min}..={dof_max}: need 1 <= min <= max"
-                    ));
-                }
-            }
-            Family::Robot { source } => {
+            Family::Trees { dof_min, dof_max } => check_joints(*dof_min, *dof_max)?,
+            Family::Robot { .. } => {
                 if robot.is_none() {
-                    return Err(format!("the robot {source} is not loaded"));
+                    return Err(FamilyError::RobotNotLoaded);
                 }
             }
         }

@@ -8,12 +8,13 @@ use crate::app::robots::shipped_robot;
 use crate::controller::UnitingController;
 use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;
+use crate::error::Input;
 use crate::error::Parameter;
 use crate::global::{GlobalRole, GlobalSpec};
 use crate::params::{GainSpec, PerJoint};
 use crate::sim::{
-    Controller, Mode, Payload, PdGravity, Plant, SimOptions, SlotineLi, Switched,
-    UnitingWithMonitors, check_periods, with_payload,
+    Controller, Mode, Payload, PdGravity, Plant, SetupError, SimOptions, SlotineLi, Switched,
+    UnitingWithMonitors, with_payload,
 };
 
 /// A scenario turned into the objects a simulation needs.
@@ -173,62 +174,15 @@ impl Scenario {
             )
         })?;
         let sim = &self.simulation;
-        let positive = |key: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(
-                    format!("simulation.{key}"),
-                    InvalidValue::OutOfRange {
-                        joint: None,
-                        value: x,
-                        condition: "finite and > 0",
-                    },
-                ))
-            }
-        };
-        positive("duration", sim.duration)?;
-        positive("rate", sim.rate)?;
-        check_periods(sim.duration, sim.rate)
-            .map_err(|e| invalid("simulation.duration", InvalidValue::Setup(e)))?;
-        positive("convergence_tolerance", sim.convergence_tolerance)?;
-        positive("lyapunov_tolerance", sim.lyapunov_tolerance)?;
-        for (key, value) in [
-            ("simulation.substeps", sim.substeps),
-            ("simulation.record_every", sim.record_every),
-        ] {
-            if value == 0 {
-                return Err(invalid(
-                    key,
-                    InvalidValue::OutOfRange {
-                        joint: None,
-                        value: 0.0,
-                        condition: "≥ 1",
-                    },
-                ));
-            }
-        }
         let mode = match sim.mode {
             ModeName::Sampled => Mode::Sampled {
                 substeps: sim.substeps,
             },
-            ModeName::Continuous => {
-                positive("rtol", sim.rtol)?;
-                positive("atol", sim.atol)?;
-                Mode::Continuous {
-                    rtol: sim.rtol,
-                    atol: sim.atol,
-                }
-            }
+            ModeName::Continuous => Mode::Continuous {
+                rtol: sim.rtol,
+                atol: sim.atol,
+            },
         };
-        for (key, v) in [
-            ("robot.initial_position", &self.robot.initial_position),
-            ("robot.initial_velocity", &self.robot.initial_velocity),
-        ] {
-            if let Some(v) = v {
-                expand_signed(key, v, n)?;
-            }
-        }
         let options = SimOptions {
             mode,
             rate: sim.rate,
@@ -239,6 +193,17 @@ impl Scenario {
             convergence_tolerance: sim.convergence_tolerance,
             lyapunov_rel_tol: sim.lyapunov_tolerance,
         };
+        options.check(n).map_err(|e| {
+            let key = match &e {
+                SetupError::Option { option, .. } => format!("simulation.{option}"),
+                SetupError::InitialState(s) if matches!(s.input(), Input::Velocity) => {
+                    "robot.initial_velocity".into()
+                }
+                SetupError::InitialState(_) => "robot.initial_position".into(),
+                _ => "simulation.duration".into(),
+            };
+            invalid(key, InvalidValue::Setup(e))
+        })?;
         Ok(Built {
             model,
             plant,
@@ -246,30 +211,6 @@ impl Scenario {
             trajectory: self.trajectory.clone(),
             options,
         })
-    }
-}
-
-/// `v` has one finite value per joint, of either sign.
-fn expand_signed(key: &str, v: &[f64], n: usize) -> Result<(), ScenarioError> {
-    if v.len() != n {
-        return Err(invalid(
-            key,
-            InvalidValue::WrongLength {
-                expected: n,
-                found: v.len(),
-            },
-        ));
-    }
-    match v.iter().position(|x| !x.is_finite()) {
-        Some(j) => Err(invalid(
-            key,
-            InvalidValue::OutOfRange {
-                joint: Some(j),
-                value: v[j],
-                condition: "finite",
-            },
-        )),
-        None => Ok(()),
     }
 }
 

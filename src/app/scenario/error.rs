@@ -16,9 +16,9 @@ use std::path::PathBuf;
 pub enum ScenarioError {
     /// The scenario file could not be read.
     Io {
-        /// The path.
+        /// The file.
         path: PathBuf,
-        /// The error.
+        /// The system's message.
         message: String,
     },
     /// Not valid TOML or not the scenario schema: unknown key, missing key, wrong type (the
@@ -28,7 +28,7 @@ pub enum ScenarioError {
     Invalid {
         /// The key, dotted (`controller.gains.k2`).
         key: String,
-        /// Why.
+        /// What is wrong with its value.
         reason: InvalidValue,
     },
     /// The simulation failed.
@@ -56,7 +56,7 @@ pub enum InvalidValue {
     Urdf {
         /// The file, resolved against the scenario's folder.
         path: PathBuf,
-        /// Why.
+        /// The URDF reader's error, naming the element.
         error: UrdfError,
     },
     /// A per-joint list does not have one value per joint.
@@ -70,7 +70,7 @@ pub enum InvalidValue {
     OutOfRange {
         /// The joint, for a per-joint value.
         joint: Option<usize>,
-        /// The value.
+        /// The value given.
         value: f64,
         /// What it must satisfy (`"finite and > 0"`).
         condition: &'static str,

@@ -80,7 +80,7 @@ fn sampler_of(family: Family) -> Result<Sampler, CliError> {
         Family::Robot { source } => Some(load_robot(source)?),
         _ => None,
     };
-    Sampler::new(family, robot).map_err(CliError::Input)
+    Sampler::new(family, robot).map_err(|e| CliError::Input(e.to_string()))
 }
 
 fn family(args: &Args) -> Result<Family, CliError> {

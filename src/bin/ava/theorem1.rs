@@ -10,7 +10,7 @@
 use crate::error::CliError;
 use ava_control::Parameter;
 use ava_control::params::check_window_state;
-use ava_control::theorem1::{ScalarAva, Trajectory, TrajectorySummary};
+use ava_control::theorem1::{ScalarAva, Solution, SolutionSummary};
 use serde_json::{Value, json};
 use std::io::Write;
 
@@ -107,8 +107,8 @@ const TABLE_ROWS: usize = 12;
 pub struct Report {
     args: Args,
     ava: ScalarAva,
-    trajectory: Trajectory,
-    summary: TrajectorySummary,
+    trajectory: Solution,
+    summary: SolutionSummary,
 }
 
 /// Runs `ava theorem1` and writes its output.
