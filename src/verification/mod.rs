@@ -12,7 +12,10 @@
 //! - `strategies` (cargo feature `strategies`): proptest strategies that draw cases and their
 //!   parts, for property tests of one's own;
 //! - `campaign` (cargo feature `campaign`, on by default): many cases in parallel, each
-//!   reproducible from a seed and an index.
+//!   reproducible from a seed and an index;
+//! - `register` (cargo feature `register`, on by default): the proof-obligation register
+//!   `proofs/register.toml`, its links to the code and the tests checked at the item, and the
+//!   status of its evidence in a saved test log.
 //!
 //! The crate's property tests (`tests/verification.rs`) and `ava campaign` run the same
 //! checks, on cases drawn by the strategies.
@@ -24,6 +27,8 @@ pub mod check;
 pub mod closed_loop;
 pub mod envelope;
 mod judge;
+#[cfg(feature = "register")]
+pub mod register;
 pub mod report;
 #[cfg(feature = "strategies")]
 pub mod strategies;
