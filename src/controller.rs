@@ -138,6 +138,7 @@ impl From<StateError> for ControlError {
 /// The initial state is σ = σ̄ and ρ = ρ̄ (windows able to open); set another with
 /// [`UnitingController::set_state`]. σ = 0 or ρ = 0 is an equilibrium of the adaptation: a
 /// window whose state is 0 never opens, which is valid but not adaptive.
+// obligation: T2.ugas
 pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     model: R,
     downstream: Downstream<G1>,
@@ -233,6 +234,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// # Errors
     /// [`ControlError::State`] naming the input and joint if a slice has the wrong length or a
     /// non-finite entry; [`ControlError::NonFiniteOutput`] if the torque overflowed.
+    // obligation: C.law
+    // obligation: T3.origin-equilibrium
     pub fn evaluate(
         &mut self,
         q: &[f64],
@@ -251,6 +254,10 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// # Errors
     /// As [`UnitingController::evaluate`], and [`ControlError::State`] if `dt` is not positive
     /// and finite. On error σ and ρ are unchanged.
+    // obligation: C.closed-loop
+    // obligation: C.no-alloc
+    // obligation: C.checked-door
+    // obligation: M.joint-space
     pub fn step(
         &mut self,
         q: &[f64],

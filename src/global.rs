@@ -25,6 +25,7 @@ pub trait GlobalController {
     fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D;
 
     /// dv/dx at x, joint `joint`; used by the closed form of ξ̈_r.
+    // obligation: G.slope
     fn slope(&self, joint: usize, x: f64) -> f64;
 
     /// (v(x), dv/dx); override when the two share work.
@@ -41,6 +42,8 @@ pub trait GlobalController {
 /// The formula of Section IV-A carries a stray factor τ; this is the convention of DESIGN.md
 /// (errata entry `E2`). |v| < b, x·v(x) ≤ 0, v'(x) = −k·(1 − tanh²(k·x/b)) ∈ [−k, 0).
 #[derive(Clone, Debug, PartialEq)]
+// obligation: T2.sector-g1
+// obligation: E2.tanh-saturation
 pub struct TanhSaturation {
     bound: Vec<f64>,
     gain: Vec<f64>,
@@ -50,6 +53,7 @@ pub struct TanhSaturation {
 
 /// Linear low gain v(x) = −k·x per joint, k > 0.
 #[derive(Clone, Debug, PartialEq)]
+// obligation: T2.sector-g1
 pub struct LinearGain {
     gain: Vec<f64>,
 }
@@ -60,6 +64,7 @@ pub struct NoGlobal;
 
 /// Which subsystem a global controller serves; it fixes the parameter names in errors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+// obligation: E5.separate-bounds
 pub enum GlobalRole {
     /// v_g1(ξ̃), the downstream global controller (a velocity, rad/s).
     Downstream,
@@ -154,6 +159,7 @@ impl GlobalController for TanhSaturation {
 ///
 /// Both branches give the same f64 at a = 0.625, and the value is monotone across it
 /// (`stable_tanh_is_continuous_at_the_branch`).
+// obligation: E2.tanh-saturation
 fn stable_tanh<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     const BRANCH: f64 = 0.625;
     // Cephes' coefficients (21 digits there), written as the shortest decimals of the same f64.
@@ -253,6 +259,7 @@ impl GlobalSpec {
     ///
     /// # Errors
     /// As [`TanhSaturation::new`] and [`LinearGain::new`].
+    // obligation: E5.separate-bounds
     pub fn build(&self, role: GlobalRole, dof: usize) -> Result<Global, ParamError> {
         Ok(match self {
             GlobalSpec::Tanh { bound, gain } => {
@@ -339,6 +346,8 @@ impl std::error::Error for SectorViolation {}
 ///
 /// # Errors
 /// The first [`SectorViolation`].
+// obligation: T2.sector-g1
+// obligation: T2.sector-g2
 pub fn check_sector_condition<G: GlobalController>(
     controller: &G,
     joint: usize,
@@ -384,6 +393,9 @@ impl std::error::Error for SlopeMismatch {}
 ///
 /// # Errors
 /// The first [`SlopeMismatch`].
+// obligation: G.slope
+// obligation: T2.lipschitz
+// obligation: E6.implicit-hypotheses
 pub fn check_slope<G: GlobalController>(
     controller: &G,
     joint: usize,

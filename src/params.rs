@@ -185,6 +185,8 @@ impl GainSpec {
     /// The first violated hypothesis, in the order K1, the σ window (σ̄, K2, K3, K2 > K3), H1,
     /// the ρ window (ρ̄, H2, H3, H2 > H3), as a [`ParamError`].
     // obligation: T2.gains
+    // obligation: T2.widths
+    // obligation: E6.implicit-hypotheses
     pub fn validate(&self, dof: usize) -> Result<UnitingGains, ParamError> {
         let local_gain = self.k1.expand_positive(Parameter::LocalGain, dof)?;
         let downstream = windows(
@@ -224,6 +226,7 @@ fn windows(
 /// Gains of the uniting controller that satisfy every hypothesis of Theorem 2
 /// (obligation `T2.gains`). Made by [`GainSpec::validate`].
 #[derive(Clone, Debug, PartialEq)]
+// obligation: T2.gains
 pub struct UnitingGains {
     local_gain: Vec<f64>,
     damping: Vec<f64>,

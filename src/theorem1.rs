@@ -102,6 +102,7 @@ impl ScalarAva {
     ///
     /// # Errors
     /// [`ParamError`] unless k1, k2, k3, σ̄ are finite and > 0.
+    // obligation: T1.necessity
     pub fn with_unchecked_rates(
         k1: f64,
         k2: f64,
@@ -127,6 +128,7 @@ impl ScalarAva {
     }
 
     /// The vector field (ξ̇, σ̇) of (1)–(3).
+    // obligation: T1.error-monotone
     pub fn derivative(&self, xi: f64, sigma: f64) -> [f64; 2] {
         [
             self.law.drift(0, xi, sigma),
@@ -151,6 +153,7 @@ impl ScalarAva {
     /// # Errors
     /// [`IntegrationError::Argument`] unless ξ0, σ0 are finite and horizon, output_dt, tol are
     /// finite and > 0; [`IntegrationError::Solver`] if the integrator gives up.
+    // obligation: T1.gas
     pub fn simulate(
         &self,
         xi0: f64,

@@ -78,6 +78,9 @@ impl AdaptiveWindow {
     /// [`ParamError`] naming the parameter (σ̄/K2/K3 or ρ̄/H2/H3 after `role`) and the joint if
     /// a value is not finite, `width > 0`, `expansion > 0` or `contraction > expansion` fails
     /// (obligations `T1.gains`, `T2.gains`).
+    // obligation: T1.gains
+    // obligation: T2.widths
+    // obligation: E6.implicit-hypotheses
     pub fn new(
         role: WindowRole,
         joint: usize,
@@ -110,6 +113,8 @@ impl AdaptiveWindow {
     ///
     /// # Errors
     /// [`ParamError`] if a value is not finite or not > 0.
+    // obligation: T1.necessity
+    // obligation: L3.necessity
     pub fn with_unchecked_rates(
         role: WindowRole,
         joint: usize,
@@ -190,6 +195,8 @@ impl AdaptiveWindow {
     /// |w| or w̄ beyond about 1e154 (or w̄ below 1e-154), where w̄² + w² is not a normal number,
     /// the quotient is formed on scaled numbers; V is +∞ only when the true value exceeds the
     /// largest f64.
+    // obligation: W.window
+    // obligation: E1.rho-bar-squared
     pub fn energy<D: DualNum<Primitive = f64> + Copy>(&self, error: D, state: D) -> D {
         let spread = state * state + self.width * self.width;
         if spread.re().is_normal() {
@@ -203,11 +210,15 @@ impl AdaptiveWindow {
     }
 
     /// E(x, w) = exp(−V(x, w)), the window; in (0, 1] (it underflows to 0 only for V > 745).
+    // obligation: W.window
     pub fn value<D: DualNum<Primitive = f64> + Copy>(&self, error: D, state: D) -> D {
         (-self.energy(error, state)).exp()
     }
 
     /// The adaptation law (c₃ − c₂E)·w: (2b) for σ, (10d) for σ, (10b) for ρ.
+    // obligation: L3.converging-input
+    // obligation: W.rate
+    // obligation: L3.asymptotic-gain
     pub fn rate<D: DualNum<Primitive = f64> + Copy>(&self, value: D, state: D) -> D {
         (-value * self.contraction + self.expansion) * state
     }
@@ -216,6 +227,7 @@ impl AdaptiveWindow {
     ///
     /// Where E underflows to 0 the derivatives are returned as 0, their exact limit (E times a
     /// polynomial in x), so that no 0·∞ appears.
+    // obligation: W.partials
     pub fn evaluate(&self, error: f64, state: f64) -> WindowValue {
         let energy = self.energy(error, state);
         let value = (-energy).exp();
@@ -258,6 +270,11 @@ impl AdaptiveWindow {
     ///
     /// Finite for every finite x (it saturates at `f64::MAX`).
     // obligation: L1.sigma-ceiling
+    // obligation: T1.sigma-bound
+    // obligation: L3.rho-ceiling
+    // obligation: T1.stability
+    // obligation: L3.asymptotic-gain
+    // obligation: L3.iss
     pub fn ceiling(&self, error: f64) -> f64 {
         if self.growth_threshold <= 0.0 {
             // Only for windows without the hypothesis c₂ > c₃: no ceiling.
@@ -280,6 +297,8 @@ impl AdaptiveWindow {
     /// approximation. The result keeps the sign of w (0 stays 0), is finite for every finite
     /// input and dt > 0, and moves monotonically in the direction of the rate
     /// (obligation `W.update`).
+    // obligation: W.zero-equilibrium
+    // obligation: W.update
     pub fn advance(&self, error: f64, state: f64, dt: f64) -> f64 {
         let value = self.value(error, state);
         self.advance_frozen(error, state, value, dt)

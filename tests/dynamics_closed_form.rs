@@ -106,7 +106,7 @@ fn tree_matches_closed_form_pendulum() {
     agree(&pendulum_tree(&p), &p, &states(1));
 }
 
-/// The planar two-link arm, with its Christoffel C (obligation: M.christoffel, closed form).
+/// The planar two-link arm, with its Christoffel C (`M.christoffel`, closed form).
 #[test]
 fn tree_matches_closed_form_two_link_arm() {
     let arm = TwoLinkArm {

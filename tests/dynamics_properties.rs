@@ -171,7 +171,7 @@ fn tree_strategy() -> impl Strategy<Value = (TreeModel, [Vec<f64>; 4])> {
 proptest! {
     #![proptest_config(config(256))]
 
-    /// obligation: M.spd — M(q) is symmetric (both triangles written from one value) and
+    /// `M.spd`: M(q) is symmetric (both triangles written from one value) and
     /// positive definite (Cholesky succeeds; smallest eigenvalue > 0).
     #[test]
     fn mass_matrix_is_symmetric_positive_definite((model, [q, ..]) in tree_strategy()) {
@@ -215,7 +215,7 @@ proptest! {
         }
     }
 
-    /// obligation: M.eigen-bounds — λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
+    /// `M.eigen-bounds`: λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|² for random x, with
     /// 0 < λ_m ≤ λ_M (tolerance 1e-12 · λ_M |x|² for the rounding of the quadratic form).
     #[test]
     fn eigen_bounds_bound_the_quadratic_form((model, [q, x, y, _]) in tree_strategy()) {
@@ -233,7 +233,7 @@ proptest! {
         }
     }
 
-    /// obligation: M.passivity — Ṁ = C + Cᵀ, with Ṁ taken exactly by dual numbers (CRBA at
+    /// `M.passivity`: Ṁ = C + Cᵀ, with Ṁ taken exactly by dual numbers (CRBA at
     /// q + ε v). Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) entrywise.
     #[test]
     fn mass_derivative_is_c_plus_c_transpose((model, [q, v, ..]) in tree_strategy()) {
@@ -246,7 +246,7 @@ proptest! {
             "max |Ṁ − C − Cᵀ| = {:e}, scale {scale}", max_abs(&residual));
     }
 
-    /// obligation: M.skew — sᵀ(Ṁ − 2C)s = 0 for random s (Ṁ exact by dual numbers).
+    /// `M.skew`: sᵀ(Ṁ − 2C)s = 0 for random s (Ṁ exact by dual numbers).
     /// Tolerance 1e-12 · max(1, max|Ṁ|, max|C|) · |s|².
     #[test]
     fn mass_derivative_minus_twice_c_is_skew((model, [q, v, s, _]) in tree_strategy()) {
@@ -258,7 +258,7 @@ proptest! {
         prop_assert!(form.abs() <= 1e-12 * scale * s.norm_squared(), "sᵀ(Ṁ−2C)s = {form:e}");
     }
 
-    /// obligation: M.christoffel — C(q, x) y = C(q, y) x and C(q, v) v = RNEA(q, v, 0) − g(q).
+    /// `M.christoffel`: C(q, x) y = C(q, y) x and C(q, v) v = RNEA(q, v, 0) − g(q).
     /// Tolerance 1e-12 · max(1, the largest |entry| of the vectors compared) per entry.
     #[test]
     fn coriolis_is_christoffel((model, [q, x, y, _]) in tree_strategy()) {
@@ -284,7 +284,7 @@ proptest! {
         }
     }
 
-    /// obligation: M.christoffel — C is built from the Christoffel symbols of M:
+    /// `M.christoffel`: C is built from the Christoffel symbols of M:
     /// C_ij = Σ_k Γ_ijk v_k, Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with each ∂M/∂q_k
     /// exact by dual numbers (CRBA at q + ε e_k). Tolerance 1e-12 · max(1, max|C|, max|∂M|·|v|).
     #[test]
@@ -310,7 +310,7 @@ proptest! {
             "max |C − Σ Γ v| = {:e}, scale {scale}", (&c - &expected).amax());
     }
 
-    /// obligation: M.christoffel (its consequence C(q, v) v_r = B(v, v_r), the polarization
+    /// `M.christoffel` (its consequence C(q, v) v_r = B(v, v_r), the polarization
     /// the fused pass computes) — the fused pass equals M a_r + C v_r + g from the matrices (tolerance
     /// 1e-13 · max(1, |terms|)), and equals the RNEA exactly when v_r = v, a_r = a (the
     /// symmetrized products ½(x + x) are exact in floating point). The trait's default

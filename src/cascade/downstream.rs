@@ -141,6 +141,9 @@ impl<G1: GlobalController> Downstream<G1> {
     /// ∂w/∂σ = −∂E/∂σ · (K1 ξ̃ + v_g1): the exact derivative along the closed loop, with the
     /// measured ξ̃̇ and no finite differences (obligation `C.reference-acceleration`).
     #[allow(clippy::too_many_arguments)]
+    // obligation: C.reference-acceleration
+    // obligation: E3.reference-velocity
+    // obligation: E4.reference-acceleration
     pub fn terms(
         &self,
         joint: usize,
@@ -200,6 +203,8 @@ impl<G1: GlobalController> Downstream<G1> {
     ///
     /// # Errors
     /// As [`Downstream::derivative`].
+    // obligation: L2.zero-gas
+    // obligation: E8.autonomous-ugas
     pub fn unforced_derivative(
         &self,
         state: &DownstreamState,

@@ -92,6 +92,7 @@ impl From<StateError> for CascadeError {
 
 /// The sliding variable s as the input of the downstream subsystem; see the module docs.
 #[derive(Clone, Copy, Debug)]
+// obligation: T3.cascade
 pub struct SlidingVariable<'a>(&'a [f64]);
 
 impl SlidingVariable<'_> {
@@ -132,6 +133,7 @@ impl<G1: GlobalController, G2: GlobalController> Cascade<G1, G2> {
     ///
     /// # Errors
     /// [`DofMismatch`] if the subsystems have different numbers of joints.
+    // obligation: T3.cascade
     pub fn new(upstream: Upstream<G2>, downstream: Downstream<G1>) -> Result<Self, DofMismatch> {
         check_dof(
             "downstream subsystem",
@@ -167,6 +169,8 @@ impl<G1: GlobalController, G2: GlobalController> Cascade<G1, G2> {
     /// # Errors
     /// As [`Upstream::derivative`] and [`Downstream::derivative`]; `out` may then be partly
     /// written.
+    // obligation: C.closed-loop
+    // obligation: T3.origin-equilibrium
     pub fn derivative(
         &self,
         mass: &DMatrix<f64>,

@@ -38,6 +38,7 @@ impl UpstreamState {
 
     /// The input this state feeds into the downstream subsystem: the matrix G of (12b)
     /// selecting s out of z₁.
+    // obligation: T3.cascade
     pub fn sliding(&self) -> SlidingVariable<'_> {
         SlidingVariable(&self.s)
     }
@@ -117,6 +118,7 @@ impl<G2: GlobalController> Upstream<G2> {
     /// [`CascadeError::State`] naming M, C, s, ρ or the output if a size is wrong or an input
     /// entry is not finite; [`CascadeError::NotPositiveDefinite`] if the factorization of
     /// `mass` fails. `out` is then unchanged.
+    // obligation: T2.upstream-ugas
     pub fn derivative(
         &self,
         mass: &DMatrix<f64>,

@@ -39,7 +39,7 @@
 //! ```
 //!
 //! ([`passivity_torque`]); with v_r = v, a_r = a it is the RNEA. Ṁ = C + Cᵀ holds for this C
-//! (obligation: M.passivity), the property the controller's Lyapunov argument uses.
+//! (`M.passivity`), the property the controller's Lyapunov argument uses.
 
 // The recursions address bodies by index (a parent is a smaller index), so index loops are
 // the natural form here.
@@ -189,6 +189,7 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
 /// # Panics
 /// If `q` is shorter than `model.dof()`, `mass` is not `dof × dof`, or the workspace is too
 /// small.
+// obligation: M.spd
 pub fn crba<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
@@ -237,6 +238,8 @@ pub fn crba<T: Scalar>(
 /// # Panics
 /// If a slice is shorter than `model.dof()`, `coriolis` is not `dof × dof`, or the workspace is
 /// too small.
+// obligation: M.passivity
+// obligation: M.skew
 pub fn coriolis_matrix<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,

@@ -196,6 +196,7 @@ impl TreeBuilder {
     /// [`ModelError`] naming the joint: duplicate name, parent not yet added, non-finite number,
     /// zero axis, placement rotation not a rotation, negative mass, rotational inertia not
     /// symmetric positive semidefinite (principal moments ≥ −1e-12·(1 + trace)).
+    // obligation: M.spd
     pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize, ModelError> {
         let joint = spec.name.clone();
         if self.joints.iter().any(|j| j.name == joint) {

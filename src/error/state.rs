@@ -184,6 +184,8 @@ pub fn check_dof(
 ///
 /// # Errors
 /// [`StateError::WrongLength`] or [`StateError::NonFinite`] naming `input` and the joint.
+// obligation: C.checked-door
+// obligation: M.joint-space
 pub fn check_vector(input: Input, x: &[f64], dof: usize) -> Result<(), StateError> {
     check_length(input, x.len(), dof)?;
     match x.iter().position(|v| !v.is_finite()) {

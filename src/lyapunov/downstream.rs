@@ -20,6 +20,12 @@ pub struct DownstreamJointReport {
 
 /// Tracks the downstream bounds of Lemma 1 along a trajectory.
 #[derive(Clone, Debug, PartialEq)]
+// obligation: T2.sector-g1
+// obligation: L1.error-bound
+// obligation: L1.sigma-ceiling
+// obligation: T2.ugb
+// obligation: L4.integrable
+// obligation: E7.explicit-bounds
 pub struct DownstreamMonitor {
     windows: Vec<AdaptiveWindow>,
     initial_error: Vec<f64>,

@@ -7,6 +7,7 @@ use nalgebra::DMatrix;
 ///
 /// # Errors
 /// [`StateError`] if `mass` is not `s.len() × s.len()` or an entry is not finite.
+// obligation: L4.decrease
 pub fn storage(mass: &DMatrix<f64>, s: &[f64]) -> Result<f64, StateError> {
     let n = s.len();
     check_square_matrix(Input::MassMatrix, mass, n)?;

@@ -19,6 +19,7 @@ use nalgebra::DMatrix;
 /// [`StateError`] if `mass`, the output's s, E_ρ, v or `damping` do not agree in size or have
 /// non-finite entries.
 // obligation: L4.decrease
+// obligation: T2.sector-g2
 pub fn upstream_report(
     mass: &DMatrix<f64>,
     output: &ControlOutput,
@@ -60,6 +61,12 @@ pub fn upstream_report(
 /// entry are finite it returns 0, the trivial floor (E ≥ 0 always), never a claim it cannot
 /// back.
 // obligation: L4.uniform-c
+// obligation: T2.inertia-bounds
+// obligation: T2.ugb
+// obligation: M.eigen-bounds
+// obligation: L4.ugb
+// obligation: L4.exponential
+// obligation: E9.explicit-c
 pub fn lemma4_window_floor(
     windows: &[AdaptiveWindow],
     s0: &[f64],
@@ -85,6 +92,9 @@ pub fn lemma4_window_floor(
 /// Runs Lemma 4's monitor beside a controller: evaluates M(q) in its own workspace and checks
 /// (17) on the controller's last output. (The decrease of U along the plant's motion is
 /// [`SampledDecrease`](super::SampledDecrease)'s.)
+// obligation: T2.sector-g2
+// obligation: L4.decrease
+// obligation: L4.ugb
 pub struct UpstreamMonitor<R: RobotModel> {
     workspace: R::Workspace,
     mass: DMatrix<f64>,

@@ -3,8 +3,8 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// The extreme eigenvalues of a symmetric matrix, here the mass matrix:
-/// `λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|²` for every x (obligation: M.eigen-bounds, used by the bound
-/// (16) of Lemma 4).
+/// `λ_m |x|² ≤ xᵀ M x ≤ λ_M |x|²` for every x (`M.eigen-bounds`, used by the
+/// bound (16) of Lemma 4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EigenBounds {
     /// λ_m, the smallest eigenvalue (positive for a mass matrix).

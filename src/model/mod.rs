@@ -41,6 +41,7 @@ use nalgebra::DMatrix;
 /// ([`RobotModel::do_passivity_torque`]), by an O(n) recursion or from the matrices.
 ///
 /// Matrices are [`nalgebra::DMatrix`] of size `dof × dof`; vectors are slices of length `dof`.
+// obligation: M.passivity
 pub trait RobotModel {
     /// Preallocated scratch memory for the kernels; see [`RobotModel::workspace`].
     type Workspace;

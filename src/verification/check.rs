@@ -233,6 +233,9 @@ pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
 /// [`CheckError`] if the initial condition or the trajectory does not fit the model, the
 /// controller refuses the model, gains, globals or initial state, or M(q0) is not positive
 /// definite.
+// obligation: T2.rate-bound
+// obligation: L1.error-envelope
+// obligation: T2.horizon
 pub fn check_closed_loop<R: RobotModel>(
     model: R,
     gains: &UnitingGains,

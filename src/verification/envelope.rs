@@ -169,6 +169,9 @@ fn contraction(w: &AdaptiveWindow) -> Contraction {
 
 /// The derived bounds of one closed-loop trajectory (see the module documentation).
 #[derive(Clone, Debug, PartialEq)]
+// obligation: T2.rate-bound
+// obligation: L1.error-envelope
+// obligation: T2.horizon
 pub struct Envelope {
     /// U(0).
     pub storage0: f64,
@@ -400,6 +403,7 @@ mod tests {
     use crate::global::{GlobalRole, GlobalSpec};
     use crate::params::GainSpec;
 
+    /// `L1.error-envelope`: the convolution integral of the envelope against its closed forms.
     #[test]
     fn convolution_matches_its_closed_forms() {
         let exact = |l: f64, m: f64, t: f64| ((-m * t).exp() - (-l * t).exp()) / (l - m);
@@ -416,6 +420,8 @@ mod tests {
         assert!(convolution(50.0, 1e-3, 1e6).is_finite());
     }
 
+    /// `T2.rate-bound`: the sector floor β2 of the rate h bounds the built-ins from below, and
+    /// is the largest such floor.
     #[test]
     fn sector_floor_bounds_the_built_ins_from_below() {
         let tanh = GlobalSpec::Tanh {
@@ -439,6 +445,7 @@ mod tests {
         }
     }
 
+    /// `T2.horizon`: at the horizons every bound is below its tolerance.
     #[test]
     fn horizons_put_every_bound_below_its_tolerance() {
         let gains = GainSpec {
