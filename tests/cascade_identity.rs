@@ -158,7 +158,9 @@ fn urdf_robot() -> impl Strategy<Value = TreeModel> {
 proptest! {
     #![proptest_config(config(384, 0xC45C_ADE2))]
 
-    /// `C.closed-loop` on real arms (C ≠ 0, configuration-dependent M and g).
+    /// `C.closed-loop` on real arms (C ≠ 0, configuration-dependent M and g), along moving
+    /// desired trajectories, where v − v_r = s needs the reference velocity of
+    /// `E3.reference-velocity`.
     #[test]
     fn closed_loop_equals_cascade_urdf_robots(
         (model, spec, g1, g2, traj, c) in urdf_robot().prop_flat_map(|m| {
@@ -173,7 +175,11 @@ proptest! {
 proptest! {
     #![proptest_config(config(1024, 0xC45C_ADE1))]
 
-    /// `C.closed-loop` on constant-inertia plants (C = 0) with condition numbers up to 1e3.
+    /// `C.closed-loop` on constant-inertia plants (C = 0) with condition numbers up to 1e3; the
+    /// controller's closed-form ξ̈_r against the exact derivative of ξ̇_r
+    /// (`C.reference-acceleration`, with the window's partials `W.partials`, and carrying ξ̈_d
+    /// with coefficient one along moving targets: `E4.reference-acceleration`); the loop in the
+    /// cascade form of Theorem 3, the downstream driven by s alone (`T3.cascade`).
     #[test]
     fn closed_loop_equals_cascade_constant_inertia(
         (model, spec, g1, g2, traj, c) in (1usize..=7).prop_flat_map(|n| (

@@ -39,8 +39,9 @@ fn state_bits(c: &UnitingController<ConstantInertia, Global, Global>) -> Vec<u64
         .collect()
 }
 
-/// Also `M.joint-space`: the controller's ξ is the model's joint coordinates, one entry per
-/// degree of freedom; a state of another length is refused.
+/// `C.checked-door`: each input of the wrong length or not finite is named with its joint,
+/// and the state is kept. Also `M.joint-space`: the controller's ξ is the model's joint
+/// coordinates, one entry per degree of freedom; a state of another length is refused.
 #[test]
 fn wrong_length_and_non_finite_inputs_are_named() {
     let mut c = controller(1.0);
@@ -97,6 +98,8 @@ fn wrong_length_and_non_finite_inputs_are_named() {
     assert_eq!(state_bits(&c), before);
 }
 
+/// `C.checked-door`: a torque that overflows is an error naming the joint, not a NaN, and the
+/// state is kept.
 #[test]
 fn overflow_is_an_error_not_a_nan_torque() {
     // v_g1 = −1e10·ξ̃ overflows at ξ̃ = 1e300.
@@ -117,6 +120,8 @@ fn overflow_is_an_error_not_a_nan_torque() {
     assert_eq!(state_bits(&c), before);
 }
 
+/// `C.checked-door`: a negative, non-finite or wrong-length initial window is refused, naming
+/// the parameter and joint, and the old state is kept.
 #[test]
 fn set_state_refuses_bad_windows_and_keeps_the_old_state() {
     let mut c = controller(1.0);
@@ -185,8 +190,8 @@ fn dof_mismatch_is_refused() {
 proptest! {
     #![proptest_config(common::config(2048, 0xBAD1))]
 
-    /// No input reachable from the API panics or returns a non-finite torque: every call either
-    /// succeeds with finite outputs, or fails and leaves (σ, ρ) unchanged.
+    /// `C.checked-door`: no input reachable from the API panics or returns a non-finite torque:
+    /// every call either succeeds with finite outputs, or fails and leaves (σ, ρ) unchanged.
     #[test]
     fn any_finite_or_not_input_is_handled(
         q in prop::collection::vec(prop_oneof![-1e3f64..1e3, Just(f64::NAN), Just(1e300), Just(-1e300), Just(f64::INFINITY)], 3),

@@ -154,6 +154,9 @@ fn check_file(path: &Path) -> Result<usize, String> {
     }
 }
 
+/// Every reference file: `C.law` (the torque), `C.reference-acceleration` (ξ̈_r), `W.rate`
+/// (σ̇, ρ̇), and the errata the files were computed with, `E1.rho-bar-squared`,
+/// `E3.reference-velocity`, `E4.reference-acceleration` (see the top of this file).
 #[test]
 fn every_reference_file_matches() {
     let mut files: Vec<PathBuf> = std::fs::read_dir(data_dir())

@@ -97,7 +97,8 @@ fn integrate<F: Fn(f64) -> f64>(
 }
 
 /// `L3.rho-ceiling`: a bounded input |s| ≤ S keeps ρ below max(ρ0, ρ*(S)), and the bound is
-/// approached when the input stays at S (so the gain is not loose).
+/// approached when the input stays at S (so the gain is not loose): the global stability
+/// estimate of `L3.iss`.
 #[test]
 fn rho_stays_below_its_input_gain() {
     let w = AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 10.0, 2.0).unwrap();
@@ -118,7 +119,8 @@ fn rho_stays_below_its_input_gain() {
     );
 }
 
-/// `L3.converging-input`: an input decaying to 0 drives ρ to 0.
+/// `L3.converging-input`: an input decaying to 0 drives ρ to 0 (the converging-input property
+/// of an `L3.iss` system).
 #[test]
 fn rho_converges_when_the_input_does() {
     let w = AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 10.0, 2.0).unwrap();
@@ -147,7 +149,8 @@ fn rho_window_fails_to_contract_without_h2_above_h3() {
 }
 
 /// `L3.asymptotic-gain`: from far above its gain, ρ driven by a bounded input |s| ≤ r decays
-/// into the ball of radius ρ*(r): limsup |ρ| ≤ ρ*(limsup |s|), the asymptotic-gain half of ISS.
+/// into the ball of radius ρ*(r): limsup |ρ| ≤ ρ*(limsup |s|), the asymptotic-gain half of ISS
+/// (`L3.iss`).
 #[test]
 fn rho_decays_to_its_input_gain_from_above() {
     let w = AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 10.0, 2.0).unwrap();

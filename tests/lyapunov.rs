@@ -176,6 +176,13 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     );
 }
 
+/// From a large step to a held target, [`run`] checks at every sample: (17) and U nonincreasing
+/// (`L4.decrease`), U ≤ U(0) (`L4.ugb`), E_ρ ≥ c with c computed from the extreme eigenvalues
+/// of M (`L4.uniform-c`, `E9.explicit-c`, `T2.inertia-bounds`), the downstream bounds
+/// (`L1.error-bound`, `L1.sigma-ceiling`, `E7.explicit-bounds`), ρ below its input gain
+/// (`L3.rho-ceiling`), all of them together the explicit bound (`T2.ugb`); and at the end s and
+/// ρ back to 0 (`T2.upstream-ugas`, `L3.converging-input`) and the whole state converged
+/// (`T2.ugas`).
 #[test]
 fn monitors_hold_from_a_large_step() {
     run(
@@ -187,6 +194,10 @@ fn monitors_hold_from_a_large_step() {
     );
 }
 
+/// The checks of [`run`] along a moving (sinusoidal) target: `L4.decrease`, `L4.ugb`,
+/// `L4.uniform-c`, `E9.explicit-c`, `T2.inertia-bounds`, `L1.error-bound`, `L1.sigma-ceiling`,
+/// `E7.explicit-bounds`, `L3.rho-ceiling`, `T2.ugb`, `T2.upstream-ugas`,
+/// `L3.converging-input`, `T2.ugas` (as in [`monitors_hold_from_a_large_step`]).
 #[test]
 fn monitors_hold_along_a_moving_target() {
     // Angular frequencies 1, 2 and 0.5 rad/s.
@@ -256,7 +267,8 @@ fn monitor_reports_a_sector_violation() {
     );
 }
 
-/// `L4.exponential` and `L4.integrable`: near the target (E_ρ ≥ c > 0.5, so the estimate is not
+/// `L4.exponential` and `L4.integrable` (and the bound |s(t)| ≤ √(λ_M/λ_m)|s(0)| of `L4.ugb`,
+/// which the estimate implies): near the target (E_ρ ≥ c > 0.5, so the estimate is not
 /// vacuous) the closed loop's s obeys the UGAS estimate of Lemma 4,
 /// |s(t)| ≤ √(λ_M/λ_m)|s(0)| exp(−c h t/λ_M) with h = min H1, and ∫₀ᵗ|s| stays below
 /// L(|s(0)|) = √(λ_M/λ_m)|s(0)| λ_M/(c h), the integrable input that Lemma 1's bounds use.

@@ -81,7 +81,9 @@ proptest! {
     }
 
     /// `T2.sector-g1`, `T2.sector-g2`, `G.slope`: the built-ins satisfy x·v(x) ≤ 0 and report
-    /// their exact slopes (for the tanh saturation of `E2.tanh-saturation`, slope −k at 0).
+    /// their exact slopes (for the tanh saturation of `E2.tanh-saturation`, slope −k at 0);
+    /// `T2.lipschitz`: the slope checked against dual numbers at every x is the derivative, so
+    /// the built-ins are differentiable with the reported slope.
     #[test]
     fn built_in_globals_satisfy_sector_and_slope(
         spec in global_spec(3), xs in prop::collection::vec(-1e4f64..1e4, 16),
@@ -113,7 +115,7 @@ proptest! {
 
     /// `T2.gains`: validation accepts exactly the gains with K1, H1, σ̄, ρ̄, K3, H3 > 0,
     /// K2 > K3, H2 > H3, all finite; a refusal names a parameter whose hypothesis fails. The
-    /// σ̄, ρ̄ > 0 and finiteness parts are those Theorem 2 leaves implicit
+    /// σ̄, ρ̄ > 0 (`T2.widths`) and finiteness parts are those Theorem 2 leaves implicit
     /// (`E6.implicit-hypotheses`).
     #[test]
     fn validation_accepts_exactly_the_hypotheses(v in prop::collection::vec(maybe_bad(), 8)) {

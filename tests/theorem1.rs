@@ -19,7 +19,8 @@ const ODE_TOL: f64 = 1e-10;
 const SLACK: f64 = 10.0 * ODE_TOL;
 
 /// `T1.gas`: from ξ0 = 100 σ̄ the window opens (σ grows by orders of magnitude), ξ converges
-/// and σ contracts back to 0.
+/// and σ contracts back to 0. Theorem 1's system is Lemma 2's downstream with one joint and no
+/// global controller, so this is also `L2.zero-gas` from far away.
 #[test]
 fn converges_from_far_away_and_window_closes() {
     let ava = ScalarAva::new(2.0, 4.0, 1.0, 0.1).unwrap();
@@ -64,7 +65,8 @@ fn error_never_grows_and_sigma_stays_below_its_bound() {
 }
 
 /// `T1.necessity`: with k3 > k2 the window never contracts (σ grows like exp((k3 − k2)t) at
-/// least), so the origin (0, 0) is not attractive; with k3 = k2 σ never decreases.
+/// least), so the origin (0, 0) is not attractive; with k3 = k2 σ never decreases. And
+/// `T1.gains`: the checked constructor refuses these rates.
 #[test]
 fn window_fails_to_contract_without_k2_above_k3() {
     let horizon = 30.0;

@@ -67,7 +67,10 @@ proptest! {
     #![proptest_config(config(8, 0x5EED_0B02))]
 
     /// The same obligations on random kinematic trees of 1 to 4 joints, where M and C vary
-    /// along the motion (the eigenvalue range is taken along the path).
+    /// along the motion (the eigenvalue range is taken along the path): `T2.ugas`,
+    /// `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`, `L1.error-envelope`,
+    /// `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
+    /// `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`.
     #[test]
     fn closed_loops_on_random_trees_meet_every_obligation(case in tree_case(1..=4)) {
         assert_case(&case.check(&options()).unwrap())?;
@@ -97,8 +100,9 @@ fn downstream_setup()
 proptest! {
     #![proptest_config(config(64, 0x5EED_0B03))]
 
-    /// `L2.zero-gas`: the downstream with s ≡ 0 stays below its derived envelope and is inside
-    /// the tolerances by the derived horizon, with each kind of global controller.
+    /// `L2.zero-gas`: the downstream with s ≡ 0 stays below its derived envelope
+    /// (`L1.error-envelope` with A = 0) and is inside the tolerances by the derived horizon
+    /// (`T2.horizon`), with each kind of global controller.
     #[test]
     fn unforced_downstream_converges_by_its_derived_horizon(
         (gains, g1, xi, sigma) in downstream_setup()
@@ -137,7 +141,8 @@ proptest! {
     /// `L3.iss`, `L3.rho-ceiling`, `L3.converging-input`: for random windows H2 > H3 and inputs
     /// |s(t)| ≤ S e^{−at} (a = 0: merely bounded), ρ(t) ≤ max(ρ(0), ρ*(sup_{τ≤t}|s|)) at every
     /// step, and with a > 0, ρ is below 1e-6 ρ̄ by the derived horizon: s's bound enters the
-    /// radius ρ̄√ln(H2/H3) at t_c = ln(S/radius)/a, after which ρ decays at √(H2H3) − H3.
+    /// radius ρ̄√ln(H2/H3) at t_c = ln(S/radius)/a, after which ρ decays at √(H2H3) − H3 (the ρ
+    /// part of `T2.horizon`).
     #[test]
     fn rho_is_input_to_state_stable_with_input_s(
         rho_bar in 0.05f64..5.0,
