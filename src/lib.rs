@@ -27,7 +27,7 @@
 //! | 7 | [`theorem1`] | the scalar AVA of Section II as a reference system |
 //! | 8 | [`lyapunov`] | every Lyapunov check: Lemma 4's U and (17) pointwise and along a sampled motion, Lemma 1's downstream bounds |
 //! | 9 | [`sim`] | the simulation engine: plants, integrators, the loop, the controllers a loop can run |
-//! | 10 | [`verification`] | the theorems' properties checked on closed loops against derived bounds; strategies (feature `strategies`), campaigns (feature `campaign`) |
+//! | 10 | [`verification`] | the theorems' properties checked on closed loops against derived bounds; strategies (feature `strategies`), campaigns (feature `campaign`), the obligation register's parser and link checks (feature `register`) |
 //! | 11 | `app` | the application (feature `app`): scenario files, outputs, the paper's experiments, shipped robots, default gains, cost timing |
 //!
 //! Layers 0–8 are the **core**: what a user links into a real-time loop. `sim` and

@@ -1,7 +1,7 @@
 //! The proof obligations by ID, as constants, so that code naming one (a check reporting its
 //! outcome, a list of what a harness checks) fails to compile on a typo. The register
 //! `proofs/register.toml` is their documentation (statement, tier, proof, code, tests), and
-//! `tests/register.rs` checks that the two list the same IDs.
+//! `tests/register.rs` checks that the two list the same IDs, in the same order.
 
 use serde::{Serialize, Serializer};
 use std::fmt;

@@ -44,7 +44,7 @@ pub fn errata_entries(text: &str) -> Vec<u32> {
 }
 
 /// The paper's results that `text` names, in order: `Theorem N` as ("T", N), `Lemma N` as
-/// ("L", N); a numbered result of a cited reference (`Theorem 4.9` of [20]) is not one of them.
+/// ("L", N); a numbered result of a cited reference (`Theorem 4.9` of \[20\]) is not one of them.
 pub fn cited_results(text: &str) -> Vec<(&'static str, u32)> {
     let mut found = Vec::new();
     for (word, prefix) in [("Theorem ", "T"), ("Lemma ", "L")] {
