@@ -97,6 +97,17 @@ fn statuses_from_a_synthetic_log() {
         "{table}"
     );
     assert!(!table.contains("M.skew"), "--id C. shows only C.*\n{table}");
+    // The columns are aligned: every row's tier starts under the header's "tier".
+    let column = |line: &str, word: &str| line.find(word).map(|at| line[..at].chars().count());
+    let header = table.lines().find(|l| l.starts_with("ID ")).unwrap();
+    let tier_column = column(header, "  tier  ").unwrap();
+    for id in ["C.law", "C.no-alloc", "C.reference-acceleration"] {
+        let line = row(id);
+        let tier = ["  tested-only ", "  derived-here "]
+            .iter()
+            .find_map(|t| column(&line, t));
+        assert_eq!(tier, Some(tier_column), "{id} is not aligned:\n{table}");
+    }
 
     let out = ava(&["obligations", "--test-log", log, "--id", "M.skew"]);
     let table = String::from_utf8(out.stdout).unwrap();

@@ -113,8 +113,9 @@ impl From<Id> for String {
 }
 
 impl fmt::Display for Id {
+    /// The ID, padded to the formatter's width (the table of `ava obligations` aligns on it).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
+        f.pad(&self.0)
     }
 }
 
@@ -169,8 +170,9 @@ impl From<Tier> for &'static str {
 }
 
 impl fmt::Display for Tier {
+    /// The label, padded to the formatter's width.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.label())
+        f.pad(self.label())
     }
 }
 
@@ -393,7 +395,13 @@ mod tests {
         ] {
             assert!(!Id::is_valid(bad), "{bad}");
         }
-        assert_eq!("T2.ugas".parse::<Id>().unwrap().prefix(), "T2");
+        let id: Id = "T2.ugas".parse().unwrap();
+        assert_eq!(id.prefix(), "T2");
+        // Displayed like the string it is, width and all.
+        assert_eq!(
+            format!("{id:9}|{:>13}|", Tier::TestedOnly),
+            "T2.ugas  |  tested-only|"
+        );
     }
 
     #[test]
