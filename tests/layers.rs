@@ -211,8 +211,8 @@ fn referenced_paths(
                 .rev()
                 .collect();
             let before = &line[..at - head.len()];
-            if before.ends_with("::") || before.ends_with('$') {
-                continue; // the middle of a longer path, or `$crate`
+            if before.ends_with("::") || before.ends_with('$') || before.ends_with("(in ") {
+                continue; // the middle of a longer path, `$crate`, or a `pub(in path)`
             }
             let base: Vec<String> = match head.as_str() {
                 "crate" => Vec::new(),
@@ -482,6 +482,13 @@ fn the_checker_flags_upward_imports_root_paths_and_cycles() {
     ]
     .into();
     assert_eq!(violations(&ok, &layers), Vec::<String>::new());
+    // A restricted visibility names a module without using it.
+    let mut visibility = ok.clone();
+    visibility.insert(
+        "src/error/state.rs".into(),
+        "pub(in crate::error) fn f() {}\n".into(),
+    );
+    assert_eq!(violations(&visibility, &layers), Vec::<String>::new());
     let mut bad = ok.clone();
     bad.insert(
         "src/window.rs".into(),

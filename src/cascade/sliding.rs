@@ -4,6 +4,7 @@
 
 /// The sliding variable s as the input of the downstream subsystem; see the module docs.
 #[derive(Clone, Copy, Debug)]
+// obligation: T3.cascade
 pub struct SlidingVariable<'a>(pub(super) &'a [f64]);
 
 impl SlidingVariable<'_> {
