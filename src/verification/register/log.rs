@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 /// The result of one test in the log.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Outcome {
+pub enum TestResult {
     /// `ok`.
     Ok,
     /// `FAILED`.
@@ -35,7 +35,7 @@ pub enum Binary {
 #[derive(Debug, Default, PartialEq)]
 pub struct TestLog {
     /// The results of each binary, by test name.
-    pub results: BTreeMap<Binary, BTreeMap<String, Outcome>>,
+    pub results: BTreeMap<Binary, BTreeMap<String, TestResult>>,
 }
 
 impl TestLog {
@@ -65,9 +65,9 @@ impl TestLog {
                     continue;
                 };
                 let outcome = match result.trim() {
-                    "ok" => Outcome::Ok,
-                    "FAILED" => Outcome::Failed,
-                    r if r.starts_with("ignored") => Outcome::Ignored,
+                    "ok" => TestResult::Ok,
+                    "FAILED" => TestResult::Failed,
+                    r if r.starts_with("ignored") => TestResult::Ignored,
                     _ => continue,
                 };
                 if let Some(b) = &current {
@@ -95,7 +95,7 @@ impl TestLog {
     /// is the test fn of the binary of tests/FILE.rs; `src/PATH.rs::fn` a unit test of the
     /// library (or of the ava binary, for src/bin/ava/) whose path is PATH's module and ends
     /// with `::fn`; `doctest:FILE` every doctest of FILE.
-    pub fn lookup(&self, evidence: &Evidence) -> Vec<Outcome> {
+    pub fn lookup(&self, evidence: &Evidence) -> Vec<TestResult> {
         let (file, name) = match evidence {
             Evidence::Doctest { file } => {
                 let prefix = format!("{file} - ");
@@ -217,9 +217,9 @@ pub fn status(obligation: &Obligation, log: Option<&TestLog>) -> Status {
     let (mut failed, mut missing) = (Vec::new(), Vec::new());
     for evidence in &obligation.tests {
         let outcomes = log.lookup(evidence);
-        if outcomes.contains(&Outcome::Failed) {
+        if outcomes.contains(&TestResult::Failed) {
             failed.push(evidence.to_string());
-        } else if outcomes.is_empty() || outcomes.contains(&Outcome::Ignored) {
+        } else if outcomes.is_empty() || outcomes.contains(&TestResult::Ignored) {
             missing.push(evidence.to_string());
         }
     }
@@ -290,10 +290,10 @@ test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
         assert_eq!(log.results.len(), 4);
         assert_eq!(log.len(), 8);
         let lib = &log.results[&Binary::Unit("src/lib.rs".into())];
-        assert_eq!(lib["window::tests::energy_and_value"], Outcome::Ok);
-        assert_eq!(lib["global::tests::slow"], Outcome::Ignored);
+        assert_eq!(lib["window::tests::energy_and_value"], TestResult::Ok);
+        assert_eq!(lib["global::tests::slow"], TestResult::Ignored);
         let lyap = &log.results[&Binary::Integration("tests/lyapunov.rs".into())];
-        assert_eq!(lyap["monitors_hold_from_a_large_step"], Outcome::Ok);
+        assert_eq!(lyap["monitors_hold_from_a_large_step"], TestResult::Ok);
         assert!(log.results.contains_key(&Binary::Doc("ava_control".into())));
     }
 
@@ -307,7 +307,7 @@ test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
             log.lookup(&evidence(
                 "tests/lemmas.rs::rho_converges_when_the_input_does"
             )),
-            [Outcome::Ok]
+            [TestResult::Ok]
         );
     }
 
@@ -315,25 +315,25 @@ test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
     fn maps_evidence_to_results() {
         let log = TestLog::parse(LOG);
         let lookup = |s: &str| log.lookup(&evidence(s));
-        assert_eq!(lookup("src/window.rs::energy_and_value"), [Outcome::Ok]);
+        assert_eq!(lookup("src/window.rs::energy_and_value"), [TestResult::Ok]);
         assert_eq!(
             lookup("src/model/constant_inertia.rs::rejects_bad_matrices"),
-            [Outcome::Failed]
+            [TestResult::Failed]
         );
         // The module must match: energy_and_value is not a test of src/model/.
         assert!(lookup("src/model/mod.rs::energy_and_value").is_empty());
         assert_eq!(
             lookup("src/bin/ava/error.rs::invalid_input_exits_with_2_and_failures_with_1"),
-            [Outcome::Ok]
+            [TestResult::Ok]
         );
         assert_eq!(
             lookup("tests/lyapunov.rs::monitors_hold_along_a_moving_target"),
-            [Outcome::Ok]
+            [TestResult::Ok]
         );
         assert!(lookup("tests/lemmas.rs::monitors_hold_from_a_large_step").is_empty());
         assert_eq!(
             lookup("doctest:src/cascade/mod.rs"),
-            [Outcome::Ok, Outcome::Ok]
+            [TestResult::Ok, TestResult::Ok]
         );
         assert!(lookup("doctest:src/window.rs").is_empty());
     }

@@ -22,5 +22,5 @@ pub mod schema;
 pub mod source;
 
 pub use links::{Problem, Tree, check};
-pub use log::{Outcome, Status, TestLog, status};
+pub use log::{Status, TestLog, TestResult, status};
 pub use schema::{CodeItem, Evidence, Id, Obligation, Register, SchemaError, Tier};
