@@ -15,8 +15,9 @@ Ltac derive_subst H :=
   match type of H with
   | is_derive _ ?x ?l =>
     match goal with
-    | |- context [Derive ?g x] =>
-      replace (Derive g x) with l by (symmetry; apply is_derive_unique; exact H)
+    | |- context [Derive ?g ?y] =>
+      unify y x;
+      replace (Derive g y) with l by (symmetry; apply is_derive_unique; exact H)
     end
   end.
 
@@ -302,3 +303,54 @@ Proof.
   - replace ((Rabs y0 * exp a) ^ 2) with (y0 ^ 2 * exp (2 * a)); [exact H|].
     rewrite <- (abs_sq y0). replace (2 * a) with (a + a) by ring. rewrite exp_plus. ring.
 Qed.
+
+(* Sums over the joints i = 0 .. n-1. *)
+Fixpoint sumj (f : nat -> R) (n : nat) : R :=
+  match n with
+  | O => 0
+  | S k => sumj f k + f k
+  end.
+
+Lemma sumj_le (f g : nat -> R) (n : nat) :
+  (forall i, (i < n)%nat -> f i <= g i) -> sumj f n <= sumj g n.
+Proof.
+  induction n as [|k IH]; intros H; simpl; [lra|].
+  assert (f k <= g k) by (apply H; lia).
+  assert (sumj f k <= sumj g k) by (apply IH; intros i Hi; apply H; lia). lra.
+Qed.
+
+Lemma sumj_scal (c : R) (f : nat -> R) (n : nat) :
+  sumj (fun i => c * f i) n = c * sumj f n.
+Proof. induction n as [|k IH]; simpl; [ring|]. rewrite IH. ring. Qed.
+
+Lemma sumj_nonneg (f : nat -> R) (n : nat) :
+  (forall i, (i < n)%nat -> 0 <= f i) -> 0 <= sumj f n.
+Proof.
+  intros H. replace 0 with (sumj (fun _ => 0) n).
+  - apply sumj_le, H.
+  - induction n as [|k IH]; simpl; [reflexivity|]. rewrite IH; [ring|]. intros i Hi. apply H. lia.
+Qed.
+
+Lemma term_le_sumj (f : nat -> R) (n i : nat) :
+  (forall j, (j < n)%nat -> 0 <= f j) -> (i < n)%nat -> f i <= sumj f n.
+Proof.
+  induction n as [|k IH]; intros H Hi; [lia|]. simpl.
+  assert (Hk : 0 <= sumj f k) by (apply sumj_nonneg; intros j Hj; apply H; lia).
+  destruct (Nat.eq_dec i k) as [->|Hne].
+  - lra.
+  - assert (f i <= sumj f k) by (apply IH; [intros j Hj; apply H; lia | lia]).
+    assert (0 <= f k) by (apply H; lia). lra.
+Qed.
+
+Lemma sumj_continuous (f : nat -> R -> R) (n : nat) (t : R) :
+  (forall i, (i < n)%nat -> continuous (f i) t) -> continuous (fun u => sumj (fun i => f i u) n) t.
+Proof.
+  induction n as [|k IH]; intros H; simpl.
+  - apply continuous_const.
+  - apply (continuous_plus (fun u => sumj (fun i => f i u) k) (f k)).
+    + apply IH. intros i Hi. apply H. lia.
+    + apply H. lia.
+Qed.
+
+Lemma sumj_zero (n : nat) : sumj (fun _ => 0) n = 0.
+Proof. induction n as [|k IH]; simpl; [reflexivity|]. rewrite IH. ring. Qed.
