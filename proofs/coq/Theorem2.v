@@ -8,7 +8,7 @@
 
 From Coq Require Import Reals Psatz.
 From Coquelicot Require Import Coquelicot.
-From AVA Require Import Comparison Window.
+From AVA Require Import Comparison Window Lemma1 Lemma3 Lemma4.
 Open Scope R_scope.
 
 Definition drift (K1 sb : R) (v : R -> R) (x sg : R) : R :=
@@ -48,3 +48,109 @@ Proof.
   - derive_subst Hvd. derive_subst Hxi. derive_subst Hsig. derive_subst Hvx.
     unfold Rdiv; simpl. field. nra.
 Qed.
+
+(* ---- T2.ugb: the explicit bounds of theorem-2.md step 3, composed ------------------------ *)
+
+Section UGB.
+
+Variable n : nat.
+Variables lm lM h : R.
+Hypothesis Hlm : 0 < lm.
+Hypothesis HlmM : lm <= lM.
+Hypothesis Hh : 0 < h.
+Variables U dU : R -> R.
+Variables s rho xi sigma v1 v2 : nat -> R -> R.
+Variables H1 H2 H3 rb K1 K2 K3 sb : nat -> R.
+Hypothesis Hgains : forall i, (i < n)%nat ->
+  h <= H1 i /\ 0 < H3 i /\ H3 i < H2 i /\ 0 < rb i /\
+  0 < K1 i /\ 0 < K3 i /\ K3 i < K2 i /\ 0 < sb i.
+Hypothesis Hsectors : forall i y, (i < n)%nat -> y * v1 i y <= 0 /\ y * v2 i y <= 0.
+(* (16) with global eigenvalue bounds (T2.inertia-bounds) and (17) (L4.decrease). *)
+Hypothesis HU : forall t, 0 <= t -> is_derive U t (dU t).
+Hypothesis H16 : forall t, 0 <= t -> lm * norm2 s n t <= 2 * U t /\ 2 * U t <= lM * norm2 s n t.
+Hypothesis H17 : forall t, 0 <= t ->
+  dU t = sumj (fun i => (1 - E (rb i) (s i t) (rho i t)) * (s i t * v2 i (s i t))
+                        - E (rb i) (s i t) (rho i t) * H1 i * s i t ^ 2) n.
+(* (10b), (10c), (10d) per joint; s continuous (it is, along a solution). *)
+Hypothesis Hs : forall i t, (i < n)%nat -> continuous (s i) t.
+Hypothesis Hrho : forall i t, (i < n)%nat -> 0 <= t ->
+  is_derive (rho i) t ((H3 i - H2 i * E (rb i) (s i t) (rho i t)) * rho i t).
+Hypothesis Hxi : forall i t, (i < n)%nat -> 0 <= t ->
+  is_derive (xi i) t (- K1 i * E (sb i) (xi i t) (sigma i t) * xi i t
+                      + (1 - E (sb i) (xi i t) (sigma i t)) * v1 i (xi i t) + s i t).
+Hypothesis Hsig : forall i t, (i < n)%nat -> 0 <= t ->
+  is_derive (sigma i) t ((K3 i - K2 i * E (sb i) (xi i t) (sigma i t)) * sigma i t).
+
+(* obligation: T2.ugb *)
+(* The solutions of (12) are UGB, with theorem-2.md step 3's bounds: for every t >= 0 and
+   joint i, with S0 = sqrt(lambda_M/lambda_m) |s(0)|, c the floor of E9 and
+   L = S0 lambda_M/(c h) (L4.integrable),
+     |s(t)| <= S0,                    |rho_i(t)| <= max(|rho_i(0)|, rho_i*(S0)),
+     |xi_i(t)| <= |xi_i(0)| + L,       |sigma_i(t)| <= max(|sigma_i(0)|, sigma_i*(|xi_i(0)| + L)).
+   Each bound depends on the state at time 0 only; since the hypotheses do not mention the
+   time origin (M(t) enters only through (16) and (17)), the same holds from any initial time:
+   the bounds are uniform in t0. *)
+Lemma T2_ugb :
+  let S0 := sqrt (lM / lm) * sqrt (norm2 s n 0) in
+  let L := S0 * lM / (window_floor rb (lM / lm * norm2 s n 0) n * h) in
+  forall t, 0 <= t ->
+    sqrt (norm2 s n t) <= S0 /\
+    forall i, (i < n)%nat ->
+      Rabs (rho i t) <= Rmax (Rabs (rho i 0)) (ceiling (H2 i) (H3 i) (rb i) S0) /\
+      Rabs (xi i t) <= Rabs (xi i 0) + L /\
+      Rabs (sigma i t) <= Rmax (Rabs (sigma i 0)) (ceiling (K2 i) (K3 i) (sb i) (Rabs (xi i 0) + L)).
+Proof.
+  intros S0 L t Ht.
+  assert (Hrb : forall i, (i < n)%nat -> 0 < rb i) by (intros i Hi; apply Hgains, Hi).
+  assert (HH1 : forall i, (i < n)%nat -> h <= H1 i) by (intros i Hi; apply Hgains, Hi).
+  assert (Hsec2 : forall i y, (i < n)%nat -> y * v2 i y <= 0) by (intros i y Hi; apply Hsectors, Hi).
+  assert (Hneg := L4_decrease_nonpos n 0 dU s rb Hrb rho v2 H1 h Hh HH1 Hsec2 H17).
+  (* |s(u)| <= S0 for every u >= 0, hence every |s_i(u)| <= S0. *)
+  assert (Hsu : forall u, 0 <= u -> sqrt (norm2 s n u) <= S0).
+  { intros u Hu. exact (proj2 (proj2 (L4_ugb n lm lM 0 Hlm HlmM U dU s HU H16 Hneg u Hu))). }
+  assert (Hsi : forall i u, (i < n)%nat -> Rabs (s i u) <= sqrt (norm2 s n u)).
+  { intros i u Hi. rewrite <- sqrt_Rsqr_abs. apply sqrt_le_1_alt.
+    rewrite Rsqr_pow2. apply component_le_norm2, Hi. }
+  split; [apply Hsu, Ht|].
+  intros i Hi.
+  destruct (Hgains i Hi) as [_ [HH3 [HH32 [Hrbi [HK1 [HK3 [HK32 Hsb]]]]]]].
+  destruct (Hsectors i 0 Hi) as [_ _].
+  assert (Hsec1 : forall y, y * v1 i y <= 0) by (intros y; apply Hsectors, Hi).
+  (* The integral of |s_i| over [0, t] is at most L. *)
+  assert (Hint : RInt (fun u => Rabs (s i u)) 0 t <= L).
+  { apply Rle_trans with (RInt (fun u => sqrt (norm2 s n u)) 0 t).
+    - apply RInt_le; [exact Ht | | |].
+      + apply (@ex_RInt_continuous R_CompleteNormedModule). intros z _.
+        apply continuous_Rabs_comp, Hs, Hi.
+      + apply (@ex_RInt_continuous R_CompleteNormedModule). intros z _.
+        apply (continuous_comp (fun u => norm2 s n u) sqrt); [|apply continuous_sqrt].
+        unfold norm2. apply (sumj_continuous (fun j u => s j u ^ 2)). intros j Hj.
+        apply (continuous_mult (s j) (fun u => s j u ^ 1)); [apply Hs, Hj|].
+        apply (continuous_mult (s j) (fun _ => 1)); [apply Hs, Hj | apply continuous_const].
+      + intros u _. apply Hsi, Hi.
+    - exact (L4_integrable n lm lM 0 U dU s rb rho v2 H1 h Hlm HlmM HU H16 Hrb Hh HH1 Hsec2 H17
+               (fun j u Hj => Hs j u Hj) t Ht). }
+  assert (HL : 0 <= RInt (fun u => Rabs (s i u)) 0 t).
+  { apply RInt_ge_0; [exact Ht | | intros; apply Rabs_pos].
+    apply (@ex_RInt_continuous R_CompleteNormedModule). intros z _.
+    apply continuous_Rabs_comp, Hs, Hi. }
+  split; [|split].
+  - apply (proj1 (L3_rho_ceiling (H2 i) (H3 i) (rb i) HH3 HH32 Hrbi (s i) (rho i)
+                    (fun u Hu => Hrho i u Hi Hu) t S0 Ht
+                    (fun u Hu => Rle_trans _ _ _ (Hsi i u Hi) (Hsu u (proj1 Hu))))).
+  - assert (H := L1_error_bound (K1 i) (sb i) HK1 Hsb (v1 i) Hsec1 (s i) (fun u => Hs i u Hi)
+                   (xi i) (sigma i) (fun u Hu => Hxi i u Hi Hu) t Ht).
+    lra.
+  - assert (H := L1_sigma_ceiling (K1 i) (K2 i) (K3 i) (sb i) HK1 HK3 HK32 Hsb (v1 i) Hsec1 (s i)
+                   (fun u => Hs i u Hi) (xi i) (sigma i) (fun u Hu => Hxi i u Hi Hu)
+                   (fun u Hu => Hsig i u Hi Hu) t Ht).
+    change (Rabs (sigma i t) <= Rmax (Rabs (sigma i 0))
+              (ceiling (K2 i) (K3 i) (sb i) (Rabs (xi i 0) + RInt (fun u => Rabs (s i u)) 0 t))) in H.
+    apply Rle_trans with (1 := H). apply Rmax_le_compat; [lra|].
+    apply ceiling_mono; try assumption.
+    assert (0 <= Rabs (xi i 0)) by apply Rabs_pos.
+    rewrite (Rabs_pos_eq (Rabs (xi i 0) + RInt (fun u => Rabs (s i u)) 0 t)) by lra.
+    rewrite (Rabs_pos_eq (Rabs (xi i 0) + L)) by lra. lra.
+Qed.
+
+End UGB.
