@@ -46,21 +46,18 @@ Proof.
   replace (H2 * (H3 / H2)) with H3 in H by (field; lra). lra.
 Qed.
 
-(* obligation: L3.iss *)
-(* An explicit ISS estimate (no appeal to Sontag and Wang needed): if |s| <= r on [0, t],
-     |rho(t)| <= |rho(0)| e^{-kappa0 t} + 2 r / sqrt(2 theta),   kappa0 = H2 e^{-theta/4} - H3 > 0;
-   beta(a, t) = a e^{-kappa0 t} is class KL and gamma(r) = 2r/sqrt(2 theta) class K. *)
-Lemma L3_iss (t r : R) :
-  0 <= t -> (forall u, 0 <= u <= t -> Rabs (s u) <= r) ->
-  0 < H2 * exp (- (theta H2 H3 / 4)) - H3 /\
-  Rabs (rho t) <= Rabs (rho 0) * exp (- (H2 * exp (- (theta H2 H3 / 4)) - H3) * t)
+(* The ISS estimate from any start time tau >= 0: if |s| <= r on [tau, t],
+     |rho(t)| <= |rho(tau)| e^{-kappa0 (t - tau)} + 2 r / sqrt(2 theta). *)
+Lemma L3_iss_from (tau t r : R) :
+  0 <= tau -> tau <= t -> (forall u, tau <= u <= t -> Rabs (s u) <= r) ->
+  Rabs (rho t) <= Rabs (rho tau) * exp (- (H2 * exp (- (theta H2 H3 / 4)) - H3) * (t - tau))
                   + 2 * r / sqrt (2 * theta H2 H3).
 Proof.
-  intros Ht Hs.
-  assert (Hk := L3_kappa0_pos). split; [exact Hk|].
+  intros Htau Ht Hs.
+  assert (Hk := L3_kappa0_pos).
   set (k0 := H2 * exp (- (theta H2 H3 / 4)) - H3) in *.
   assert (Hth := theta_pos H2 H3 HH3 HH32).
-  assert (Hr : 0 <= r) by (apply Rle_trans with (Rabs (s 0)); [apply Rabs_pos | apply Hs; lra]).
+  assert (Hr : 0 <= r) by (apply Rle_trans with (Rabs (s tau)); [apply Rabs_pos | apply Hs; lra]).
   assert (Hq0 : 0 < sqrt (2 * theta H2 H3)) by (apply sqrt_lt_R0; lra).
   assert (Hq : sqrt (2 * theta H2 H3) ^ 2 = 2 * theta H2 H3) by (apply pow2_sqrt; lra).
   set (m := 2 * r / sqrt (2 * theta H2 H3)).
@@ -80,18 +77,32 @@ Proof.
       nra. }
     assert (HE : exp (- (theta H2 H3 / 4)) <= E rb y w) by (unfold E; apply exp_mono; lra).
     unfold k0. nra. }
-  assert (Hsq := window_decay_outside H2 H3 rb 0 s rho Hrho r m k0 (Rlt_le _ _ Hk)
-                   Hrate t Ht Hs).
-  replace (t - 0) with t in Hsq by ring.
+  assert (Hsq := window_decay_outside H2 H3 rb tau s rho (Hrho_from tau Htau) r m k0
+                   (Rlt_le _ _ Hk) Hrate t Ht Hs).
   apply abs_le_of_sq.
   - apply Rplus_le_le_0_compat; [apply Rmult_le_pos; [apply Rabs_pos | apply Rlt_le, exp_pos]|].
     exact Hm0.
-  - fold m. assert (He : exp (- 2 * k0 * t) = exp (- k0 * t) ^ 2).
+  - fold m. assert (He : exp (- 2 * k0 * (t - tau)) = exp (- k0 * (t - tau)) ^ 2).
     { simpl. rewrite Rmult_1_r, <- exp_plus. f_equal. ring. }
     rewrite He in Hsq.
-    assert (0 <= Rabs (rho 0) * exp (- k0 * t))
+    assert (0 <= Rabs (rho tau) * exp (- k0 * (t - tau)))
       by (apply Rmult_le_pos; [apply Rabs_pos | apply Rlt_le, exp_pos]).
-    rewrite <- (abs_sq (rho 0)) in Hsq. nra.
+    rewrite <- (abs_sq (rho tau)) in Hsq. nra.
+Qed.
+
+(* obligation: L3.iss *)
+(* An explicit ISS estimate (no appeal to Sontag and Wang needed): if |s| <= r on [0, t],
+     |rho(t)| <= |rho(0)| e^{-kappa0 t} + 2 r / sqrt(2 theta),   kappa0 = H2 e^{-theta/4} - H3 > 0;
+   beta(a, t) = a e^{-kappa0 t} is class KL and gamma(r) = 2r/sqrt(2 theta) class K. *)
+Lemma L3_iss (t r : R) :
+  0 <= t -> (forall u, 0 <= u <= t -> Rabs (s u) <= r) ->
+  0 < H2 * exp (- (theta H2 H3 / 4)) - H3 /\
+  Rabs (rho t) <= Rabs (rho 0) * exp (- (H2 * exp (- (theta H2 H3 / 4)) - H3) * t)
+                  + 2 * r / sqrt (2 * theta H2 H3).
+Proof.
+  intros Ht Hs. split; [exact L3_kappa0_pos|].
+  assert (H := L3_iss_from 0 t r (Rle_refl 0) Ht Hs). replace (t - 0) with t in H by ring.
+  exact H.
 Qed.
 
 (* Decay above the gain, with a margin for every eps > 0, including the boundary case

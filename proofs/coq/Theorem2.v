@@ -81,6 +81,91 @@ Hypothesis Hxi : forall i t, (i < n)%nat -> 0 <= t ->
 Hypothesis Hsig : forall i t, (i < n)%nat -> 0 <= t ->
   is_derive (sigma i) t ((K3 i - K2 i * E (sb i) (xi i t) (sigma i t)) * sigma i t).
 
+(* obligation: T2.upstream-ugas *)
+(* The upstream estimate along every solution of the whole loop (the step Theorem 3 needs but
+   does not get from (12a), which depends on z2 through M and C): with c, S0 as in T2.ugb,
+   theta_i = ln(H2_i/H3_i), kappa_i = H2_i e^{-theta_i/4} - H3_i > 0, for t >= 0,
+     |s(t)| <= S0 e^{-(c h/lambda_M) t},
+     |rho_i(t)| <= (|rho_i(0)| + 2 S0/sqrt(2 theta_i)) e^{-kappa_i t/2}
+                   + (2 S0/sqrt(2 theta_i)) e^{-(c h/lambda_M) t/2}:
+   a class-KL bound in |z1(0)| = |(s(0), rho(0))| and t that nothing of z2(.) enters (only
+   (16), (17) and (10b) are used) and that does not depend on the initial time. *)
+Lemma T2_upstream_ugas :
+  let c := window_floor rb (lM / lm * norm2 s n 0) n in
+  let S0 := sqrt (lM / lm) * sqrt (norm2 s n 0) in
+  forall t, 0 <= t ->
+    sqrt (norm2 s n t) <= S0 * exp (- (c * h / lM) * t) /\
+    forall i, (i < n)%nat ->
+      0 < H2 i * exp (- (theta (H2 i) (H3 i) / 4)) - H3 i /\
+      Rabs (rho i t) <=
+        (Rabs (rho i 0) + 2 * S0 / sqrt (2 * theta (H2 i) (H3 i)))
+          * exp (- (H2 i * exp (- (theta (H2 i) (H3 i) / 4)) - H3 i) * (t / 2))
+        + 2 * S0 / sqrt (2 * theta (H2 i) (H3 i)) * exp (- (c * h / lM) * (t / 2)).
+Proof.
+  intros c S0 t Ht.
+  assert (Hrb : forall i, (i < n)%nat -> 0 < rb i) by (intros i Hi; apply Hgains, Hi).
+  assert (HH1 : forall i, (i < n)%nat -> h <= H1 i) by (intros i Hi; apply Hgains, Hi).
+  assert (Hsec2 : forall i y, (i < n)%nat -> y * v2 i y <= 0) by (intros i y Hi; apply Hsectors, Hi).
+  assert (HE := L4_exponential n lm lM 0 Hlm HlmM U dU s HU H16 rb Hrb rho v2 H1 h Hh HH1 Hsec2 H17).
+  cbv zeta in HE. destruct HE as [_ HE]. fold c in HE.
+  (* |s(u)| <= S0 e^{-(c h/lambda_M) u} for u >= 0. *)
+  assert (Hs_exp : forall u, 0 <= u -> sqrt (norm2 s n u) <= S0 * exp (- (c * h / lM) * u)).
+  { intros u Hu. destruct (HE u Hu) as [_ [H1' H2']]. replace (u - 0) with u in H1' by ring.
+    apply Rle_trans with (1 := H1'). apply Rmult_le_compat_r; [apply Rlt_le, exp_pos | exact H2']. }
+  assert (Hsi : forall i u, (i < n)%nat -> Rabs (s i u) <= sqrt (norm2 s n u)).
+  { intros i u Hi. rewrite <- sqrt_Rsqr_abs. apply sqrt_le_1_alt.
+    rewrite Rsqr_pow2. apply component_le_norm2, Hi. }
+  assert (Hc : 0 < c) by apply window_floor_pos.
+  assert (HlM : 0 < lM) by lra.
+  assert (Hr : 0 < c * h / lM) by (apply Rdiv_lt_0_compat; [apply Rmult_lt_0_compat|]; lra).
+  assert (HS0 : 0 <= S0) by (apply Rmult_le_pos; apply sqrt_pos).
+  split; [apply Hs_exp, Ht|].
+  intros i Hi.
+  destruct (Hgains i Hi) as [_ [HH3 [HH32 [Hrbi _]]]].
+  set (G := 2 / sqrt (2 * theta (H2 i) (H3 i))).
+  set (k := H2 i * exp (- (theta (H2 i) (H3 i) / 4)) - H3 i).
+  assert (Hk := L3_kappa0_pos (H2 i) (H3 i) HH3 HH32). fold k in Hk.
+  assert (Hth := theta_pos (H2 i) (H3 i) HH3 HH32).
+  assert (HG : 0 <= G) by (unfold G; apply Rdiv_le_0_compat; [lra | apply sqrt_lt_R0; lra]).
+  split; [exact Hk|].
+  set (tau := t / 2).
+  assert (Htau : 0 <= tau <= t) by (unfold tau; lra).
+  (* On [0, tau]: |s_i| <= S0. *)
+  assert (H1s := L3_iss_from (H2 i) (H3 i) (rb i) HH3 HH32 Hrbi (s i) (rho i)
+                   (fun u Hu => Hrho i u Hi Hu) 0 tau S0 (Rle_refl 0) (proj1 Htau)).
+  assert (H1s' : Rabs (rho i tau) <= Rabs (rho i 0) + G * S0).
+  { fold k in H1s. replace (2 * S0 / sqrt (2 * theta (H2 i) (H3 i))) with (G * S0) in H1s
+      by (unfold G; field; apply Rgt_not_eq, sqrt_lt_R0; lra).
+    assert (Hb : forall u, 0 <= u <= tau -> Rabs (s i u) <= S0).
+    { intros u Hu. apply Rle_trans with (1 := Hsi i u Hi).
+      apply Rle_trans with (1 := Hs_exp u (proj1 Hu)).
+      rewrite <- (Rmult_1_r S0) at 2. apply Rmult_le_compat_l; [exact HS0|].
+      rewrite <- exp_0. apply exp_mono. nra. }
+    specialize (H1s Hb).
+    assert (exp (- k * (tau - 0)) <= 1) by (rewrite <- exp_0; apply exp_mono; nra).
+    assert (0 <= Rabs (rho i 0)) by apply Rabs_pos. nra. }
+  (* On [tau, t]: |s_i| <= S0 e^{-(c h/lambda_M) tau}. *)
+  assert (H2s := L3_iss_from (H2 i) (H3 i) (rb i) HH3 HH32 Hrbi (s i) (rho i)
+                   (fun u Hu => Hrho i u Hi Hu) tau t (S0 * exp (- (c * h / lM) * tau))
+                   (proj1 Htau) (proj2 Htau)).
+  fold k in H2s.
+  assert (Hb2 : forall u, tau <= u <= t -> Rabs (s i u) <= S0 * exp (- (c * h / lM) * tau)).
+  { intros u Hu. apply Rle_trans with (1 := Hsi i u Hi).
+    apply Rle_trans with (1 := Hs_exp u ltac:(lra)).
+    apply Rmult_le_compat_l; [exact HS0|]. apply exp_mono. nra. }
+  specialize (H2s Hb2).
+  replace (t - tau) with (t / 2) in H2s by (unfold tau; field).
+  fold tau. fold G.
+  replace (2 * S0 / sqrt (2 * theta (H2 i) (H3 i))) with (G * S0)
+    by (unfold G; field; apply Rgt_not_eq, sqrt_lt_R0; lra).
+  replace (2 * (S0 * exp (- (c * h / lM) * tau)) / sqrt (2 * theta (H2 i) (H3 i)))
+    with (G * S0 * exp (- (c * h / lM) * tau)) in H2s
+    by (unfold G; field; apply Rgt_not_eq, sqrt_lt_R0; lra).
+  apply Rle_trans with (1 := H2s).
+  apply Rplus_le_compat_r. unfold tau in *. apply Rmult_le_compat_r; [apply Rlt_le, exp_pos|].
+  exact H1s'.
+Qed.
+
 (* obligation: T2.ugb *)
 (* The solutions of (12) are UGB, with theorem-2.md step 3's bounds: for every t >= 0 and
    joint i, with S0 = sqrt(lambda_M/lambda_m) |s(0)|, c the floor of E9 and
