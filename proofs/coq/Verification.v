@@ -72,7 +72,7 @@ Variables U dU : R -> R.
 Variables s rho v : nat -> R -> R.
 Variables rb H1 beta : nat -> R.
 Hypothesis HU : forall t, t0 <= t -> is_derive U t (dU t).
-(* (16), with the eigenvalue range of M along the motion (T2.inertia-bounds). *)
+(* (16), with constant eigenvalue bounds of M (T2.inertia-bounds, an assumption). *)
 Hypothesis H16 : forall t, t0 <= t -> lm * norm2 s n t <= 2 * U t /\ 2 * U t <= lM * norm2 s n t.
 (* (17), per joint (L4.decrease). *)
 Hypothesis H17 : forall t, t0 <= t ->
