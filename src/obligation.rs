@@ -51,9 +51,9 @@ macro_rules! obligations {
 obligations! {
     /// Theorem 1.
     T1_GAINS = "T1.gains";
-    /// Theorem 1 (proof deferred to [10]).
+    /// Theorem 1 (proof deferred to \[10\]).
     T1_ERROR_MONOTONE = "T1.error-monotone";
-    /// Theorem 1 (proof deferred to [10]).
+    /// Theorem 1 (proof deferred to \[10\]).
     T1_SIGMA_BOUND = "T1.sigma-bound";
     /// Theorem 1.
     T1_GAS = "T1.gas";
@@ -95,7 +95,7 @@ obligations! {
     C_NO_ALLOC = "C.no-alloc";
     /// a requirement of this crate (docs/guide.md: the control loop).
     C_CHECKED_DOOR = "C.checked-door";
-    /// Theorem 3 [16], (12).
+    /// Theorem 3 \[16\], (12).
     T3_CASCADE = "T3.cascade";
     /// Lemma 1 (replaced, errata E7).
     L1_ERROR_BOUND = "L1.error-bound";
@@ -125,7 +125,7 @@ obligations! {
     M_CHRISTOFFEL = "M.christoffel";
     /// Lemma 4, (16), footnote 2.
     M_EIGEN_BOUNDS = "M.eigen-bounds";
-    /// Theorem 1 (proof deferred to [10]).
+    /// Theorem 1 (proof deferred to \[10\]).
     T1_STABILITY = "T1.stability";
     /// (2b), (10b), (10d).
     W_RATE = "W.rate";

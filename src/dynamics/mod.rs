@@ -9,7 +9,8 @@
 //!   [`TreeModel::from_urdf_str`], [`TreeModel::from_urdf_file`] load one from a URDF.
 //! - [`algorithms`]: RNEA, the fused Christoffel passivity torque, CRBA, the Coriolis matrix,
 //!   gravity and ABA, generic over the scalar (dual numbers give exact derivatives).
-//! - [`TreeModel`] implements [`RobotModel`] and [`ForwardDynamics`] (ABA); [`Pendulum`] and
+//! - [`TreeModel`] implements [`RobotModel`](crate::model::RobotModel) and
+//!   [`ForwardDynamics`](crate::model::ForwardDynamics) (ABA); [`Pendulum`] and
 //!   [`TwoLinkArm`] are closed-form models for cross-checking.
 //!
 //! See `docs/dynamics.md` for the conventions and the derivation of the fused pass.

@@ -4,7 +4,7 @@
 //! [`RobotModel`] follows Drake's split between a checked entry point and an implementor's hook
 //! (`CalcTimeDerivatives` over `DoCalcTimeDerivatives`): the `do_*` methods are the kernels an
 //! implementation writes, trusted to receive slices of length [`RobotModel::dof`] with finite
-//! entries; the methods without the prefix check their inputs, return a [`StateError`] naming the
+//! entries; the methods without the prefix check their inputs, return a [`StateError`](crate::error::StateError) naming the
 //! input and the joint, and call the kernel. The controller checks its inputs once at its own door
 //! and then calls the kernels.
 //!

@@ -1,8 +1,8 @@
 //! The simulation engine: a plant driven by a controller along a desired trajectory, with the
 //! Lyapunov monitors run at every sample. No file formats: scenario files, outputs and the
-//! paper's experiments are the application's ([`crate::app`], cargo feature `app`).
+//! paper's experiments are the application's (`ava_control::app`, cargo feature `app`).
 //!
-//! - [`plant`]: the simulated robot (a [`ForwardDynamics`](crate::model::ForwardDynamics)
+//! - [`plant`]: the simulated robot (a [`ForwardDynamics`]
 //!   model: ABA on a URDF tree), viscous friction, torque saturation, and an unmodeled payload
 //!   ([`with_payload`]).
 //! - [`rk4`]: the allocation-free fixed-step integrator of the sampled mode.
