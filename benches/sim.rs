@@ -1,8 +1,8 @@
-//! A 10 s sampled closed-loop run of the UR5 at 1 kHz (uniting controller with the default
-//! gains, RK4 one substep per period, sinusoid on every joint): the cost of one simulation.
+//! A 10 s sampled closed-loop run of the UR5 at 1 kHz (uniting controller with the designed
+//! gains of `app::default_design`, RK4 one substep per period, sinusoid on every joint): the cost of one simulation.
 
 use ava_control::UnitingController;
-use ava_control::app::default_gains;
+use ava_control::app::default_design;
 use ava_control::app::shipped_robot;
 use ava_control::desired::Trajectory;
 use ava_control::global::GlobalRole;
@@ -13,7 +13,12 @@ use std::hint::black_box;
 fn sim(c: &mut Criterion) {
     let model = shipped_robot("ur5").unwrap();
     let n = model.dof();
-    let (spec, g1, g2) = default_gains(&model).unwrap();
+    let design = default_design(&model).unwrap();
+    let (spec, g1, g2) = (
+        design.gains,
+        design.downstream_global,
+        design.upstream_global,
+    );
     let gains = spec.validate(n).unwrap();
     let plant = Plant::new(model.clone());
     let trajectory = Trajectory::Sinusoid {

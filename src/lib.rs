@@ -28,11 +28,14 @@
 //! | 8 | [`lyapunov`] | every Lyapunov check: Lemma 4's U and (17) pointwise and along a sampled motion, Lemma 1's downstream bounds |
 //! | 9 | [`sim`] | the simulation engine: plants, integrators, the loop, the controllers a loop can run |
 //! | 10 | [`verification`] | the theorems' properties checked on closed loops against derived bounds; strategies (feature `strategies`), campaigns (feature `campaign`), the obligation register's parser and link checks (feature `register`) |
-//! | 11 | `app` | the application (feature `app`): scenario files, outputs, the paper's experiments, shipped robots, default gains, cost timing |
+//! | 11 | [`design`] | gains from the robot: the inertia and gravity bounds over the workspace (estimates), the gain design and its derived figures |
+//! | 12 | `app` | the application (feature `app`): scenario files, outputs, the paper's experiments, shipped robots, the designed default gains, cost timing |
 //!
 //! Layers 0–8 are the **core**: what a user links into a real-time loop. `sim` and
-//! `verification` are the **engine** and the **evidence**; `app` is what the `ava` binary
-//! needs. With `default-features = false` only the core, `sim` and `verification` are built.
+//! `verification` are the **engine** and the **evidence**; `design` is an offline tool above
+//! them (it prints the guaranteed horizons of `verification`'s envelopes with the gains); `app`
+//! is what the `ava` binary needs. With `default-features = false` only the core, `sim`,
+//! `verification` and `design` are built.
 
 #![warn(missing_docs)]
 
@@ -40,6 +43,7 @@
 pub mod app;
 pub mod cascade;
 pub mod controller;
+pub mod design;
 pub mod desired;
 pub mod dynamics;
 pub mod error;

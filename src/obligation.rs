@@ -167,6 +167,8 @@ obligations! {
     L1_ERROR_ENVELOPE = "L1.error-envelope";
     /// Theorem 2 (uniform attractivity, made explicit).
     T2_HORIZON = "T2.horizon";
+    /// Lemma 4, (16), footnote 2: the constants of `T2.inertia-bounds`, estimated.
+    D_SAMPLED_BOUNDS = "D.sampled-bounds";
 }
 
 #[cfg(test)]

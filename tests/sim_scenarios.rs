@@ -207,10 +207,16 @@ fn io_errors_name_the_path() {
 /// the simulated time (the last sample's torque acts over no period).
 #[test]
 fn saturation_time_counts_held_periods() {
+    // Gains given: the gain design refuses a limit below the gravity torque.
     let text = BASE
         .replace(
             "name = \"double_pendulum\"",
             "name = \"double_pendulum\"\n[plant]\ntorque_limit = 1e-6",
+        )
+        .replace(
+            "kind = \"ava\"",
+            "kind = \"ava\"\ndownstream_global = { kind = \"none\" }\nupstream_global = { kind = \"none\" }\n\
+             [controller.gains]\nk1 = 1\nk2 = 2\nk3 = 1\nh1 = 1\nh2 = 2\nh3 = 1\nsigma_bar = 0.1\nrho_bar = 0.1",
         )
         .replace("duration = 0.1", "duration = 0.01");
     let s = Scenario::from_toml(&text, ".")

@@ -4,12 +4,12 @@
 //! This is a quick measurement for a user's own URDF; the project's benchmarks (criterion,
 //! `benches/`) and their side-by-side comparison with Pinocchio are in `docs/performance.md`.
 
-use super::gains::default_gains;
 use crate::controller::{ControlError, UnitingController};
 use crate::desired::Desired;
 use crate::dynamics::{TreeModel, algorithms};
-use crate::global::{Global, GlobalRole};
+use crate::global::{Global, GlobalRole, GlobalSpec};
 use crate::model::RobotModel;
+use crate::params::GainSpec;
 use crate::rng::SplitMix;
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -29,7 +29,8 @@ pub struct CostReport {
     pub crba_ns: f64,
     /// ABA (forward dynamics).
     pub aba_ns: f64,
-    /// One [`UnitingController::step`] with the default gains of [`default_gains`].
+    /// One [`UnitingController::step`] with fixed gains (the operations do not depend on their
+    /// values).
     pub control_step_ns: f64,
 }
 
@@ -75,7 +76,7 @@ fn median_ns(options: &CostOptions, states: usize, mut f: impl FnMut(usize)) -> 
 /// Times the passivity torque, RNEA, CRBA, ABA and one control step on `model`.
 ///
 /// # Errors
-/// [`ControlError`] if the default gains do not apply to the robot or a control step fails.
+/// [`ControlError`] if a control step fails.
 pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, ControlError> {
     const STATES: usize = 64;
     let n = model.dof();
@@ -114,7 +115,29 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
         black_box(&out);
     });
 
-    let (spec, g1, g2) = default_gains(model)?;
+    // The step performs the same operations whatever the gains' values, so the timing uses
+    // fixed ones (a design would refuse robots the cost can still be measured on, such as one
+    // with an unlimited prismatic joint).
+    let spec = GainSpec {
+        k1: 10.0.into(),
+        k2: 20.0.into(),
+        k3: 5.0.into(),
+        h1: 10.0.into(),
+        h2: 10.0.into(),
+        h3: 2.0.into(),
+        sigma_bar: 0.1.into(),
+        rho_bar: 0.5.into(),
+    };
+    let (g1, g2) = (
+        GlobalSpec::Tanh {
+            bound: 1.0.into(),
+            gain: 2.0.into(),
+        },
+        GlobalSpec::Tanh {
+            bound: 10.0.into(),
+            gain: 10.0.into(),
+        },
+    );
     let gains = spec.validate(n)?;
     let g1: Global = g1.build(GlobalRole::Downstream, n)?;
     let g2: Global = g2.build(GlobalRole::Upstream, n)?;

@@ -1,75 +1,232 @@
-//! Gains for a first run on a robot the user has not tuned for: the scenario runner's default
-//! when a scenario gives none, and `ava bench`'s.
+//! Gains for a robot the user has not tuned for: the gain design of [`crate::design`] (the
+//! scenario runner's default when a scenario gives no gains, and `ava bench`'s), and the
+//! `[controller]` table and the report that `ava gains` writes.
+//!
+//! This replaces the former `default_gains` (H1ᵢ = 20·Mᵢᵢ(q = 0), v_g2 bounded by the effort
+//! limits), which gave a joint whose inertia at q = 0 is far below its inertia elsewhere a much
+//! slower upstream than intended (`tests/design.rs` shows it on such an arm).
 
+use crate::app::scenario::ControllerSpec;
+use crate::design::{DesignError, DesignTargets, GainDesign, HORIZON_TOLERANCE, design_gains};
 use crate::dynamics::TreeModel;
-use crate::error::ParamError;
-use crate::global::{GlobalRole, GlobalSpec};
-use crate::model::RobotModel;
-use crate::params::GainSpec;
-use nalgebra::DMatrix;
+use serde::Serialize;
+use std::fmt::Write as _;
 
-/// Gains for a first run on an unknown robot, scaled to it: K1 = 10/s, K2 = 20/s, K3 = 5/s,
-/// σ̄ = 0.1 rad; H1ᵢ = 20·Mᵢᵢ(0) (damping proportional to the inertia each joint sees at
-/// q = 0), H2 = 10/s, H3 = 2/s, ρ̄ = 0.5 rad/s; v_g1 = −1·tanh(2ξ̃/1) (at most 1 rad/s);
-/// v_g2 = −bᵢ·tanh(H1ᵢ s/bᵢ) with bᵢ the joint's effort limit, or 10·H1ᵢ without one.
+/// The design with [`DesignTargets::default`] (3 Hz, the URDF effort limits, 1 kHz): the gains
+/// a scenario without gains runs with.
 ///
 /// # Errors
-/// [`ParamError`] if the scaled values violate a hypothesis (a joint with no inertia at q = 0
-/// gives H1 = 0).
-pub fn default_gains(model: &TreeModel) -> Result<(GainSpec, GlobalSpec, GlobalSpec), ParamError> {
-    let n = model.dof();
-    let mut ws = model.workspace();
-    let mut mass = DMatrix::zeros(n, n);
-    model.do_mass_matrix(&mut ws, &vec![0.0; n], &mut mass);
-    let h1: Vec<f64> = (0..n).map(|i| 20.0 * mass[(i, i)]).collect();
-    let bound: Vec<f64> = model
-        .joints()
-        .iter()
-        .zip(&h1)
-        .map(|(j, h)| j.limits().effort.unwrap_or(10.0 * h))
-        .collect();
-    let spec = GainSpec {
-        k1: 10.0.into(),
-        k2: 20.0.into(),
-        k3: 5.0.into(),
-        h1: h1.clone().into(),
-        h2: 10.0.into(),
-        h3: 2.0.into(),
-        sigma_bar: 0.1.into(),
-        rho_bar: 0.5.into(),
-    };
-    spec.validate(n)?;
-    let g1 = GlobalSpec::Tanh {
-        bound: 1.0.into(),
-        gain: 2.0.into(),
-    };
-    let g2 = GlobalSpec::Tanh {
-        bound: bound.into(),
-        gain: h1.into(),
-    };
-    g1.build(GlobalRole::Downstream, n)?;
-    g2.build(GlobalRole::Upstream, n)?;
-    Ok((spec, g1, g2))
+/// As [`design_gains`].
+pub fn default_design(model: &TreeModel) -> Result<GainDesign, DesignError> {
+    design_gains(model, &DesignTargets::default())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_gains_use_the_effort_limits() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data/reference/ur5_robot.urdf");
-        let model = TreeModel::from_urdf_file(path).unwrap();
-        let (_, _, g2) = default_gains(&model).unwrap();
-        let GlobalSpec::Tanh { bound, .. } = g2 else {
-            panic!("tanh expected")
-        };
-        let effort: Vec<f64> = model
-            .joints()
-            .iter()
-            .map(|j| j.limits().effort.unwrap())
-            .collect();
-        assert_eq!(bound, effort.into());
+/// The design's controller as a scenario's `[controller]` table.
+pub fn controller_spec(design: &GainDesign) -> ControllerSpec {
+    ControllerSpec::Ava {
+        gains: Some(design.gains.clone()),
+        downstream_global: Some(design.downstream_global.clone()),
+        upstream_global: Some(design.upstream_global.clone()),
+        sigma0: None,
+        rho0: None,
     }
+}
+
+/// The `[controller]` table of the design, preceded by comments with its provenance and its
+/// derived figures: a scenario file can include it as it is.
+pub fn controller_toml(design: &GainDesign) -> String {
+    #[derive(Serialize)]
+    struct Table {
+        controller: ControllerSpec,
+    }
+    let f = &design.figures;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# Gains for `{}` from the {}.",
+        design.robot,
+        design.provenance()
+    );
+    let _ = writeln!(
+        text,
+        "# Upstream rate floor {:.3}/s (target {:.3}/s); fastest upstream rate {:.1}/s, {:.3} per control period.",
+        f.upstream_rate_floor, design.omega, f.fastest_rate.value, f.fastest_rate_per_period
+    );
+    let _ = writeln!(
+        text,
+        "# Workspace: lambda_m {:.6e}, lambda_M {:.6e} (estimates from {} evaluations, not certificates).",
+        design.bounds.lambda_min.value, design.bounds.lambda_max.value, design.bounds.evaluations
+    );
+    text.push_str(
+        &toml::to_string(&Table {
+            controller: controller_spec(design),
+        })
+        .expect("a controller table serializes"),
+    );
+    text
+}
+
+fn per_joint(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.4}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The text `ava gains` prints: the workspace bounds with where each is attained, the rules'
+/// numbers per joint, the gains, and the derived figures.
+pub fn report(design: &GainDesign) -> String {
+    let b = &design.bounds;
+    let f = &design.figures;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "robot `{}`: {} joints",
+        design.robot,
+        design.joints.len()
+    );
+    let _ = writeln!(
+        s,
+        "\nworkspace bounds (estimates, not certificates: a seeded Latin-hypercube sample of {} \
+         points, seed {}, refined by compass searches; {} evaluations of M(q)):",
+        b.options.samples, b.options.seed, b.evaluations
+    );
+    let _ = writeln!(
+        s,
+        "  lambda_m = {:.6e}  at q = [{}]",
+        b.lambda_min.value,
+        per_joint(&b.lambda_min.at)
+    );
+    let _ = writeln!(
+        s,
+        "  lambda_M = {:.6e}  at q = [{}]",
+        b.lambda_max.value,
+        per_joint(&b.lambda_max.at)
+    );
+    let _ = writeln!(
+        s,
+        "  lambda_M/lambda_m = {:.2}; largest condition number of one M(q) = {:.2}  at q = [{}]",
+        b.eigenvalue_ratio(),
+        b.condition.value,
+        per_joint(&b.condition.at)
+    );
+    let _ = writeln!(
+        s,
+        "\n  {:<22} {:>24} {:>12} {:>12} {:>10}",
+        "joint", "range searched", "min M_ii", "max M_ii", "max |g_i|"
+    );
+    for (j, d) in design.joints.iter().zip(&b.diagonal) {
+        let (lo, hi) = j.range.interval();
+        let range = match j.range {
+            crate::design::JointRange::Irrelevant => "held at 0 (M, g do not depend on it)".into(),
+            crate::design::JointRange::FullTurn { .. } => format!("[{lo:.3}, {hi:.3}] full turn"),
+            crate::design::JointRange::Limits { .. } => format!("[{lo:.4}, {hi:.4}]"),
+        };
+        let _ = writeln!(
+            s,
+            "  {:<22} {:>24} {:>12.5e} {:>12.5e} {:>10.4}",
+            j.name, range, d.min.value, d.max.value, j.gravity_max
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\ndesign: bandwidth {} Hz, omega = 2 pi f = {:.4}/s; {}; control rate {} Hz",
+        design.targets.bandwidth,
+        design.omega,
+        design.targets.limits_source(),
+        design.targets.control_rate
+    );
+    if design.upstream_omega < design.omega {
+        let _ = writeln!(
+            s,
+            "  the upstream omega is capped at {:.4}/s: with H1 = omega * max M_ii the damped \
+             upstream would reach {:.1}/s where the arm is lightest (q = [{}]), {:.2} per control \
+             period; the cap keeps it at {} per period",
+            design.upstream_omega,
+            design.omega * design.stiffness.value,
+            per_joint(&design.stiffness.at),
+            design.omega * design.stiffness.value / design.targets.control_rate,
+            crate::design::MAX_RATE_PER_PERIOD
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  {:<22} {:>7} {:>10} {:>15} {:>9} {:>8} {:>8} {:>9} {:>9}",
+        "joint", "step", "H1", "H1/M_ii range", "tau_max", "b1", "sigma_b", "b2", "rho_b"
+    );
+    for j in &design.joints {
+        let tau = j
+            .torque_limit
+            .map_or_else(|| "none".to_owned(), |t| format!("{t:.2}"));
+        let _ = writeln!(
+            s,
+            "  {:<22} {:>7.4} {:>10.4} {:>7.2}-{:<7.1} {:>9} {:>8.4} {:>8.4} {:>9.4} {:>9.4}",
+            j.name,
+            j.step,
+            j.damping,
+            j.rate_min,
+            j.rate_max,
+            tau,
+            j.speed,
+            j.sigma_bar,
+            j.feedback_bound,
+            j.rho_bar
+        );
+    }
+    let g = &design.gains;
+    let scalar = |p: &crate::params::PerJoint| match p {
+        crate::params::PerJoint::All(x) => format!("{x:.4}"),
+        crate::params::PerJoint::Each(v) => format!("[{}]", per_joint(v)),
+    };
+    let _ = writeln!(
+        s,
+        "  K1 = {}, K2 = {}, K3 = {}, H2 = {}, H3 = {} (1/s); v_g1 slope {}, v_g2 slope H1",
+        scalar(&g.k1),
+        scalar(&g.k2),
+        scalar(&g.k3),
+        scalar(&g.h2),
+        scalar(&g.h3),
+        match &design.downstream_global {
+            crate::global::GlobalSpec::Tanh { gain, .. } => scalar(gain),
+            _ => "-".into(),
+        }
+    );
+    let r = &f.reference;
+    let _ = writeln!(s, "\nderived figures:");
+    let _ = writeln!(
+        s,
+        "  upstream rate floor min_i H1_i / max_q M_ii(q) = {:.4}/s (where E_rho = 1)",
+        f.upstream_rate_floor
+    );
+    let _ = writeln!(
+        s,
+        "  fastest upstream rate max_q lambda_max(M^-1 H1) = {:.2}/s at q = [{}]: {:.3} per control period",
+        f.fastest_rate.value,
+        per_joint(&f.fastest_rate.at),
+        f.fastest_rate_per_period
+    );
+    let _ = writeln!(
+        s,
+        "  rate of |s| guaranteed by (16)-(17) where E_rho = 1: min_i H1_i / lambda_M = {:.4}/s",
+        f.lyapunov_rate
+    );
+    let _ = writeln!(
+        s,
+        "  reference step d = [{}] on every joint from rest: s(0) = [{}]",
+        per_joint(&r.step),
+        per_joint(&r.sliding0)
+    );
+    let _ = writeln!(
+        s,
+        "    c of (18) = {:.3e}; h = {:.4e}, mu = h/lambda_M = {:.4e}/s, A = {:.4}",
+        r.window_floor, r.damping, r.sliding_rate, r.sliding_radius
+    );
+    let _ = writeln!(
+        s,
+        "    guaranteed horizons (proofs/verification.md, tolerance {HORIZON_TOLERANCE:e}): |s| by {:.4e} s, \
+         |xi~| by {:.4e} s, sigma by {:.4e} s, rho by {:.4e} s (worst cases over the workspace; \
+         the simulated step converges far sooner)",
+        r.horizon_sliding, r.horizon_error, r.horizon_sigma, r.horizon_rho
+    );
+    s
 }

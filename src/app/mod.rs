@@ -1,6 +1,6 @@
 //! The application around the library (cargo feature `app`, which the `ava` binary needs):
 //! scenario files, the outputs of a run, the paper's experiments, the shipped robots, the
-//! default gains for an untuned robot, and the cost measurement of `ava bench`.
+//! designed default gains for an untuned robot, and the cost measurement of `ava bench`.
 //!
 //! - [`scenario`]: TOML scenario files ([`Scenario`]) and their typed errors;
 //! - [`output`]: `trajectory.csv`, `summary.json` and the SVG figures of a run
@@ -8,7 +8,8 @@
 //! - [`experiments`]: the paper's two experiments on the UR5 and their claims
 //!   ([`reproduce`]);
 //! - [`robots`]: the URDFs shipped with the crate, by name;
-//! - [`gains`]: gains for a first run on an untuned robot ([`default_gains`]);
+//! - [`gains`]: the gain design as the default of a scenario without gains ([`default_design`]),
+//!   and the `[controller]` table and report of `ava gains`;
 //! - [`cost`]: the median time of the recursions and of one control step on a robot.
 //!
 //! Nothing in the library below uses this module.
@@ -21,7 +22,7 @@ pub mod robots;
 pub mod scenario;
 
 pub use experiments::{Claim, ReproduceError, ReproduceReport, reproduce};
-pub use gains::default_gains;
+pub use gains::default_design;
 pub use output::OutputError;
 pub use robots::{RobotError, SHIPPED_ROBOTS, shipped_robot};
 pub use scenario::{InvalidValue, Scenario, ScenarioError};

@@ -33,7 +33,7 @@ pub use controllers::{
 pub use error::{SetupError, SimError};
 pub use options::{MAX_PERIODS, Mode, SimOptions, check_periods};
 pub use plant::{Payload, Plant, PlantError, with_payload};
-pub use record::{LyapunovSummary, Sample, SimResult, Summary};
+pub use record::{GainsUsed, LyapunovSummary, Sample, SimResult, Summary};
 pub use rk4::Rk4;
 pub use run::simulate;
 

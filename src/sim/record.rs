@@ -3,7 +3,9 @@
 
 use super::controllers::{Controller, LyapunovSample};
 use super::options::SimOptions;
+use crate::global::GlobalSpec;
 use crate::lyapunov::SampledDecrease;
+use crate::params::GainSpec;
 use serde::Serialize;
 
 /// One recorded sample (per-joint vectors; NaN where the controller has no such quantity).
@@ -58,6 +60,23 @@ pub struct LyapunovSummary {
     pub downstream_violations: usize,
 }
 
+/// Which gains a uniting (or local) controller of the run used, and where they came from: set
+/// by whoever built the controller (the scenario runner), empty otherwise.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GainsUsed {
+    /// The controller's key (`controller`, `switch.controller`).
+    pub controller: String,
+    /// Where each part came from, in words (the scenario file, or the gain design and its
+    /// targets).
+    pub source: String,
+    /// K1 … ρ̄.
+    pub gains: GainSpec,
+    /// v_g1 (`None` for a controller without one).
+    pub downstream_global: Option<GlobalSpec>,
+    /// v_g2 (`None` for a controller without one).
+    pub upstream_global: Option<GlobalSpec>,
+}
+
 /// The summary of a run (the keys of `summary.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
@@ -97,6 +116,9 @@ pub struct Summary {
     pub e_rho_min: Vec<Option<f64>>,
     /// The Lyapunov monitors.
     pub lyapunov: LyapunovSummary,
+    /// The gains used and where they came from (not written when empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gains: Vec<GainsUsed>,
 }
 
 /// A finished run: the recorded samples and the summary.
@@ -301,6 +323,7 @@ impl Recorder {
             rho_final: opt(&last.rho),
             e_rho_min: opt(&self.e_rho_min),
             lyapunov: self.lyap,
+            gains: Vec::new(),
         };
         SimResult {
             samples: self.samples,

@@ -3,9 +3,9 @@
 
 use super::error::{InvalidValue, ScenarioError, invalid};
 use super::schema::{ControllerSpec, ModeName, Scenario, TorqueLimitSpec};
-use crate::app::gains::default_gains;
 use crate::app::robots::shipped_robot;
 use crate::controller::UnitingController;
+use crate::design::{DesignTargets, design_gains};
 use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;
 use crate::error::Input;
@@ -13,8 +13,8 @@ use crate::error::Parameter;
 use crate::global::{GlobalRole, GlobalSpec};
 use crate::params::{GainSpec, PerJoint};
 use crate::sim::{
-    Controller, Mode, Payload, PdGravity, Plant, SetupError, SimOptions, SlotineLi, Switched,
-    UnitingWithMonitors, with_payload,
+    Controller, GainsUsed, Mode, Payload, PdGravity, Plant, SetupError, SimOptions, SlotineLi,
+    Switched, UnitingWithMonitors, with_payload,
 };
 
 /// A scenario turned into the objects a simulation needs.
@@ -29,6 +29,8 @@ pub struct Built {
     pub trajectory: Trajectory,
     /// The options.
     pub options: SimOptions,
+    /// The gains of each uniting or local controller and where they came from.
+    pub gains: Vec<GainsUsed>,
 }
 
 /// The per-joint values of `key`, each finite and ≥ 0 (> 0 if `positive`).
@@ -149,7 +151,17 @@ impl Scenario {
         let plant = plant
             .with_torque_limit(limit)
             .map_err(|e| invalid("plant.torque_limit", InvalidValue::Plant(e)))?;
-        let first = build_controller(&self.controller, &model, "controller")?;
+        // Where a controller gives no gains, the design aims at this plant's torque limits (the
+        // URDF effort limits if the plant has none) and at the scenario's control rate.
+        let targets = DesignTargets {
+            torque_limit: plant.torque_limit().map(<[f64]>::to_vec),
+            control_rate: self.simulation.rate,
+            ..DesignTargets::default()
+        };
+        let mut gains = Vec::new();
+        let (first, used) =
+            controller_with_gains(&self.controller, &model, "controller", &targets)?;
+        gains.extend(used);
         let controller = match &self.switch {
             None => first,
             Some(sw) => {
@@ -163,7 +175,9 @@ impl Scenario {
                         },
                     ));
                 }
-                let second = build_controller(&sw.controller, &model, "switch.controller")?;
+                let (second, used) =
+                    controller_with_gains(&sw.controller, &model, "switch.controller", &targets)?;
+                gains.extend(used);
                 Box::new(Switched::new(first, second, sw.at))
             }
         };
@@ -210,22 +224,51 @@ impl Scenario {
             controller,
             trajectory: self.trajectory.clone(),
             options,
+            gains,
         })
     }
 }
 
-/// The default gains of [`default_gains`], or the given ones, validated; the error names the
-/// key under `prefix`.
+/// The gains and global controllers of a controller: those the scenario gives, the rest from
+/// the gain design (run only if something is missing), and where each came from in words;
+/// errors name the key under `prefix`.
 fn gains_of(
     prefix: &str,
     gains: &Option<GainSpec>,
+    g1: &Option<GlobalSpec>,
+    g2: &Option<GlobalSpec>,
     model: &TreeModel,
-) -> Result<(GainSpec, GlobalSpec, GlobalSpec), ScenarioError> {
-    let (d, g1, g2) = default_gains(model).map_err(|e| invalid(prefix, InvalidValue::Param(e)))?;
-    Ok((gains.clone().unwrap_or(d), g1, g2))
+    targets: &DesignTargets,
+) -> Result<(GainSpec, GlobalSpec, GlobalSpec, String), ScenarioError> {
+    if let (Some(g), Some(d), Some(u)) = (gains, g1, g2) {
+        return Ok((g.clone(), d.clone(), u.clone(), "the scenario file".into()));
+    }
+    let design =
+        design_gains(model, targets).map_err(|e| invalid(prefix, InvalidValue::Design(e)))?;
+    let from = |given: bool, what: &str| {
+        if given {
+            format!("{what} from the scenario file")
+        } else {
+            format!("{what} from the {}", design.provenance())
+        }
+    };
+    let source = [
+        from(gains.is_some(), "K1..rho_bar"),
+        from(g1.is_some(), "v_g1"),
+        from(g2.is_some(), "v_g2"),
+    ]
+    .join("; ");
+    Ok((
+        gains.clone().unwrap_or(design.gains),
+        g1.clone().unwrap_or(design.downstream_global),
+        g2.clone().unwrap_or(design.upstream_global),
+        source,
+    ))
 }
 
-/// Builds one controller of a scenario; errors name keys under `prefix`.
+/// Builds one controller of a scenario; errors name keys under `prefix`. Missing gains come
+/// from the gain design with [`DesignTargets::default`] ([`Scenario::build`] aims it at the
+/// scenario's plant and rate instead).
 ///
 /// # Errors
 /// [`ScenarioError::Invalid`] naming the key.
@@ -234,9 +277,21 @@ pub fn build_controller(
     model: &TreeModel,
     prefix: &str,
 ) -> Result<Box<dyn Controller>, ScenarioError> {
+    controller_with_gains(spec, model, prefix, &DesignTargets::default()).map(|(c, _)| c)
+}
+
+/// As [`build_controller`], with the design's targets, and the gains used with where they came
+/// from (for a uniting or local controller).
+fn controller_with_gains(
+    spec: &ControllerSpec,
+    model: &TreeModel,
+    prefix: &str,
+    targets: &DesignTargets,
+) -> Result<(Box<dyn Controller>, Option<GainsUsed>), ScenarioError> {
     let n = model.dof();
     let pkey = |p: Parameter| param_key(prefix, p);
-    Ok(match spec {
+    let mut used = None;
+    let controller: Box<dyn Controller> = match spec {
         ControllerSpec::Ava {
             gains,
             downstream_global,
@@ -244,20 +299,30 @@ pub fn build_controller(
             sigma0,
             rho0,
         } => {
-            let (spec, dg1, dg2) = gains_of(prefix, gains, model)?;
+            let (spec, g1_spec, g2_spec, source) = gains_of(
+                prefix,
+                gains,
+                downstream_global,
+                upstream_global,
+                model,
+                targets,
+            )?;
             let validated = spec
                 .validate(n)
                 .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
-            let g1 = downstream_global
-                .clone()
-                .unwrap_or(dg1)
+            let g1 = g1_spec
                 .build(GlobalRole::Downstream, n)
                 .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
-            let g2 = upstream_global
-                .clone()
-                .unwrap_or(dg2)
+            let g2 = g2_spec
                 .build(GlobalRole::Upstream, n)
                 .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            used = Some(GainsUsed {
+                controller: prefix.to_owned(),
+                source,
+                gains: spec,
+                downstream_global: Some(g1_spec),
+                upstream_global: Some(g2_spec),
+            });
             let mut c = UnitingController::new(model.clone(), &validated, g1, g2)
                 .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?;
             if sigma0.is_some() || rho0.is_some() {
@@ -275,10 +340,20 @@ pub fn build_controller(
             Box::new(UnitingWithMonitors::new("ava", c))
         }
         ControllerSpec::Local { gains } => {
-            let (spec, _, _) = gains_of(prefix, gains, model)?;
+            // Only K1 and H1 act: no global controller to take from the design.
+            let none = Some(GlobalSpec::None);
+            let (spec, _, _, source) = gains_of(prefix, gains, &none, &none, model, targets)?;
+            let source = source.split("; ").next().unwrap_or_default().to_owned();
             let validated = spec
                 .validate(n)
                 .map_err(|e| invalid(pkey(e.parameter()), InvalidValue::Param(e)))?;
+            used = Some(GainsUsed {
+                controller: prefix.to_owned(),
+                source,
+                gains: spec,
+                downstream_global: None,
+                upstream_global: None,
+            });
             Box::new(
                 SlotineLi::new(
                     "local",
@@ -327,5 +402,6 @@ pub fn build_controller(
             )
             .map_err(|e| invalid(prefix, InvalidValue::Control(e)))?,
         ),
-    })
+    };
+    Ok((controller, used))
 }

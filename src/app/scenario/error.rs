@@ -4,6 +4,7 @@
 use crate::app::output::OutputError;
 use crate::app::robots::RobotError;
 use crate::controller::ControlError;
+use crate::design::DesignError;
 use crate::desired::TrajectoryError;
 use crate::dynamics::UrdfError;
 use crate::error::ParamError;
@@ -44,6 +45,9 @@ pub enum InvalidValue {
     Param(ParamError),
     /// The controller refused its model, gains or initial state.
     Control(ControlError),
+    /// The gain design, used where the scenario gives no gains, refused the robot or its
+    /// torque limits (an unlimited prismatic joint, gravity beyond a limit, ...).
+    Design(DesignError),
     /// The plant refused a payload, friction or torque limits.
     Plant(PlantError),
     /// The desired trajectory does not fit the robot.
@@ -98,6 +102,7 @@ impl fmt::Display for InvalidValue {
         match self {
             InvalidValue::Param(e) => e.fmt(f),
             InvalidValue::Control(e) => e.fmt(f),
+            InvalidValue::Design(e) => write!(f, "no gains given, and the gain design failed: {e}"),
             InvalidValue::Plant(e) => e.fmt(f),
             InvalidValue::Trajectory(e) => e.fmt(f),
             InvalidValue::Setup(e) => e.fmt(f),
@@ -133,6 +138,7 @@ impl std::error::Error for InvalidValue {
         match self {
             InvalidValue::Param(e) => Some(e),
             InvalidValue::Control(e) => Some(e),
+            InvalidValue::Design(e) => Some(e),
             InvalidValue::Plant(e) => Some(e),
             InvalidValue::Trajectory(e) => Some(e),
             InvalidValue::Setup(e) => Some(e),

@@ -21,6 +21,8 @@ impl Scenario {
             &built.options,
         )
         .map_err(ScenarioError::Run)?;
+        let mut result = result;
+        result.summary.gains = std::mem::take(&mut built.gains);
         if let Some(dir) = out {
             output::write_all(dir, self.name(), &result, &built.model)?;
         }

@@ -9,9 +9,8 @@ use std::path::PathBuf;
 /// The long help of `ava bench`.
 pub const LONG_ABOUT: &str = "Times, on seeded random states of the robot described by a URDF, \
 the fused passivity torque M(q)a_r + C(q,v)v_r + g(q) of the control law (8), RNEA, CRBA (the \
-mass matrix), ABA (forward dynamics) and one full step of the uniting controller with default \
-gains scaled to the robot (damping from the inertia at q = 0, v_g2 bounded by the URDF's effort \
-limits), and prints the median nanoseconds per call.\n\nMeasure on a quiet machine; compare \
+mass matrix), ABA (forward dynamics) and one full step of the uniting controller with fixed \
+gains (a step performs the same operations whatever their values), and prints the median nanoseconds per call.\n\nMeasure on a quiet machine; compare \
 figures taken in the same minute on the same machine, as ratios. Mesh files named in the URDF \
 are not opened.";
 

@@ -8,6 +8,7 @@
 mod bench;
 mod campaign;
 mod error;
+mod gains;
 mod obligations;
 mod reproduce;
 mod simulate;
@@ -57,6 +58,10 @@ pub enum Command {
     /// worst margins per obligation, the failures with reproducing files, and a histogram.
     #[command(long_about = campaign::LONG_ABOUT)]
     Campaign(campaign::Args),
+    /// The inertia bounds of a robot over its workspace and the gains designed from them, with
+    /// their derived figures; writes the [controller] table of a scenario file.
+    #[command(long_about = gains::LONG_ABOUT)]
+    Gains(gains::Args),
     /// The proof-obligation register as a table: ID, statement, tier, evidence and the status of
     /// the evidence in the last saved test log.
     #[command(long_about = obligations::LONG_ABOUT)]
@@ -71,6 +76,7 @@ fn dispatch(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Theorem1(args) => theorem1::run(args, out),
         Command::Bench(args) => bench::run(args, out),
         Command::Campaign(args) => campaign::run(args, out),
+        Command::Gains(args) => gains::run(args, out),
         Command::Obligations(args) => obligations::run(args, out),
     }
 }
