@@ -176,7 +176,7 @@ impl WorkspaceBounds {
 /// # Errors
 /// [`DesignError::Unbounded`] for a prismatic joint without limits on which M or g depends.
 pub fn joint_ranges(model: &TreeModel) -> Result<Vec<JointRange>, DesignError> {
-    let mut ranges: Vec<JointRange> = model
+    let ranges: Vec<JointRange> = model
         .joints()
         .iter()
         .map(|j| match (j.kind(), j.limits().position) {
@@ -254,8 +254,7 @@ pub fn joint_ranges(model: &TreeModel) -> Result<Vec<JointRange>, DesignError> {
             }
         }
     }
-    // Held at 0; `ranges` already says Irrelevant for them.
-    ranges.shrink_to_fit();
+    // Neither depends on them: they stay Irrelevant, held at 0.
     Ok(ranges)
 }
 

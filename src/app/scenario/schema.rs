@@ -64,11 +64,12 @@ pub struct PlantSpec {
 pub enum ControllerSpec {
     /// The uniting controller of Theorem 2.
     Ava {
-        /// K1..ρ̄; default: [`default_gains`](crate::app::gains::default_gains).
+        /// K1..ρ̄; default: the gain design ([`design_gains`](crate::design::design_gains)) for
+        /// the scenario's robot, torque limits and rate.
         gains: Option<GainSpec>,
-        /// v_g1; default: [`default_gains`](crate::app::gains::default_gains)'s.
+        /// v_g1; default: the gain design's.
         downstream_global: Option<GlobalSpec>,
-        /// v_g2; default: [`default_gains`](crate::app::gains::default_gains)'s.
+        /// v_g2; default: the gain design's.
         upstream_global: Option<GlobalSpec>,
         /// σ(0); default σ̄.
         sigma0: Option<PerJoint>,
@@ -77,8 +78,8 @@ pub enum ControllerSpec {
     },
     /// The uniting controller's local action alone (K1, H1, E ≡ 1, no global controller).
     Local {
-        /// The uniting controller's gains (only k1 and h1 act); default
-        /// [`default_gains`](crate::app::gains::default_gains).
+        /// The uniting controller's gains (only k1 and h1 act); default: the gain design's
+        /// ([`design_gains`](crate::design::design_gains)).
         gains: Option<GainSpec>,
     },
     /// Slotine–Li with Λ and K_D.

@@ -56,7 +56,7 @@ pub struct Args {
     /// Seed of the sample.
     #[arg(long, default_value_t = SearchOptions::default().seed)]
     pub seed: u64,
-    /// Write the [controller] table (with the design's figures as comments) to this file.
+    /// Write the `[controller]` table (with the design's figures as comments) to this file.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Print the whole design (bounds, rules, gains, figures) as one JSON object instead.

@@ -59,7 +59,7 @@ pub enum Command {
     #[command(long_about = campaign::LONG_ABOUT)]
     Campaign(campaign::Args),
     /// The inertia bounds of a robot over its workspace and the gains designed from them, with
-    /// their derived figures; writes the [controller] table of a scenario file.
+    /// their derived figures; writes the `[controller]` table of a scenario file.
     #[command(long_about = gains::LONG_ABOUT)]
     Gains(gains::Args),
     /// The proof-obligation register as a table: ID, statement, tier, evidence and the status of
