@@ -103,7 +103,7 @@ fn statuses_from_a_synthetic_log() {
     let tier_column = column(header, "  tier  ").unwrap();
     for id in ["C.law", "C.no-alloc", "C.reference-acceleration"] {
         let line = row(id);
-        let tier = ["  tested-only ", "  derived-here "]
+        let tier = ["  tested-only ", "  derived-here ", "  machine-checked "]
             .iter()
             .find_map(|t| column(&line, t));
         assert_eq!(tier, Some(tier_column), "{id} is not aligned:\n{table}");

@@ -228,3 +228,102 @@ fn every_result_the_proofs_use_has_an_obligation() {
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
+
+/// The Coq files of `proofs/coq/`.
+fn coq_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("proofs/coq"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "v"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Whether `text` has the word `word` (not as a part of a longer identifier).
+fn has_word(text: &str, word: &str) -> bool {
+    text.match_indices(word).any(|(at, _)| {
+        let before = text[..at].chars().next_back();
+        let after = text[at + word.len()..].chars().next();
+        let ident = |c: char| c.is_alphanumeric() || c == '_' || c == '\'';
+        !before.is_some_and(ident) && !after.is_some_and(ident)
+    })
+}
+
+/// No Coq file admits anything or declares an axiom of its own: the words `Admitted`, `admit`,
+/// `Abort`, `Axiom`, `Parameter`, `Conjecture` appear nowhere, comments included (a proof that
+/// resisted is reported in `proofs/coq/README.md`, not left in a file). `proofs/coq/check.sh`
+/// checks the same, and that everything compiles; this test runs without Coq installed.
+#[test]
+fn no_coq_proof_is_admitted_or_assumed() {
+    let files = coq_files();
+    assert!(files.len() >= 10, "{files:?}");
+    let mut found = Vec::new();
+    for file in &files {
+        let text = read(file);
+        for word in [
+            "Admitted",
+            "admit",
+            "Abort",
+            "Axiom",
+            "Axioms",
+            "Parameter",
+            "Parameters",
+            "Conjecture",
+        ] {
+            if has_word(&text, word) {
+                found.push(format!("{}: {word}", file.display()));
+            }
+        }
+    }
+    assert!(found.is_empty(), "{found:?}");
+    assert!(has_word("Proof. admit. Qed.", "admit") && !has_word("admits", "admit"));
+}
+
+/// The recorded `Print Assumptions` (`proofs/coq/assumptions.txt`, written by check.sh) has a
+/// block for every Coq lemma the register lists, and no axiom in it is other than the standard
+/// ones of Coq's reals and Coquelicot's; at least 12 obligations are machine-checked.
+#[test]
+fn every_machine_checked_lemma_rests_on_the_standard_axioms_only() {
+    const ALLOWED: [&str; 4] = [
+        "ClassicalDedekindReals.sig_forall_dec",
+        "ClassicalDedekindReals.sig_not_dec",
+        "FunctionalExtensionality.functional_extensionality_dep",
+        "Classical_Prop.classic",
+    ];
+    let record = read(&root().join("proofs/coq/assumptions.txt"));
+    let reg = register();
+    let machine: Vec<_> = reg
+        .obligations
+        .iter()
+        .filter(|o| o.tier == Tier::MachineChecked)
+        .collect();
+    assert!(machine.len() >= 12, "{} machine-checked", machine.len());
+    for o in &machine {
+        for p in &o.machine {
+            if let ava_control::verification::register::ProofItem::Coq { file, lemma } = p {
+                let name = file.trim_start_matches("proofs/coq/");
+                let header = format!("== {} ({name}, {lemma})", o.id);
+                assert!(record.contains(&header), "no block {header}");
+            }
+        }
+    }
+    let mut in_axioms = false;
+    for line in record.lines() {
+        if line.starts_with("==") || line.is_empty() || line.starts_with('#') {
+            in_axioms = false;
+            continue;
+        }
+        if line == "Axioms:" {
+            in_axioms = true;
+            continue;
+        }
+        if line == "Closed under the global context" {
+            continue;
+        }
+        if in_axioms && !line.starts_with(' ') {
+            let name = line.split_whitespace().next().unwrap_or("");
+            assert!(ALLOWED.contains(&name), "a lemma rests on {line}");
+        }
+    }
+}

@@ -6,7 +6,9 @@
 #   3. every lemma announced by "(* obligation: ID *)" exists under the name ID with dots and
 #      dashes turned into underscores, and Print Assumptions lists only the standard axioms of
 #      Coq's reals (and the functional extensionality and excluded middle Coquelicot uses);
-#      the output goes to assumptions.txt beside this script.
+#      the output goes to assumptions.txt beside this script;
+#   4. prints "test proofs/coq/FILE.v::LEMMA ... ok" for every lemma, under the header
+#      "Running proofs/coq/check.sh", when (and only when) all of the above held.
 # Needs coqc, coqdep and Coquelicot (Debian: apt-get install coq libcoq-coquelicot).
 # Works from any directory; builds in a temporary directory, so nothing is written beside the
 # sources but assumptions.txt.
@@ -130,6 +132,13 @@ while IFS= read -r line; do
   case " $used " in *" $name "*) ;; *) used="$used $name" ;; esac
 done <"$build/assumptions.raw"
 
+# Every lemma checked: one libtest-like line each, which `ava obligations` reads from the log
+# (`.ci/run` appends this output to target/ava-test.log).
+echo "     Running proofs/coq/check.sh"
+for entry in "${names[@]}"; do
+  read -r _id f name <<<"$entry"
+  echo "test proofs/coq/$f::$name ... ok"
+done
 echo "check.sh: ${#order[@]} files compiled, ${#names[@]} obligation lemmas, axioms used:$used"
 echo "check.sh: Print Assumptions written to $out"
 echo "check.sh: ${SECONDS}s (compiling ${compiled}s)"

@@ -32,9 +32,14 @@ The test log is the output of `cargo test --release 2>&1 | tee target/ava-test.l
 was built from (if that directory still exists), else under the current directory; --test-log
 names another file.
 
-Status of an obligation: passed (every evidence test ran and passed), failed (one failed; the
-failing tests are listed), incomplete (some evidence is not in the log, or was ignored: it did
-not run), no log (no log was found). Evidence `tests/FILE.rs::fn` is the test fn of the binary of
+The proof checkers append their results to the same log (`bash proofs/coq/check.sh | tee -a
+target/ava-test.log`, as .ci/run does): under the header `Running proofs/coq/check.sh`, one line
+`test proofs/coq/FILE.v::LEMMA ... ok` per lemma, printed only when every lemma checked.
+
+Status of an obligation: passed (every evidence test ran and passed, and every machine-checked
+proof of it was reported checked), failed (one failed; the failing tests are listed),
+incomplete (some evidence or proof is not in the log, or was ignored: it did not run), no log
+(no log was found). Evidence `tests/FILE.rs::fn` is the test fn of the binary of
 tests/FILE.rs; `src/PATH.rs::fn` is a unit test of the library (or of the ava binary, for
 src/bin/ava/) whose path is PATH's module and ends with ::fn; `doctest:FILE` is every doctest of
 FILE (at least one must have run).

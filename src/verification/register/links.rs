@@ -4,7 +4,7 @@
 //! comment or body.
 
 use super::marker::{marker, names};
-use super::schema::{CodeItem, Evidence, Id, Obligation, Register};
+use super::schema::{CodeItem, Evidence, Id, Obligation, ProofItem, Register, Tier};
 use super::source::SourceFile;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -106,6 +106,17 @@ pub enum Problem {
     NoCompileFail(String),
     /// Neither the file nor the obligation's proof ties its doctests to the obligation.
     DoctestNotTied(String),
+    /// The tier is `machine-checked` but no machine-checked proof is listed, or proofs are
+    /// listed for another tier.
+    MachineTier,
+    /// The machine-checked proof's file does not exist.
+    NoProofFile(ProofItem),
+    /// The Coq lemma is not named after the ID (`T1_sigma_bound` for `T1.sigma-bound`).
+    LemmaName(ProofItem),
+    /// The Coq file has no `Lemma NAME` announced by `(* obligation: ID *)` on the line above.
+    NoSuchLemma(ProofItem),
+    /// The Gappa script does not name the ID in a comment (`# obligation: ID`).
+    ScriptDoesNotName(ProofItem),
 }
 
 impl fmt::Display for Problem {
@@ -134,6 +145,22 @@ impl fmt::Display for Problem {
                 write!(
                     f,
                     "neither {file} nor the proof file ties its doctest to it"
+                )
+            }
+            Problem::MachineTier => write!(
+                f,
+                "the tier machine-checked and the `machine` proofs go together (one without the other)"
+            ),
+            Problem::NoProofFile(p) => write!(f, "{p}: the file does not exist"),
+            Problem::LemmaName(p) => write!(f, "{p}: a lemma must be named after its ID"),
+            Problem::NoSuchLemma(p) => write!(
+                f,
+                "{p}: no `Lemma` of that name right after `(* obligation: ID *)`"
+            ),
+            Problem::ScriptDoesNotName(p) => {
+                write!(
+                    f,
+                    "{p}: the script does not name the ID (`# obligation: ID`)"
                 )
             }
         }
@@ -165,7 +192,50 @@ pub fn check(obligation: &Obligation, tree: &Tree) -> Vec<Problem> {
     for test in &obligation.tests {
         problems.extend(check_evidence(id, test, proof.as_deref(), tree));
     }
+    let machine = obligation.tier == Tier::MachineChecked;
+    if machine == obligation.machine.is_empty() {
+        problems.push(Problem::MachineTier);
+    }
+    for item in &obligation.machine {
+        problems.extend(check_proof(id, item, tree));
+    }
     problems
+}
+
+/// The machine-checked proof exists: a Coq lemma named after `id`, announced by the comment
+/// `(* obligation: ID *)` on the line above its `Lemma` line, or a Gappa script that names
+/// `id`. That the proof checks is `check.sh`'s job (its result is in the saved log).
+pub fn check_proof(id: &Id, item: &ProofItem, tree: &Tree) -> Option<Problem> {
+    let Some(text) = tree.read(item.file()) else {
+        return Some(Problem::NoProofFile(item.clone()));
+    };
+    match item {
+        ProofItem::Coq { lemma, .. } => {
+            if *lemma != ProofItem::coq_name(id) {
+                return Some(Problem::LemmaName(item.clone()));
+            }
+            // The announcement, then (after the statement's comment) the first `Lemma` line.
+            let announce = format!("(* obligation: {id} *)");
+            let lines: Vec<&str> = text.lines().collect();
+            let found = lines.iter().enumerate().any(|(i, l)| {
+                l.trim() == announce
+                    && lines[i + 1..]
+                        .iter()
+                        .find(|l| l.trim_start().starts_with("Lemma "))
+                        .is_some_and(|l| {
+                            let name = l.split_whitespace().nth(1).unwrap_or("");
+                            name.trim_end_matches(':') == lemma.as_str()
+                        })
+            });
+            (!found).then(|| Problem::NoSuchLemma(item.clone()))
+        }
+        ProofItem::Gappa { .. } => {
+            let named = text
+                .lines()
+                .any(|l| l.trim() == format!("# obligation: {id}"));
+            (!named).then(|| Problem::ScriptDoesNotName(item.clone()))
+        }
+    }
 }
 
 /// The code item exists, once, and carries the marker of `id`.
@@ -411,6 +481,73 @@ mod tests {
                 Problem::NoCode,
                 Problem::NoTests
             ]
+        );
+    }
+
+    /// `machine-checked` needs its proofs and the proofs need that tier; a Coq lemma must be
+    /// named after the ID and announced by `(* obligation: ID *)`; a Gappa script must name it.
+    #[test]
+    fn machine_checked_proofs_are_found_at_their_lemma() {
+        let coq = sample(
+            "(* @ X.y *)\n(* the statement *)\nLemma X_y (t : R) : True.\n\
+             Proof. trivial. Qed.\n(* @ X.z *)\nLemma other : True.\n",
+        );
+        let tree = Tree::in_memory([
+            ("proofs/p.md", "X.y".to_string()),
+            ("proofs/coq/A.v", coq.clone()),
+            (
+                "proofs/fp/k.g",
+                sample("# @ X.y\n{ x in [0,1] -> x <= 1 }\n"),
+            ),
+            ("src/a.rs", sample("// @ X.y\npub fn f() {}\n")),
+            ("tests/b.rs", "/// X.y\n#[test]\nfn t() {}\n".into()),
+        ]);
+        let entry = |tier: &str, machine: &str| {
+            Register::parse(&format!(
+                "[[obligation]]\nid = \"X.y\"\nstatement = \"s\"\npaper = \"p\"\n\
+                 tier = \"{tier}\"\nproof = \"p.md\"\ncode = [\"src/a.rs::f\"]\n\
+                 tests = [\"tests/b.rs::t\"]\nmachine = [{machine}]\n"
+            ))
+            .unwrap()
+            .obligations
+            .remove(0)
+        };
+        let ok = entry(
+            "machine-checked",
+            "\"proofs/coq/A.v::X_y\", \"proofs/fp/k.g\"",
+        );
+        assert_eq!(check(&ok, &tree), []);
+        // The tier and the proofs go together.
+        assert_eq!(
+            check(&entry("machine-checked", ""), &tree),
+            [Problem::MachineTier]
+        );
+        assert_eq!(
+            check(&entry("derived-here", "\"proofs/coq/A.v::X_y\""), &tree),
+            [Problem::MachineTier]
+        );
+        // A lemma under another name, one not announced, a missing file, an unnamed script.
+        let p = check(
+            &entry("machine-checked", "\"proofs/coq/A.v::other\""),
+            &tree,
+        );
+        assert!(matches!(p.as_slice(), [Problem::LemmaName(_)]), "{p:?}");
+        let unannounced = coq.replace(&sample("(* @ X.y *)"), "(* X.y *)");
+        let tree2 = Tree::in_memory([
+            ("proofs/p.md", "X.y".to_string()),
+            ("proofs/coq/A.v", unannounced),
+            ("src/a.rs", sample("// @ X.y\npub fn f() {}\n")),
+            ("tests/b.rs", "/// X.y\n#[test]\nfn t() {}\n".into()),
+            ("proofs/fp/k.g", "{ x in [0,1] -> x <= 1 }\n".into()),
+        ]);
+        let p = check(&entry("machine-checked", "\"proofs/coq/A.v::X_y\""), &tree2);
+        assert!(matches!(p.as_slice(), [Problem::NoSuchLemma(_)]), "{p:?}");
+        let p = check(&entry("machine-checked", "\"proofs/coq/B.v::X_y\""), &tree);
+        assert!(matches!(p.as_slice(), [Problem::NoProofFile(_)]), "{p:?}");
+        let p = check(&entry("machine-checked", "\"proofs/fp/k.g\""), &tree2);
+        assert!(
+            matches!(p.as_slice(), [Problem::ScriptDoesNotName(_)]),
+            "{p:?}"
         );
     }
 }

@@ -3,9 +3,11 @@
 //! The log is what `cargo test --release 2>&1 | tee target/ava-test.log` writes (`.ci/run`
 //! saves it): cargo's `Running tests/foo.rs (…)`, `Running unittests src/lib.rs (…)` and
 //! `Doc-tests ava_control` headers, each followed by libtest's `test NAME ... ok|FAILED|ignored`
-//! lines.
+//! lines; then, appended by `.ci/run`, the output of the proof checkers
+//! (`proofs/coq/check.sh`, `proofs/fp/check.sh`), whose header `Running proofs/coq/check.sh`
+//! is followed by one `test proofs/coq/FILE.v::Lemma ... ok` line per proof that checked.
 
-use super::schema::{Evidence, Obligation};
+use super::schema::{Evidence, Obligation, ProofItem};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -29,6 +31,8 @@ pub enum Binary {
     Unit(String),
     /// `Doc-tests CRATE`.
     Doc(String),
+    /// `Running proofs/…/check.sh`: a proof checker (its `test` lines name proof items).
+    Proofs(String),
 }
 
 /// The test results of a libtest log, per binary (a binary that ran twice keeps the last run).
@@ -52,6 +56,9 @@ impl TestLog {
                 let target = rest.split(" (").next().unwrap_or("").replace('\\', "/");
                 let binary = match target.strip_prefix("unittests ") {
                     Some(src) => Binary::Unit(src.trim().to_string()),
+                    None if target.starts_with("proofs/") => {
+                        Binary::Proofs(target.trim().to_string())
+                    }
                     None => Binary::Integration(target.trim().to_string()),
                 };
                 log.results.insert(binary.clone(), BTreeMap::new());
@@ -89,6 +96,17 @@ impl TestLog {
     /// Whether the log has no test result.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The results of the machine-checked proof `item` in the log's proof checkers (empty if
+    /// no checker reported it: a checker prints its items only when every one checked).
+    pub fn lookup_proof(&self, item: &ProofItem) -> Vec<TestResult> {
+        let key = item.to_string();
+        self.results
+            .iter()
+            .filter(|(b, _)| matches!(b, Binary::Proofs(_)))
+            .filter_map(|(_, tests)| tests.get(&key).copied())
+            .collect()
     }
 
     /// The results that `evidence` refers to; empty if the log has none. `tests/FILE.rs::fn`
@@ -208,19 +226,29 @@ impl Status {
     }
 }
 
-/// The status of `obligation` in `log` (`None`: no log): failed if one of its tests failed,
-/// else incomplete if one did not run, else passed.
+/// The status of `obligation` in `log` (`None`: no log): failed if one of its tests (or
+/// proofs) failed, else incomplete if one did not run (a machine-checked proof the log's
+/// checkers did not report as checked counts as not run), else passed.
 pub fn status(obligation: &Obligation, log: Option<&TestLog>) -> Status {
     let Some(log) = log else {
         return Status::NoLog;
     };
     let (mut failed, mut missing) = (Vec::new(), Vec::new());
-    for evidence in &obligation.tests {
-        let outcomes = log.lookup(evidence);
+    let results = obligation
+        .tests
+        .iter()
+        .map(|e| (e.to_string(), log.lookup(e)))
+        .chain(
+            obligation
+                .machine
+                .iter()
+                .map(|p| (p.to_string(), log.lookup_proof(p))),
+        );
+    for (name, outcomes) in results {
         if outcomes.contains(&TestResult::Failed) {
-            failed.push(evidence.to_string());
+            failed.push(name);
         } else if outcomes.is_empty() || outcomes.contains(&TestResult::Ignored) {
-            missing.push(evidence.to_string());
+            missing.push(name);
         }
     }
     if !failed.is_empty() {
@@ -381,5 +409,32 @@ test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
             unit_target("src/bin/ava/error.rs"),
             Some(("src/bin/ava/main.rs".into(), "error".into()))
         );
+    }
+
+    /// A machine-checked obligation passes only when the log's proof checker reported each of
+    /// its proofs as checked; a proof the checker did not report leaves it incomplete.
+    #[test]
+    fn machine_checked_proofs_count_only_when_checked_in_the_log() {
+        let text = "[[obligation]]\nid = \"X.y\"\nstatement = \"a claim\"\npaper = \"p\"\n\
+             tier = \"machine-checked\"\nproof = \"controller.md\"\ncode = [\"src/lib.rs::x\"]\n\
+             tests = [\"tests/lyapunov.rs::monitors_hold_from_a_large_step\"]\n\
+             machine = [\"proofs/coq/A.v::X_y\"]\n";
+        let o = Register::parse(text).unwrap().obligations.remove(0);
+        let without = TestLog::parse(LOG);
+        assert_eq!(
+            status(&o, Some(&without)),
+            Status::Incomplete {
+                missing: vec!["proofs/coq/A.v::X_y".into()]
+            }
+        );
+        let checked =
+            format!("{LOG}     Running proofs/coq/check.sh\ntest proofs/coq/A.v::X_y ... ok\n");
+        assert_eq!(status(&o, Some(&TestLog::parse(&checked))), Status::Passed);
+        // A test line of the proof checker does not count as a test of a test binary.
+        let elsewhere = format!("{LOG}     Running proofs/coq/check.sh\ntest X_y ... ok\n");
+        assert!(matches!(
+            status(&o, Some(&TestLog::parse(&elsewhere))),
+            Status::Incomplete { .. }
+        ));
     }
 }

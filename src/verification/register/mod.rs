@@ -23,4 +23,4 @@ pub mod source;
 
 pub use links::{Problem, Tree, check};
 pub use log::{Status, TestLog, TestResult, status};
-pub use schema::{CodeItem, Evidence, Id, Obligation, Register, SchemaError, Tier};
+pub use schema::{CodeItem, Evidence, Id, Obligation, ProofItem, Register, SchemaError, Tier};

@@ -28,6 +28,8 @@ pub enum SchemaError {
     BadCodeItem(String),
     /// Not an evidence entry `FILE.rs::test_fn` or `doctest:FILE.rs`.
     BadEvidence(String),
+    /// Not a machine-checked proof `proofs/coq/FILE.v::Lemma` or `proofs/fp/FILE.g`.
+    BadProof(String),
 }
 
 impl fmt::Display for SchemaError {
@@ -46,6 +48,11 @@ impl fmt::Display for SchemaError {
             SchemaError::BadEvidence(s) => write!(
                 f,
                 "{s:?} is not evidence (FILE.rs::test_fn or doctest:FILE.rs)"
+            ),
+            SchemaError::BadProof(s) => write!(
+                f,
+                "{s:?} is not a machine-checked proof (proofs/coq/FILE.v::Lemma or \
+                 proofs/fp/FILE.g)"
             ),
         }
     }
@@ -305,6 +312,77 @@ impl fmt::Display for Evidence {
     }
 }
 
+/// A machine-checked proof of an obligation: a Coq lemma `proofs/coq/FILE.v::Lemma`, named
+/// after the ID (dots and dashes as underscores) and announced by `(* obligation: ID *)`, or a
+/// Gappa script `proofs/fp/FILE.g` (its every claim). `proofs/coq/check.sh` and
+/// `proofs/fp/check.sh` check them and print, when every one holds, a libtest-like line
+/// `test ITEM ... ok` per item, which `ava obligations` reads from the saved log.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum ProofItem {
+    /// A Coq lemma.
+    Coq {
+        /// The file (`proofs/coq/Theorem1.v`).
+        file: String,
+        /// The lemma (`T1_sigma_bound`).
+        lemma: String,
+    },
+    /// A Gappa script.
+    Gappa {
+        /// The file (`proofs/fp/tanh.g`).
+        file: String,
+    },
+}
+
+impl ProofItem {
+    /// The file the proof is in.
+    pub fn file(&self) -> &str {
+        match self {
+            ProofItem::Coq { file, .. } | ProofItem::Gappa { file } => file,
+        }
+    }
+
+    /// The Coq lemma name an obligation `id` must have: its ID with `.` and `-` as `_`.
+    pub fn coq_name(id: &Id) -> String {
+        id.as_str().replace(['.', '-'], "_")
+    }
+}
+
+impl TryFrom<String> for ProofItem {
+    type Error = SchemaError;
+    fn try_from(s: String) -> Result<Self, SchemaError> {
+        if let Some((file, lemma)) = s.split_once("::")
+            && file.starts_with("proofs/coq/")
+            && file.ends_with(".v")
+            && is_ident(lemma)
+        {
+            return Ok(ProofItem::Coq {
+                file: file.to_string(),
+                lemma: lemma.to_string(),
+            });
+        }
+        if s.starts_with("proofs/fp/") && s.ends_with(".g") && !s.contains("::") {
+            return Ok(ProofItem::Gappa { file: s });
+        }
+        Err(SchemaError::BadProof(s))
+    }
+}
+
+impl From<ProofItem> for String {
+    fn from(p: ProofItem) -> String {
+        p.to_string()
+    }
+}
+
+impl fmt::Display for ProofItem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ProofItem::Coq { file, lemma } => write!(f, "{file}::{lemma}"),
+            ProofItem::Gappa { file } => f.write_str(file),
+        }
+    }
+}
+
 /// One entry of the register (its fields: `proofs/README.md`).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -323,6 +401,9 @@ pub struct Obligation {
     pub code: Vec<CodeItem>,
     /// The tests that fail if the claim or the code is wrong; each names the ID.
     pub tests: Vec<Evidence>,
+    /// The machine-checked proofs, for the tier `machine-checked` (and only for it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub machine: Vec<ProofItem>,
 }
 
 /// The file layout of `register.toml`: an array of tables `[[obligation]]`.
