@@ -32,6 +32,7 @@ pub mod cost;
 pub mod dynamics;
 pub mod error;
 pub mod global;
+pub mod kernels;
 pub mod lyapunov;
 pub mod model;
 pub mod params;

@@ -1,0 +1,65 @@
+//! The kernels over joint arrays: slices of any length, and fixed lanes of 4.
+//!
+//! Each is the scalar kernel applied element by element: the scalar kernels are branch-free
+//! (selects only) and inlined, so the loops vectorize, and every lane gives exactly the bits
+//! of the scalar call (`tests/kernels.rs` checks this). Nothing allocates.
+
+use super::exp::exp;
+use super::tanh::{tanh, tanh_sech2};
+
+/// `out[i] = exp(x[i])`; see [`exp`] for the certified accuracy.
+///
+/// # Panics
+/// If `out` and `x` differ in length (as `copy_from_slice`).
+pub fn exp_slice(x: &[f64], out: &mut [f64]) {
+    assert_eq!(x.len(), out.len(), "exp_slice: lengths differ");
+    for (o, &x) in out.iter_mut().zip(x) {
+        *o = exp(x);
+    }
+}
+
+/// `out[i] = tanh(x[i])`; see [`tanh`] for the certified accuracy.
+///
+/// # Panics
+/// If `out` and `x` differ in length.
+pub fn tanh_slice(x: &[f64], out: &mut [f64]) {
+    assert_eq!(x.len(), out.len(), "tanh_slice: lengths differ");
+    for (o, &x) in out.iter_mut().zip(x) {
+        *o = tanh(x);
+    }
+}
+
+/// `(value[i], slope[i]) = tanh_sech2(x[i])`: tanh and sech² = 1 − tanh² per joint.
+///
+/// # Panics
+/// If `value`, `slope` and `x` differ in length.
+pub fn tanh_sech2_slice(x: &[f64], value: &mut [f64], slope: &mut [f64]) {
+    assert_eq!(x.len(), value.len(), "tanh_sech2_slice: lengths differ");
+    assert_eq!(x.len(), slope.len(), "tanh_sech2_slice: lengths differ");
+    for ((v, s), &x) in value.iter_mut().zip(slope.iter_mut()).zip(x) {
+        (*v, *s) = tanh_sech2(x);
+    }
+}
+
+/// [`exp`] on 4 lanes.
+#[inline]
+pub fn exp4(x: [f64; 4]) -> [f64; 4] {
+    x.map(exp)
+}
+
+/// [`tanh`] on 4 lanes.
+#[inline]
+pub fn tanh4(x: [f64; 4]) -> [f64; 4] {
+    x.map(tanh)
+}
+
+/// [`tanh_sech2`] on 4 lanes: (values, slopes).
+#[inline]
+pub fn tanh_sech24(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let mut t = [0.0; 4];
+    let mut s = [0.0; 4];
+    for i in 0..4 {
+        (t[i], s[i]) = tanh_sech2(x[i]);
+    }
+    (t, s)
+}

@@ -1,0 +1,39 @@
+//! Certified floating-point kernels for the control law: `exp` and `tanh` (with its slope) as
+//! range reduction plus a minimax polynomial or rational, one at a time and batched over the
+//! joints; their dual-number forms; and the rounding tolerances of the Lyapunov monitors,
+//! derived from certified bounds instead of a fixed relative slack.
+//!
+//! Every bound below is proved by the scripts of `proofs/fp/` (Sollya for the approximation
+//! errors, Gappa for the rounding of each evaluation as written here: same operations in the
+//! same order, binary64, round to nearest, no FMA), which `proofs/fp/check.sh` re-checks; the
+//! claims and what each assumes are listed in `proofs/fp/README.md`.
+//!
+//! | kernel | domain | certified error | scripts |
+//! |---|---|---|---|
+//! | [`exp`] | every f64 | 0.521 ulp (normal results), 0.761 ulp (subnormal results) | `exp.sollya`, `exp_reduction.g`, `exp_eval.g` |
+//! | [`tanh`] | \|x\| < 0.625 | 0.99 ulp | `tanh_rational.sollya`, `tanh_rational.g` |
+//! | [`tanh`] | \|x\| ≥ 0.625 | 0.77 ulp | `exp_reduction.g`, `exp_eval.g`, `tanh_exp.g` |
+//! | [`tanh_sech2`] | every f64 | value: as [`tanh`]; slope: tested only | `tests/kernels.rs` |
+//!
+//! No kernel allocates or branches on its data: the special cases (NaN, ±∞, overflow,
+//! underflow, the two branches of tanh) are selects, so that the batched forms
+//! ([`exp_slice`], [`exp4`], [`tanh_slice`], [`tanh4`], [`tanh_sech2_slice`]) vectorize on the
+//! x86-64 baseline (SSE2) and give, lane for lane, the bits of the scalar calls. Outputs are
+//! deterministic: the same input gives the same bits on every build of the same target
+//! (Rust never contracts a·b + c into an FMA).
+//!
+//! The window value E = exp(−V) is [`exp`] itself: a version for nonpositive arguments would
+//! save one select per lane and nothing else (the two-step scaling is needed for the
+//! subnormal results either way).
+
+mod batch;
+mod dual;
+mod exp;
+mod exp_table;
+mod tanh;
+pub mod tolerance;
+
+pub use batch::{exp_slice, exp4, tanh_sech2_slice, tanh_sech24, tanh_slice, tanh4};
+pub use dual::{exp_dual, tanh_dual};
+pub use exp::exp;
+pub use tanh::{tanh, tanh_sech2};
