@@ -10,6 +10,7 @@ echo '//! from `proofs/fp/exp_table.sollya`; `proofs/fp/check.sh` fails if this 
 echo '//! Certified in `exp.sollya`: |tail_j| < 2^-53 and |2^(j/128)/T_j − 1 − tail_j| < 2^-106.'
 echo ''
 echo '/// [T_0, tail_0, T_1, tail_1, ...] as bits.'
+echo '#[rustfmt::skip]'
 echo 'pub(super) const EXP_TABLE_BITS: [u64; 256] = ['
 echo "$bits" | paste -d' ' - - | awk '{printf "    %s, %s, // j = %d\n", $1, $2, NR-1}'
 echo '];'

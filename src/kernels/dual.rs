@@ -43,7 +43,7 @@ pub fn exp_dual<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     taylor(x, [e; 4])
 }
 
-/// tanh(x) on dual numbers: the value of [`super::tanh`] (certified, ≤ 0.99 ulp) with exact
+/// tanh(x) on dual numbers: the value of [`super::tanh`] (certified, ≤ 0.985 ulp) with exact
 /// derivative parts built from sech² = [`tanh_sech2`]'s slope.
 #[inline]
 pub fn tanh_dual<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {

@@ -5,7 +5,7 @@
 //! - a < 0.625: a + a·(s·P(s)/Q(s)) with s = a², the minimax rational of Cephes' `tanh.c`
 //!   (S. L. Moshier, 1989), the same expression as `global::stable_tanh`. Its approximation
 //!   error is below 2^-57.50 relative (certified by `proofs/fp/tanh_rational.sollya`); the
-//!   rounding of the evaluation by `tanh_rational.g`. For a < 2^-27 the result is a itself
+//!   rounding of the evaluation by `tanh_rational_[1-5].g`. For a < 2^-27 the result is a itself
 //!   (a² underflows or the correction is below half an ulp), which is tanh(a) correctly rounded.
 //! - a ≥ 0.625: tanh(a) = 1 − f with f = 2/(1 + E), E = e^{2a} from [`super::exp`]'s core
 //!   kept as hi + lo (no rounding of the sum), 1 + E formed with its exact error (Fast2Sum),
@@ -14,8 +14,8 @@
 //!   runs scaled by 2^-k (E = (hi + lo)·2^k), so that nothing overflows up to a = 373.5, where
 //!   sech²(a) = 4e^{-2a}/(1 + e^{-2a})² has underflowed to 0; beyond, a is clamped there.
 //!
-//! Certified accuracy of the value: **0.99 ulp** on the rational branch, **0.77 ulp** on the
-//! exponential branch (`proofs/fp/README.md`), so tanh is faithful: within one ulp everywhere,
+//! Certified accuracy of the value: **0.985 ulp** on the rational branch, **0.764 ulp** on the
+//! exponential branch (`proofs/fp/README.md`, `ulps.sollya`), so tanh is faithful: within one ulp everywhere,
 //! 0 ↦ 0 with its sign, odd bit for bit, and exactly ±1 for |x| ≥ 19.07 (where tanh rounds to 1).
 
 use super::exp::{exp_split, pow2_biased};
@@ -76,8 +76,8 @@ fn saturating(a: f64) -> (f64, f64) {
     (t, sech2)
 }
 
-/// tanh(x), within 0.99 ulp (|x| < 0.625) and 0.77 ulp (|x| ≥ 0.625) of the exact value
-/// (certified: `proofs/fp/tanh_rational.sollya`, `tanh_rational.g`, `tanh_exp.g`).
+/// tanh(x), within 0.985 ulp (|x| < 0.625) and 0.764 ulp (|x| ≥ 0.625) of the exact value
+/// (certified: `proofs/fp/tanh_rational.sollya`, `tanh_rational_[1-5].g`, `tanh_exp.g`).
 ///
 /// Odd (tanh(−x) = −tanh(x) bit for bit, −0 ↦ −0), exactly ±1 for |x| ≥ 19.07, x itself for
 /// |x| < 2^-27 (subnormals included), NaN ↦ NaN. Branch-free (see the module docs).

@@ -52,6 +52,17 @@ pub const UNIT_ROUNDOFF: f64 = 1.0 / 9_007_199_254_740_992.0;
 /// product that underflows.
 pub const SMALLEST_SUBNORMAL: f64 = 5e-324;
 
+/// The relative error of the window energy V = x²/(2(w̄² + w²)) on the plain branch of
+/// `window::AdaptiveWindow::energy` (w̄² + w² normal): 4.0001·u (certified: `window.g`).
+pub const ENERGY_PLAIN: f64 = 4.4409e-16;
+
+/// The same on the scaled branch (w̄² + w² overflows or is subnormal): 6.5001·u (`window.g`).
+pub const ENERGY_SCALED: f64 = 7.2165e-16;
+
+/// The relative error of the blend (9) when the local and global actions have the same sign
+/// (the sector condition): γ_3 = 3u/(1 − 3u) ≤ 3.3307e-16 (certified: `monitor.g`).
+pub const BLEND_SECTOR: f64 = 3.3307e-16;
+
 /// a + b rounded upward (to nearest, then one step up): ≥ the real sum for finite a, b ≥ 0.
 #[inline]
 fn add_up(a: f64, b: f64) -> f64 {
@@ -133,8 +144,9 @@ pub fn blend_error(window: f64, gain: f64, x: f64, global: f64) -> f64 {
 }
 
 /// A bound on the relative error of the window value Ê = exp(−V̂) against the exact
-/// E = exp(−V) when the energy V̂ carries a relative error ≤ `energy_rel` (from `window.g`:
-/// 4.01·u on the plain branch, 7.01·u on the scaled one) and `exp` is within 0.521 ulp:
+/// E = exp(−V) when the energy V̂ carries a relative error ≤ `energy_rel` ([`ENERGY_PLAIN`]
+/// or [`ENERGY_SCALED`], by the branch `window::AdaptiveWindow::energy` took) and `exp` is
+/// within 0.521 ulp:
 ///
 /// ```text
 /// |Ê/E − 1| ≤ (1 + 0.521·2^-52)·exp(V·energy_rel) − 1
@@ -198,10 +210,13 @@ mod tests {
     #[test]
     fn window_error_grows_with_the_energy() {
         let u = UNIT_ROUNDOFF;
-        let at0 = window_value_relative_error(0.0, 4.01 * u);
+        let at0 = window_value_relative_error(0.0, ENERGY_PLAIN);
         assert!(at0 >= 0.521 * 2.0 * u && at0 < 1.1 * 2.0 * u);
-        let at10 = window_value_relative_error(10.0, 4.01 * u);
+        let at10 = window_value_relative_error(10.0, ENERGY_PLAIN);
         assert!(at10 > 40.0 * u && at10 < 43.0 * u, "{at10}");
-        assert_eq!(window_value_relative_error(800.0, 4.01 * u), f64::INFINITY);
+        assert_eq!(
+            window_value_relative_error(800.0, ENERGY_PLAIN),
+            f64::INFINITY
+        );
     }
 }
