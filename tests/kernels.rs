@@ -1,0 +1,353 @@
+//! The certified kernels of `ava_control::kernels` against correctly rounded values (mpmath at
+//! 80 digits or more, `tests/data/kernels/generate.py`): each asserts the certified bound of
+//! `proofs/fp/README.md`, not a looser one. Also: special values, monotonicity at the
+//! reduction and branch points, the batched forms bit for bit equal to the scalar ones, and no
+//! allocation in the batched forms (a counting global allocator).
+
+use ava_control::kernels::{
+    self, exp, exp_slice, exp4, tanh, tanh_dual, tanh_sech2, tanh_sech2_slice, tanh_sech24,
+    tanh_slice, tanh4,
+};
+use ava_control::num_dual::Dual64;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+/// The certified bounds, in ulps of the exact value (`proofs/fp/ulps.sollya`).
+const EXP_NORMAL: f64 = 0.521;
+const EXP_SUBNORMAL: f64 = 0.761;
+const TANH_RATIONAL: f64 = 0.985;
+const TANH_EXPONENTIAL: f64 = 0.764;
+/// The slope sech² is not certified: a pen-and-paper bound, 6u relative (division, the
+/// compensation, 2 − f, the product and the final scaling each one rounding, plus f's own
+/// error in 2 − f; 1 − t² on the rational branch is within 3.2u), plus the final rounding's
+/// half-ulp when the result is subnormal.
+const SECH2_RELATIVE: f64 = 6.0 * f64::EPSILON / 2.0;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+/// One correctly rounded reference: RN(f(x)) = `y`, ulp(f(x)) = 2^`e`, and the exact value's
+/// offset from y, (f(x) − y)/ulp, = `d`.
+#[derive(Clone, Copy, Debug)]
+struct Reference {
+    y: f64,
+    e: i32,
+    d: f64,
+}
+
+impl Reference {
+    fn parse(fields: &[&str]) -> Self {
+        Self {
+            y: f64::from_bits(u64::from_str_radix(fields[0], 16).unwrap()),
+            e: fields[1].parse().unwrap(),
+            d: fields[2].parse().unwrap(),
+        }
+    }
+
+    /// The error of `c` in ulps of the exact value (exact to ~1e-9 ulp: c − y is exact, the
+    /// scaling by a power of two too).
+    fn ulps(&self, c: f64) -> f64 {
+        if self.y.is_infinite() {
+            return if c == self.y { 0.0 } else { f64::INFINITY };
+        }
+        (times_pow2(c - self.y, -self.e) - self.d).abs()
+    }
+
+    /// The exact value, to about 2^-53 relative (for relative-error checks).
+    fn value(&self) -> f64 {
+        self.y + self.d * 2f64.powi(self.e)
+    }
+}
+
+/// v·2^k in two exact steps (2^k alone overflows for k = 1074).
+fn times_pow2(v: f64, k: i32) -> f64 {
+    v * 2f64.powi(k / 2) * 2f64.powi(k - k / 2)
+}
+
+fn load(name: &str) -> Vec<(f64, Vec<Reference>)> {
+    let path = format!("{}/tests/data/kernels/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            let x = f64::from_bits(u64::from_str_radix(f[0], 16).unwrap());
+            let refs = f[1..].chunks(3).map(Reference::parse).collect();
+            (x, refs)
+        })
+        .collect()
+}
+
+/// `exp` is within 0.521 ulp of e^x for normal results and 0.761 ulp for subnormal ones, and
+/// overflows exactly where e^x rounds to +∞, on 2,281 points: random, tiny and subnormal
+/// arguments, both sides of every kind of reduction boundary, the overflow, subnormal and
+/// zero thresholds.
+#[test]
+fn exp_is_within_its_certified_bound() {
+    let data = load("exp.txt");
+    assert!(data.len() > 2000);
+    let (mut worst_normal, mut worst_subnormal) = (0.0f64, 0.0f64);
+    for (x, r) in &data {
+        let r = r[0];
+        let c = exp(*x);
+        let err = r.ulps(c);
+        if r.e == -1074 {
+            assert!(err <= EXP_SUBNORMAL, "exp({x:e}) = {c:e}: {err} ulp, {r:?}");
+            worst_subnormal = worst_subnormal.max(err);
+        } else {
+            assert!(err <= EXP_NORMAL, "exp({x:e}) = {c:e}: {err} ulp, {r:?}");
+            worst_normal = worst_normal.max(err);
+        }
+    }
+    eprintln!("exp: worst {worst_normal:.4} ulp (normal), {worst_subnormal:.4} ulp (subnormal)");
+}
+
+/// `tanh` is within 0.985 ulp below |x| = 0.625 and 0.764 ulp above, on 2,279 points:
+/// random, tiny and subnormal, both sides of the branch point, of each binade of tanh, of the
+/// ranges of tanh_rational_*.g, and of the saturation at 19.07.
+#[test]
+fn tanh_is_within_its_certified_bound() {
+    let data = load("tanh.txt");
+    assert!(data.len() > 1500);
+    let (mut worst_rational, mut worst_exponential) = (0.0f64, 0.0f64);
+    for (x, r) in &data {
+        let c = tanh(*x);
+        let err = r[0].ulps(c);
+        if x.abs() < 0.625 {
+            assert!(err <= TANH_RATIONAL, "tanh({x:e}) = {c:e}: {err} ulp");
+            worst_rational = worst_rational.max(err);
+        } else {
+            assert!(err <= TANH_EXPONENTIAL, "tanh({x:e}) = {c:e}: {err} ulp");
+            worst_exponential = worst_exponential.max(err);
+        }
+        // The value of tanh_sech2 is tanh's, bit for bit, and so is the dual number's.
+        assert_eq!(tanh_sech2(*x).0.to_bits(), c.to_bits());
+        assert_eq!(tanh_dual(Dual64::new(*x, 1.0)).re.to_bits(), c.to_bits());
+    }
+    eprintln!(
+        "tanh: worst {worst_rational:.4} ulp (|x| < 0.625), {worst_exponential:.4} ulp (|x| ≥ 0.625)"
+    );
+}
+
+/// The slope sech²(x) of `tanh_sech2` and of the dual number is within 6u relative of the
+/// exact value (plus half the subnormal spacing where it is subnormal), on the same points:
+/// no 1 − tanh² cancellation, down to its underflow near |x| = 373.3.
+#[test]
+fn the_slope_is_accurate_where_it_is_tiny() {
+    let mut worst = 0.0f64;
+    for (x, r) in load("tanh.txt") {
+        let s = r[1];
+        let exact = s.value();
+        // In ulps of the exact value: 6u·|s|/ulp(s), and half an ulp more when subnormal.
+        let allowed =
+            SECH2_RELATIVE * times_pow2(exact, -s.e) + if s.e == -1074 { 0.5 } else { 0.0 };
+        for c in [tanh_sech2(x).1, tanh_dual(Dual64::new(x, 1.0)).eps] {
+            let err = s.ulps(c);
+            assert!(
+                err <= allowed,
+                "sech²({x:e}) = {c:e}: {err} ulp, exact {exact:e}"
+            );
+        }
+        if exact > 1e-300 {
+            worst = worst.max((tanh_sech2(x).1 - exact).abs() / exact);
+        }
+    }
+    eprintln!(
+        "sech²: worst relative error {:.3}u",
+        worst / (f64::EPSILON / 2.0)
+    );
+}
+
+/// Special values of both kernels, as IEEE 754's exp and tanh.
+#[test]
+fn special_values() {
+    assert!(exp(f64::NAN).is_nan() && tanh(f64::NAN).is_nan());
+    assert_eq!(exp(f64::INFINITY), f64::INFINITY);
+    assert_eq!(exp(f64::NEG_INFINITY).to_bits(), 0);
+    assert_eq!(exp(f64::MAX), f64::INFINITY);
+    assert_eq!(exp(f64::MIN).to_bits(), 0);
+    assert_eq!((exp(0.0), exp(-0.0)), (1.0, 1.0));
+    assert_eq!((tanh(f64::INFINITY), tanh(f64::NEG_INFINITY)), (1.0, -1.0));
+    assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+    assert_eq!(tanh_sech2(f64::NEG_INFINITY), (-1.0, 0.0));
+    for b in 1..64u64 {
+        let x = f64::from_bits(b); // subnormals
+        assert_eq!((tanh(x), tanh(-x)), (x, -x));
+        assert_eq!((exp(x), exp(-x)), (1.0, 1.0));
+    }
+}
+
+/// The smallest double above `x`.
+fn up(x: f64) -> f64 {
+    x.next_up()
+}
+
+/// Nondecreasing, ulp by ulp, across the places where the evaluation changes: exp at the
+/// boundaries of its reduction (kd changes at (m + ½)·ln2/128, k at multiples of ln2), at the
+/// subnormal and zero thresholds; tanh across its branch point 0.625, near 2^-27, at the
+/// saturation and where its slope underflows. (Not implied by the error bounds: a faithful
+/// function may step back by an ulp; these do not, here.)
+#[test]
+fn monotone_across_the_branch_points() {
+    let ln2n = std::f64::consts::LN_2 / 128.0;
+    let mut starts: Vec<f64> = vec![-745.1332191019411, -708.3964185322641, 709.78271289338];
+    for m in [-137_000i32, -12_345, -1, 0, 1, 77, 128, 10_000, 131_000] {
+        starts.push((f64::from(m) + 0.5) * ln2n);
+    }
+    for k in [-1074i32, -1022, -500, -1, 1, 2, 500, 1023] {
+        starts.push(f64::from(k) * std::f64::consts::LN_2);
+    }
+    for x0 in starts {
+        let mut x = x0;
+        for _ in 0..300 {
+            x = x.next_down();
+        }
+        let mut previous = exp(x);
+        for _ in 0..600 {
+            x = up(x);
+            let v = exp(x);
+            assert!(
+                v >= previous,
+                "exp decreases at {x:e}: {previous:e} then {v:e}"
+            );
+            previous = v;
+        }
+    }
+    for x0 in [0.625, 2f64.powi(-27), 19.06, 373.3] {
+        let mut x = x0;
+        for _ in 0..500 {
+            x = x.next_down();
+        }
+        // The value only: the slope, accurate to a few ulps, may step back by one.
+        let mut t0 = tanh(x);
+        for _ in 0..1000 {
+            x = up(x);
+            let t = tanh(x);
+            assert!(t >= t0, "tanh decreases at {x:e}: {t0:e} then {t:e}");
+            t0 = t;
+        }
+    }
+}
+
+/// Inputs for the batched checks: special values and a deterministic spread.
+fn inputs() -> Vec<f64> {
+    let mut v = vec![
+        0.0,
+        -0.0,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        5e-324,
+        -1e-310,
+        0.625,
+        -0.625,
+        0.6249999999999999,
+        19.07,
+        -745.2,
+        709.8,
+        1e300,
+    ];
+    let mut s = 0x9E37_79B9_7F4A_7C15u64;
+    for _ in 0..400 {
+        s = s
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+        v.push((u - 0.5) * 1600.0);
+        v.push((u - 0.5) * 3.0);
+    }
+    v
+}
+
+/// The slice and lane forms give exactly the scalar kernels' bits, for every length from 0 to
+/// 13 (so remainders after any vector width) and on lanes of 4.
+#[test]
+fn batched_forms_are_the_scalar_kernels_bit_for_bit() {
+    let x = inputs();
+    for n in 0..=13 {
+        for chunk in x.chunks(n.max(1)).take(40) {
+            let chunk = &chunk[..n.min(chunk.len())];
+            let (mut e, mut t, mut v, mut s) = (
+                vec![0.0; chunk.len()],
+                vec![0.0; chunk.len()],
+                vec![0.0; chunk.len()],
+                vec![0.0; chunk.len()],
+            );
+            exp_slice(chunk, &mut e);
+            tanh_slice(chunk, &mut t);
+            tanh_sech2_slice(chunk, &mut v, &mut s);
+            for i in 0..chunk.len() {
+                assert_eq!(e[i].to_bits(), exp(chunk[i]).to_bits(), "{}", chunk[i]);
+                assert_eq!(t[i].to_bits(), tanh(chunk[i]).to_bits(), "{}", chunk[i]);
+                let (tv, ts) = tanh_sech2(chunk[i]);
+                assert_eq!(
+                    (v[i].to_bits(), s[i].to_bits()),
+                    (tv.to_bits(), ts.to_bits())
+                );
+            }
+        }
+    }
+    for lane in x.chunks_exact(4) {
+        let lane: [f64; 4] = lane.try_into().unwrap();
+        let (e, t, (v, s)) = (exp4(lane), tanh4(lane), tanh_sech24(lane));
+        for i in 0..4 {
+            assert_eq!(e[i].to_bits(), exp(lane[i]).to_bits());
+            assert_eq!(t[i].to_bits(), tanh(lane[i]).to_bits());
+            assert_eq!(v[i].to_bits(), tanh_sech2(lane[i]).0.to_bits());
+            assert_eq!(s[i].to_bits(), tanh_sech2(lane[i]).1.to_bits());
+        }
+    }
+}
+
+/// The batched forms allocate nothing (they are meant for the control step).
+#[test]
+fn batched_forms_allocate_nothing() {
+    let x: Vec<f64> = inputs().into_iter().take(9).collect();
+    let (mut a, mut b, mut c) = (vec![0.0; 9], vec![0.0; 9], vec![0.0; 9]);
+    let count = allocations_in(|| {
+        for _ in 0..100 {
+            exp_slice(&x, &mut a);
+            tanh_slice(&x, &mut b);
+            tanh_sech2_slice(&x, &mut b, &mut c);
+            std::hint::black_box(exp4([x[0], x[1], x[2], x[3]]));
+            std::hint::black_box(tanh_sech24([x[4], x[5], x[6], x[7]]));
+            std::hint::black_box(kernels::tolerance::upstream_margin(&x, &a, &b, &c, &x, 1.0));
+        }
+    });
+    assert_eq!(count, 0);
+    // The counter works: a Vec allocates.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0f64; 3]))) > 0);
+}
+
+/// The batched forms refuse slices of different lengths, like `copy_from_slice`.
+#[test]
+#[should_panic(expected = "lengths differ")]
+fn batched_forms_check_lengths() {
+    exp_slice(&[1.0, 2.0], &mut [0.0]);
+}
