@@ -1,4 +1,4 @@
-# The exponential branch of src/kernels/tanh.rs (`saturating`), as written, for
+# The exponential branch of src/kernels/tanh.rs (`tanh_core` for a >= 0.625), as written, for
 # 0.625 <= a <= 373.5 (binary64, round to nearest, no FMA, same operation order). The kernel
 # works scaled by 2^-k: e^(2a) = (hi + lo) 2^k from `exp_split`, I = 2^-k = i1 * i2 (k in
 # [1, 1078]; i1, i2 normal powers of two), and
@@ -6,7 +6,8 @@
 #   iota = i1 * i2;  d = hi + iota;  ed = (hi - d) + iota;  qs = 2 / d;  f = (qs * i1) * i2;
 #   h = 1 - f;  eh = (1 - h) - f;  c = (f * (qs * 0.5)) * (ed + lo);  y = h + (eh + c)
 #
-# (qs * i1 is exact, so f = RN(qs * I), and iota = RN(I)). z = h + (eh + c) is the sum
+# (qs * i1 is exact, so f = RN(qs * I), and iota = RN(I); 2 / d is the division the two
+# branches share, its operands selected before it: the same IEEE division). z = h + (eh + c) is the sum
 # before the last rounding; f is 2/(1 + e^(2a)) rounded, h + eh = 1 - f (Fast2Sum: Gappa
 # bounds the difference, the first term of the decomposition below), and c
 # corrects f for the neglected parts ed + lo of 1 + e^(2a).

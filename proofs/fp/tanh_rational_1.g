@@ -1,8 +1,12 @@
-# The rational branch of src/kernels/tanh.rs (`rational`, the same expression as the first
-# branch of stable_tanh in src/global.rs), as written: binary64, round to nearest, no FMA.
+# The rational branch of src/kernels/tanh.rs (`tanh_core` for a < 0.625; the same expression
+# as the first branch of stable_tanh in src/global.rs), as written: binary64, round to
+# nearest, no FMA.
 #
 #   s = a * a;  p = (s * P0 + P1) * s + P2;  q = ((s + Q0) * s + Q1) * s + Q2;
 #   y = a + a * (s * p / q);         (z = a + m, m = a * (s * p / q), is the sum before rounding)
+#
+# (In the kernel, (s * p) / q is the division the two branches share: its operands are
+# selected before it, so it is the same IEEE division.)
 #
 # Range 1 of 5 (tanh_rational_1.g ... _5.g differ only in this range, its bound and its
 # split; check.sh checks that the rest is identical): for every double a in [0.54931, 0.625],

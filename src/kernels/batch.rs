@@ -41,6 +41,20 @@ pub fn tanh_sech2_slice(x: &[f64], value: &mut [f64], slope: &mut [f64]) {
     }
 }
 
+/// `x[i] = exp(x[i])` in place (the same bits as [`exp_slice`]).
+pub fn exp_in_place(x: &mut [f64]) {
+    for v in x {
+        *v = exp(*v);
+    }
+}
+
+/// `x[i] = tanh(x[i])` in place (the same bits as [`tanh_slice`]).
+pub fn tanh_in_place(x: &mut [f64]) {
+    for v in x {
+        *v = tanh(*v);
+    }
+}
+
 /// [`exp`] on 4 lanes.
 #[inline]
 pub fn exp4(x: [f64; 4]) -> [f64; 4] {

@@ -18,7 +18,8 @@
 //!
 //! No kernel allocates or branches on its data: the special cases (NaN, ±∞, overflow,
 //! underflow, the two branches of tanh) are selects, so that the batched forms
-//! ([`exp_slice`], [`exp4`], [`tanh_slice`], [`tanh4`], [`tanh_sech2_slice`]) vectorize on the
+//! ([`exp_slice`], [`exp_in_place`], [`exp4`], [`tanh_slice`], [`tanh_in_place`], [`tanh4`],
+//! [`tanh_sech2_slice`], [`tanh_sech24`]) vectorize on the
 //! x86-64 baseline (SSE2) and give, lane for lane, the bits of the scalar calls. Outputs are
 //! deterministic: the same input gives the same bits on every build of the same target
 //! (Rust never contracts a·b + c into an FMA).
@@ -34,7 +35,9 @@ mod exp_table;
 mod tanh;
 pub mod tolerance;
 
-pub use batch::{exp_slice, exp4, tanh_sech2_slice, tanh_sech24, tanh_slice, tanh4};
+pub use batch::{
+    exp_in_place, exp_slice, exp4, tanh_in_place, tanh_sech2_slice, tanh_sech24, tanh_slice, tanh4,
+};
 pub use dual::{exp_dual, tanh_dual};
 pub use exp::exp;
 pub use tanh::{tanh, tanh_sech2};

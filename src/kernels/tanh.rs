@@ -14,6 +14,8 @@
 //!   runs scaled by 2^-k (E = (hi + lo)·2^k), so that nothing overflows up to a = 373.5, where
 //!   sech²(a) = 4e^{-2a}/(1 + e^{-2a})² has underflowed to 0; beyond, a is clamped there.
 //!
+//! The two branches share one division (the operands are selected before it).
+//!
 //! Certified accuracy of the value: **0.985 ulp** on the rational branch, **0.764 ulp** on the
 //! exponential branch (`proofs/fp/README.md`, `ulps.sollya`), so tanh is faithful: within one ulp everywhere,
 //! 0 ↦ 0 with its sign, odd bit for bit, and exactly ±1 for |x| ≥ 19.07 (where tanh rounds to 1).
@@ -37,23 +39,25 @@ pub(super) const Q: [f64; 3] = [
     4_844.063_053_251_255,
 ];
 
-/// The rational branch, for 0 ≤ a < 0.625 (any a gives a value, meaningful only there).
+/// (tanh(a), sech²(a)) for a = |x| ≥ 0 (or NaN), both branches evaluated and one selected.
+///
+/// The two branches share their one division: (s·p)/q on the rational branch, 2/d on the
+/// exponential one; selecting the operands before dividing gives each branch exactly the
+/// quotient it would compute alone (one IEEE division of the same operands), and costs one
+/// division instead of two per lane. The callers select the branch the same way.
 #[inline(always)]
-fn rational(a: f64) -> f64 {
+fn tanh_core(a: f64) -> (f64, f64) {
+    let small = a < BRANCH;
+    // The rational branch, meaningful for a < 0.625: a + a·((s·p)/q).
     let s = a * a;
     let p = (s * P[0] + P[1]) * s + P[2];
     let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
-    a + a * (s * p / q)
-}
-
-/// The exponential branch for a ≥ 0.625 (clamped to [0.625, 373.5]; NaN flows through):
-/// (tanh(a), sech²(a)).
-#[inline(always)]
-fn saturating(a: f64) -> (f64, f64) {
-    let a = if a < BRANCH { BRANCH } else { a };
-    let a = if a > A_MAX { A_MAX } else { a };
+    let sp = s * p;
+    // The exponential branch, for a clamped to [0.625, 373.5] (NaN flows through).
+    let ac = if a < BRANCH { BRANCH } else { a };
+    let ac = if ac > A_MAX { A_MAX } else { ac };
     // E = e^{2a} = (hi + lo)·2^k with k ∈ [1, 1078]; 2^-k = i1·i2, each half normal.
-    let (hi, lo, k) = exp_split(a + a);
+    let (hi, lo, k) = exp_split(ac + ac);
     let k_low = k >> 1;
     let k_high = k.wrapping_sub(k_low);
     let i1 = pow2_biased(1023u64.wrapping_sub(k_high));
@@ -62,18 +66,26 @@ fn saturating(a: f64) -> (f64, f64) {
     // Scaled by 2^-k: d = (1 + E)·2^-k rounded, ed its exact error (Fast2Sum, hi ≥ 1 > iota).
     let d = hi + iota;
     let ed = (hi - d) + iota;
-    let qs = 2.0 / d; // f·2^k
+    // The one division: (s·p)/q, or qs = 2/d = f·2^k.
+    let quotient = if small { sp } else { 2.0 } / if small { q } else { d };
+    let t_small = a + a * quotient;
+    let s_small = 1.0 - t_small * t_small;
+    let qs = quotient;
     let f = (qs * i1) * i2; // f = 2/(1 + E), rounded once (even when subnormal)
     // 1 − f with its exact error (Fast2Sum, 1 ≥ f), and the first-order correction of f for
     // the neglected parts of 1 + E: f_true ≈ f − f²(ed + lo)2^k/2.
     let h = 1.0 - f;
     let eh = (1.0 - h) - f;
     let c = (f * (qs * 0.5)) * (ed + lo);
-    let t = h + (eh + c);
+    let t_large = h + (eh + c);
     // sech² = f_true (2 − f_true), scaled back once at the end.
     let cs = (qs * (qs * 0.5)) * (ed + lo);
-    let sech2 = (((qs - cs) * (2.0 - f)) * i1) * i2;
-    (t, sech2)
+    let s_large = (((qs - cs) * (2.0 - f)) * i1) * i2;
+    if small {
+        (t_small, s_small)
+    } else {
+        (t_large, s_large)
+    }
 }
 
 /// tanh(x), within 0.985 ulp (|x| < 0.625) and 0.764 ulp (|x| ≥ 0.625) of the exact value
@@ -83,11 +95,7 @@ fn saturating(a: f64) -> (f64, f64) {
 /// |x| < 2^-27 (subnormals included), NaN ↦ NaN. Branch-free (see the module docs).
 #[inline(always)]
 pub fn tanh(x: f64) -> f64 {
-    let a = x.abs();
-    let t_small = rational(a);
-    let (t_large, _) = saturating(a);
-    let t = if a < BRANCH { t_small } else { t_large };
-    t.copysign(x)
+    tanh_core(x.abs()).0.copysign(x)
 }
 
 /// (tanh(x), sech²(x)), the value of [`tanh`] and the slope d tanh/dx = 1 − tanh²(x) computed
@@ -97,13 +105,7 @@ pub fn tanh(x: f64) -> f64 {
 /// accuracy is tested against correctly rounded values (`tests/kernels.rs`), not certified.
 #[inline(always)]
 pub fn tanh_sech2(x: f64) -> (f64, f64) {
-    let a = x.abs();
-    let t_small = rational(a);
-    let s_small = 1.0 - t_small * t_small;
-    let (t_large, s_large) = saturating(a);
-    let small = a < BRANCH;
-    let t = if small { t_small } else { t_large };
-    let s = if small { s_small } else { s_large };
+    let (t, s) = tanh_core(x.abs());
     (t.copysign(x), s)
 }
 
