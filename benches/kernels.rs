@@ -12,11 +12,18 @@
 //!   of the control step): `TanhSaturation::value_and_slope`, `kernels::tanh_sech2`,
 //!   `tanh_sech2_slice`.
 //!
+//! - `law/{today,kernels}/n`: the transcendental part of one control step (per joint: the
+//!   windows E_σ = exp(−V_σ) and E_ρ = exp(−V_ρ), v_g1 with its slope, v_g2, and the two
+//!   frozen-window updates w·exp((c₃ − c₂E)dt)): today through the crate's per-joint calls
+//!   (`AdaptiveWindow::value`, `TanhSaturation`, `f64::exp`), with the kernels batched over
+//!   the joints (`examples/kernels_callgrind.rs` counts the same workload's instructions).
+//!
 //! Inputs: a seeded pool of 64 argument vectors, cycled; outputs preallocated and passed
-//! through `black_box`. Run: `cargo bench --bench kernels` (about 40 s of timing).
+//! through `black_box`. Run: `cargo bench --bench kernels` (about 50 s of timing).
 
 use ava_control::global::{GlobalController, GlobalRole, TanhSaturation};
 use ava_control::kernels;
+use ava_control::window::{AdaptiveWindow, WindowRole};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
@@ -167,6 +174,104 @@ fn bench_tanh_slope(c: &mut Criterion) {
     g.finish();
 }
 
+/// The law's transcendental functions for n joints (the workload of
+/// `examples/kernels_callgrind.rs`).
+struct Law {
+    down: AdaptiveWindow,
+    up: AdaptiveWindow,
+    g1: TanhSaturation,
+    g2: TanhSaturation,
+    dt: f64,
+    buf: [Vec<f64>; 8],
+}
+
+impl Law {
+    fn new(n: usize) -> Self {
+        Self {
+            down: AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, 20.0, 5.0).unwrap(),
+            up: AdaptiveWindow::new(WindowRole::Upstream, 0, 0.5, 10.0, 2.0).unwrap(),
+            g1: TanhSaturation::new(GlobalRole::Downstream, n, &1.0.into(), &2.0.into()).unwrap(),
+            g2: TanhSaturation::new(GlobalRole::Upstream, n, &5.0.into(), &8.0.into()).unwrap(),
+            dt: 1e-3,
+            buf: std::array::from_fn(|_| vec![0.0; n]),
+        }
+    }
+
+    fn today(&mut self, e: &[f64], s: &[f64], sigma: &mut [f64], rho: &mut [f64]) {
+        for j in 0..e.len() {
+            let es: f64 = self.down.value(e[j], sigma[j]);
+            let (g1, g1s) = self.g1.value_and_slope(j, e[j]);
+            let er: f64 = self.up.value(s[j], rho[j]);
+            let g2: f64 = self.g2.value(j, s[j]);
+            let zs = (self.down.expansion_rate() - self.down.contraction_rate() * es) * self.dt;
+            let zr = (self.up.expansion_rate() - self.up.contraction_rate() * er) * self.dt;
+            sigma[j] *= zs.exp();
+            rho[j] *= zr.exp();
+            self.buf[0][j] = es + g1 + g1s + er + g2;
+        }
+    }
+
+    fn kernels(&mut self, e: &[f64], s: &[f64], sigma: &mut [f64], rho: &mut [f64]) {
+        let [vs, vr, es, er, g1, g1s, g2, z] = &mut self.buf;
+        for j in 0..e.len() {
+            vs[j] = -self.down.energy(e[j], sigma[j]);
+            vr[j] = -self.up.energy(s[j], rho[j]);
+            g1[j] = 2.0 * e[j];
+            g2[j] = 1.6 * s[j];
+        }
+        kernels::exp_slice(vs, es);
+        kernels::exp_slice(vr, er);
+        vs.copy_from_slice(g1);
+        kernels::tanh_sech2_slice(vs, g1, g1s);
+        kernels::tanh_in_place(g2);
+        for j in 0..e.len() {
+            z[j] = (self.down.expansion_rate() - self.down.contraction_rate() * es[j]) * self.dt;
+        }
+        kernels::exp_in_place(z);
+        for j in 0..e.len() {
+            sigma[j] *= z[j];
+            z[j] = (self.up.expansion_rate() - self.up.contraction_rate() * er[j]) * self.dt;
+        }
+        kernels::exp_in_place(z);
+        for j in 0..e.len() {
+            rho[j] *= z[j];
+            es[j] += -g1[j] - 2.0 * g1s[j] + er[j] - 5.0 * g2[j];
+        }
+    }
+}
+
+fn bench_law(c: &mut Criterion) {
+    let mut g = c.benchmark_group("law");
+    for n in DOFS {
+        let errors = pool(n, -1.2, 1.2, 17);
+        let slides = pool(n, -1.5, 1.5, 19);
+        let mut law = Law::new(n);
+        let (mut sigma, mut rho) = (vec![0.2; n], vec![0.5; n]);
+        let mut k = 0;
+        g.bench_with_input(BenchmarkId::new("today", n), &n, |b, _| {
+            b.iter(|| {
+                let (e, s) = (&errors[k % POOL], &slides[k % POOL]);
+                k += 1;
+                sigma.fill(0.2);
+                rho.fill(0.5);
+                law.today(black_box(e), black_box(s), &mut sigma, &mut rho);
+                black_box((&mut sigma, &mut rho, &law.buf));
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("kernels", n), &n, |b, _| {
+            b.iter(|| {
+                let (e, s) = (&errors[k % POOL], &slides[k % POOL]);
+                k += 1;
+                sigma.fill(0.2);
+                rho.fill(0.5);
+                law.kernels(black_box(e), black_box(s), &mut sigma, &mut rho);
+                black_box((&mut sigma, &mut rho, &law.buf));
+            })
+        });
+    }
+    g.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .warm_up_time(Duration::from_millis(300))
@@ -177,6 +282,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_exp, bench_tanh, bench_tanh_slope
+    targets = bench_exp, bench_tanh, bench_tanh_slope, bench_law
 }
 criterion_main!(benches);

@@ -351,3 +351,131 @@ fn batched_forms_allocate_nothing() {
 fn batched_forms_check_lengths() {
     exp_slice(&[1.0, 2.0], &mut [0.0]);
 }
+
+/// How the generic (dual-number) paths keep exact slopes once wired: the window value as
+/// `exp_dual(−energy(x, w))` has the kernel's value bit for bit and the partials of
+/// `AdaptiveWindow::evaluate` (closed form) to rounding; the saturation −b·tanh(k x / b) as
+/// `tanh_dual` has the slope −k·sech², also where cosh overflows.
+#[test]
+fn dual_paths_through_the_window_and_the_saturation() {
+    use ava_control::window::{AdaptiveWindow, WindowRole};
+    let w = AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, 20.0, 5.0).unwrap();
+    for &(x, s) in &[
+        (0.3, 0.1),
+        (-1.0, 0.0),
+        (0.05, 2.0),
+        (2.0, 0.5),
+        (1e-3, 1e-4),
+        (5.0, 0.2),
+    ] {
+        let ev = w.evaluate(x, s);
+        let v: f64 = w.energy(x, s);
+        let dx = kernels::exp_dual(-w.energy(Dual64::new(x, 1.0), Dual64::new(s, 0.0)));
+        let ds = kernels::exp_dual(-w.energy(Dual64::new(x, 0.0), Dual64::new(s, 1.0)));
+        assert_eq!(dx.re.to_bits(), exp(-v).to_bits());
+        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1e-300);
+        assert!(
+            close(dx.eps, ev.d_error),
+            "{x} {s}: {} vs {}",
+            dx.eps,
+            ev.d_error
+        );
+        assert!(
+            close(ds.eps, ev.d_state),
+            "{x} {s}: {} vs {}",
+            ds.eps,
+            ev.d_state
+        );
+    }
+    let (b, k) = (2.0, 4.0);
+    for x in [-3.0, -0.2, 0.0, 0.1, 0.3, 5.0, 100.0, 200.0] {
+        let d = tanh_dual(Dual64::new(x * k / b, k / b)) * -b;
+        let slope = -k * tanh_sech2(x * k / b).1;
+        assert_eq!(d.re, -b * tanh(x * k / b));
+        assert!(
+            (d.eps - slope).abs() <= 4.0 * f64::EPSILON * slope.abs(),
+            "{x}"
+        );
+    }
+}
+
+/// The derived tolerance of the upstream monitor (`kernels::tolerance::upstream_margin`):
+/// where the exact margin M* = −Σ (1 − E_i) s_i g_i is 0 (no global action, or windows fully
+/// open) the monitor's margin is pure rounding, of either sign, and always within τ; with a
+/// global action that satisfies the sector condition (M* ≥ 0) the monitor always holds; a
+/// sector violation larger than τ is always reported. The margin is computed by the monitor
+/// itself (`lyapunov::upstream_report`) on the blend as `cascade::blend` computes it.
+#[test]
+#[allow(clippy::needless_range_loop)] // i indexes five per-joint arrays at once
+fn the_derived_monitor_tolerance_is_exact_about_the_sector_condition() {
+    use ava_control::ControlOutput;
+    use ava_control::cascade::blend;
+    use ava_control::kernels::tolerance::upstream_margin;
+    use ava_control::lyapunov::upstream_report;
+    use nalgebra::DMatrix;
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let (mut noisy, mut negative, mut reported) = (0, 0, 0);
+    for case in 0..4000 {
+        let n = 1 + case % 9;
+        let mut out = ControlOutput::zeros(n);
+        let damping: Vec<f64> = (0..n).map(|_| 10f64.powf(uniform(-1.0, 2.0))).collect();
+        let kind = case % 4; // 0: g = 0; 1: E = 1; 2: sector holds; 3: one joint violates it
+        for i in 0..n {
+            let s = uniform(-1.0, 1.0) * 10f64.powf(uniform(-3.0, 2.0));
+            let e = if kind == 1 {
+                1.0
+            } else {
+                exp(-uniform(0.0, 8.0))
+            };
+            let g = match kind {
+                0 => 0.0,
+                _ => -s.signum() * 10f64.powf(uniform(-2.0, 2.0)),
+            };
+            out.s[i] = s;
+            out.e_rho[i] = e;
+            out.v_g2[i] = if kind == 3 && i == 0 { -g } else { g };
+            out.feedback[i] = blend(e, damping[i], s, out.v_g2[i]);
+        }
+        let mass = DMatrix::identity(n, n);
+        let r = upstream_report(&mass, &out, &damping, 0.0).unwrap();
+        let tau = upstream_margin(
+            &out.s,
+            &out.feedback,
+            &out.e_rho,
+            &damping,
+            &out.v_g2,
+            r.margin,
+        );
+        // M* in f64: its own rounding, below (n + 3)u·G ≤ 4τ, cannot decide the cases below.
+        let exact: f64 = (0..n)
+            .map(|i| -(1.0 - out.e_rho[i]) * out.s[i] * out.v_g2[i])
+            .sum();
+        match kind {
+            0 | 1 => {
+                assert!(
+                    r.margin.abs() <= tau,
+                    "case {case}: margin {} τ {tau}",
+                    r.margin
+                );
+                noisy += (r.margin != 0.0) as usize;
+                negative += (r.margin < 0.0) as usize;
+            }
+            2 => assert!(r.margin >= -tau, "case {case}: {} < −{tau}", r.margin),
+            _ => {
+                if exact < -4.0 * tau {
+                    assert!(r.margin < -tau, "case {case}: violation not reported");
+                    reported += 1;
+                }
+            }
+        }
+    }
+    // The rounding noise is real: a zero tolerance would report violations that are not.
+    assert!(noisy > 100 && negative > 50, "{noisy} {negative}");
+    assert!(reported > 200, "{reported}");
+}
