@@ -14,12 +14,18 @@
 //! Each mode evaluates its function on 9 joints, `ROUNDS` times, over a seeded pool of inputs
 //! (exp on [−30, 0], tanh on [−4, 4]); `base` does the same loop and bookkeeping without the
 //! function. Instructions per call = (Collected(mode) − Collected(base)) / (9·ROUNDS).
+//! `AVA_ROUNDS=5000000` runs more rounds, for timing with `time` (user CPU time).
+//! With `--hash` after the mode it prints a hash of every output of every round instead, to
+//! compare builds (e.g. `RUSTFLAGS="-C target-cpu=x86-64-v3"`: the kernels use no FMA, so the
+//! bits are the same).
 //!
 //! `law-today` and `law-kernels` are the transcendental part of one control step for 9 joints
 //! (per joint: the two windows E_σ = exp(−V_σ), E_ρ = exp(−V_ρ), the saturations v_g1 with
 //! its slope and v_g2, and the two frozen-window updates w·exp((c₃ − c₂E)dt)): today through
 //! the crate's per-joint calls (`AdaptiveWindow::value`, `TanhSaturation`, `f64::exp`), with
-//! the kernels batched over the joints; `law-base` is the same loop without any of it.
+//! the kernels batched over the joints; `law-base` is the same loop without any of it. The
+//! `-near` variants scale the errors by 0.01, as near the desired trajectory, where every
+//! saturation argument is below tanh's branch point.
 
 use ava_control::global::{GlobalController, GlobalRole, TanhSaturation};
 use ava_control::kernels;
@@ -116,12 +122,17 @@ impl Law {
 
 fn main() {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "base".into());
+    // `--hash` hashes the outputs of every round (not under callgrind: it costs instructions).
+    let check = std::env::args().nth(2).as_deref() == Some("--hash");
+    // More rounds for timing with `time` (CPU time is less sensitive to a loaded machine).
+    let rounds: usize = std::env::var("AVA_ROUNDS").map_or(ROUNDS, |r| r.parse().unwrap());
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
     let mut law = Law::new();
     let exp_in = pool(-30.0, 0.0, 7);
     let tanh_in = pool(-4.0, 4.0, 11);
     let sat = TanhSaturation::new(GlobalRole::Downstream, N, &1.0.into(), &1.0.into()).unwrap();
     let (mut v, mut s) = ([0.0; N], [0.0; N]);
-    for r in 0..ROUNDS {
+    for r in 0..rounds {
         let (xe, xt) = (black_box(&exp_in[r % POOL]), black_box(&tanh_in[r % POOL]));
         match mode.as_str() {
             "base" => v.copy_from_slice(xe),
@@ -140,10 +151,12 @@ fn main() {
             }
             "slice-slope" => kernels::tanh_sech2_slice(xt, &mut v, &mut s),
             "law-base" => v.copy_from_slice(xt),
-            "law-today" | "law-kernels" => {
+            "law-today" | "law-kernels" | "law-today-near" | "law-kernels-near" => {
                 let (mut sigma, mut rho) = ([0.2; N], [0.5; N]);
-                let (e, sl) = (xt.map(|x| x * 0.3), xe.map(|x| x * 0.05));
-                if mode == "law-today" {
+                // Near the desired trajectory every saturation argument is below 0.625.
+                let scale = if mode.ends_with("-near") { 0.01 } else { 1.0 };
+                let (e, sl) = (xt.map(|x| x * 0.3 * scale), xe.map(|x| x * 0.05 * scale));
+                if mode.starts_with("law-today") {
                     law.today(&e, &sl, &mut sigma, &mut rho);
                 } else {
                     law.kernels(&e, &sl, &mut sigma, &mut rho);
@@ -154,6 +167,12 @@ fn main() {
             other => panic!("unknown mode {other}"),
         }
         black_box((&mut v, &mut s));
+        if check {
+            // FNV-1a over every output bit: builds for other targets must print the same.
+            for x in v.iter().chain(&s) {
+                hash = (hash ^ x.to_bits()).wrapping_mul(0x100_0000_01b3);
+            }
+        }
     }
-    println!("{mode}: {}", v.iter().chain(&s).sum::<f64>());
+    println!("{mode}: outputs hash {hash:016x}");
 }

@@ -285,8 +285,9 @@ fn inputs() -> Vec<f64> {
     v
 }
 
-/// The slice and lane forms give exactly the scalar kernels' bits, for every length from 0 to
-/// 13 (so remainders after any vector width) and on lanes of 4.
+/// The slice, in-place and lane forms give exactly the scalar kernels' bits, for every length
+/// from 0 to 13 (so remainders after any vector width), on lanes of 4, and on the tanh forms'
+/// rational-only path (every argument below 0.625).
 #[test]
 fn batched_forms_are_the_scalar_kernels_bit_for_bit() {
     let x = inputs();
@@ -313,6 +314,48 @@ fn batched_forms_are_the_scalar_kernels_bit_for_bit() {
             }
         }
     }
+    // All below the branch point: the batched tanh forms take their rational-only path.
+    let small: Vec<f64> = x
+        .iter()
+        .filter(|v| v.abs() < 0.625)
+        .copied()
+        .chain([
+            0.6249999999999999,
+            -0.6249999999999999,
+            -0.0,
+            1e-310,
+            2f64.powi(-27),
+        ])
+        .collect();
+    assert!(small.len() > 150, "{}", small.len());
+    for chunk in small.chunks(7) {
+        let (mut t, mut v, mut s) = (
+            vec![0.0; chunk.len()],
+            vec![0.0; chunk.len()],
+            vec![0.0; chunk.len()],
+        );
+        tanh_slice(chunk, &mut t);
+        tanh_sech2_slice(chunk, &mut v, &mut s);
+        let mut inplace = chunk.to_vec();
+        kernels::tanh_in_place(&mut inplace);
+        for i in 0..chunk.len() {
+            let (tv, ts) = tanh_sech2(chunk[i]);
+            assert_eq!(t[i].to_bits(), tanh(chunk[i]).to_bits(), "{}", chunk[i]);
+            assert_eq!(inplace[i].to_bits(), t[i].to_bits());
+            assert_eq!(
+                (v[i].to_bits(), s[i].to_bits()),
+                (tv.to_bits(), ts.to_bits())
+            );
+        }
+    }
+    let mut inplace = x.clone();
+    kernels::exp_in_place(&mut inplace);
+    assert!(
+        inplace
+            .iter()
+            .zip(&x)
+            .all(|(e, &v)| e.to_bits() == exp(v).to_bits())
+    );
     for lane in x.chunks_exact(4) {
         let lane: [f64; 4] = lane.try_into().unwrap();
         let (e, t, (v, s)) = (exp4(lane), tanh4(lane), tanh_sech24(lane));

@@ -2,10 +2,21 @@
 //!
 //! Each is the scalar kernel applied element by element: the scalar kernels are branch-free
 //! (selects only) and inlined, so the loops vectorize, and every lane gives exactly the bits
-//! of the scalar call (`tests/kernels.rs` checks this). Nothing allocates.
+//! of the scalar call (`tests/kernels.rs` checks this). Nothing allocates. The tanh forms
+//! check once per call whether every argument is below the branch point (near the desired
+//! trajectory they all are) and then run the rational branch alone: the same bits, about a
+//! third of the work.
 
 use super::exp::exp;
-use super::tanh::{tanh, tanh_sech2};
+use super::tanh::{BRANCH, tanh, tanh_sech2, tanh_sech2_small};
+
+/// Whether every |x| is below tanh's branch point: then the batched tanh forms run the
+/// rational branch alone (the same bits, at a fraction of the cost). This is the one branch of
+/// the batched forms, taken once per call, outside the lane loops; NaN is not small.
+#[inline]
+fn all_small(x: &[f64]) -> bool {
+    x.iter().fold(true, |all, v| all & (v.abs() < BRANCH))
+}
 
 /// `out[i] = exp(x[i])`; see [`exp`] for the certified accuracy.
 ///
@@ -24,8 +35,14 @@ pub fn exp_slice(x: &[f64], out: &mut [f64]) {
 /// If `out` and `x` differ in length.
 pub fn tanh_slice(x: &[f64], out: &mut [f64]) {
     assert_eq!(x.len(), out.len(), "tanh_slice: lengths differ");
-    for (o, &x) in out.iter_mut().zip(x) {
-        *o = tanh(x);
+    if all_small(x) {
+        for (o, &x) in out.iter_mut().zip(x) {
+            *o = tanh_sech2_small(x).0;
+        }
+    } else {
+        for (o, &x) in out.iter_mut().zip(x) {
+            *o = tanh(x);
+        }
     }
 }
 
@@ -36,8 +53,14 @@ pub fn tanh_slice(x: &[f64], out: &mut [f64]) {
 pub fn tanh_sech2_slice(x: &[f64], value: &mut [f64], slope: &mut [f64]) {
     assert_eq!(x.len(), value.len(), "tanh_sech2_slice: lengths differ");
     assert_eq!(x.len(), slope.len(), "tanh_sech2_slice: lengths differ");
-    for ((v, s), &x) in value.iter_mut().zip(slope.iter_mut()).zip(x) {
-        (*v, *s) = tanh_sech2(x);
+    if all_small(x) {
+        for ((v, s), &x) in value.iter_mut().zip(slope.iter_mut()).zip(x) {
+            (*v, *s) = tanh_sech2_small(x);
+        }
+    } else {
+        for ((v, s), &x) in value.iter_mut().zip(slope.iter_mut()).zip(x) {
+            (*v, *s) = tanh_sech2(x);
+        }
     }
 }
 
@@ -50,8 +73,14 @@ pub fn exp_in_place(x: &mut [f64]) {
 
 /// `x[i] = tanh(x[i])` in place (the same bits as [`tanh_slice`]).
 pub fn tanh_in_place(x: &mut [f64]) {
-    for v in x {
-        *v = tanh(*v);
+    if all_small(x) {
+        for v in x {
+            *v = tanh_sech2_small(*v).0;
+        }
+    } else {
+        for v in x {
+            *v = tanh(*v);
+        }
     }
 }
 

@@ -28,6 +28,21 @@
 //! save one select per lane and nothing else (the two-step scaling is needed for the
 //! subnormal results either way).
 
+//! ## Where they go in the law (not wired in yet)
+//!
+//! - `window::AdaptiveWindow::value<D>`: `exp_dual(-self.energy(x, w))`; `evaluate` and
+//!   `advance_frozen`: [`exp`] for `f64::exp` (the log of the growth branch stays libm's `ln`).
+//!   With the state held as ℓ = ln|w| (issue 11) the update needs no exp and σ = sign·exp(ℓ),
+//!   w² = exp(2ℓ) are [`exp`] too (over- and underflow handled).
+//! - `global::stable_tanh<D>`: [`tanh_dual`]; `TanhSaturation::value_and_slope`: [`tanh_sech2`]
+//!   (its slope −k·sech² then has no 1 − t² cancellation).
+//! - `UnitingController::compute`/`step`: one pass per kernel over the joint arrays instead of
+//!   one call per joint: the energies −V into `out.e_sigma`, [`exp_in_place`], the saturation
+//!   arguments, [`tanh_sech2_slice`] (downstream) and [`tanh_in_place`] (upstream), the update
+//!   exponents, [`exp_in_place`]; the per-joint algebra between the passes is unchanged.
+//! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
+//!   wanted, a user slack on top).
+
 mod batch;
 mod dual;
 mod exp;

@@ -88,6 +88,18 @@ fn tanh_core(a: f64) -> (f64, f64) {
     }
 }
 
+/// The rational branch alone, for |x| < 0.625: exactly the bits of [`tanh_sech2`] there (the
+/// same operations; the division's operands are the ones `tanh_core` selects for it).
+#[inline(always)]
+pub(super) fn tanh_sech2_small(x: f64) -> (f64, f64) {
+    let a = x.abs();
+    let s = a * a;
+    let p = (s * P[0] + P[1]) * s + P[2];
+    let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+    let t = a + a * ((s * p) / q);
+    (t.copysign(x), 1.0 - t * t)
+}
+
 /// tanh(x), within 0.985 ulp (|x| < 0.625) and 0.764 ulp (|x| ≥ 0.625) of the exact value
 /// (certified: `proofs/fp/tanh_rational.sollya`, `tanh_rational_[1-5].g`, `tanh_exp.g`).
 ///
