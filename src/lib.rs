@@ -44,6 +44,7 @@ pub mod desired;
 pub mod dynamics;
 pub mod error;
 pub mod global;
+pub mod kernels;
 pub mod lyapunov;
 pub mod model;
 pub mod obligation;
