@@ -167,6 +167,14 @@ obligations! {
     L1_ERROR_ENVELOPE = "L1.error-envelope";
     /// Theorem 2 (uniform attractivity, made explicit).
     T2_HORIZON = "T2.horizon";
+    /// A requirement of this crate: the windows E = exp(−V) (3), (5) and the exact update.
+    F_EXP = "F.exp";
+    /// Section IV-A, the smooth saturation (erratum E2).
+    F_TANH = "F.tanh";
+    /// (3), (5).
+    F_WINDOW_ENERGY = "F.window-energy";
+    /// (17); a requirement of this crate (the monitors' verdicts are statements about the reals).
+    F_MONITOR_ROUNDING = "F.monitor-rounding";
 }
 
 #[cfg(test)]

@@ -197,6 +197,7 @@ impl AdaptiveWindow {
     /// largest f64.
     // obligation: W.window
     // obligation: E1.rho-bar-squared
+    // obligation: F.window-energy
     pub fn energy<D: DualNum<Primitive = f64> + Copy>(&self, error: D, state: D) -> D {
         let spread = state * state + self.width * self.width;
         if spread.re().is_normal() {

@@ -9,8 +9,6 @@ use ava_control::kernels::{
     tanh_slice, tanh4,
 };
 use ava_control::num_dual::Dual64;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 /// The certified bounds, in ulps of the exact value (`proofs/fp/ulps.sollya`).
 const EXP_NORMAL: f64 = 0.521;
@@ -23,33 +21,11 @@ const TANH_EXPONENTIAL: f64 = 0.764;
 /// half-ulp when the result is subnormal.
 const SECH2_RELATIVE: f64 = 6.0 * f64::EPSILON / 2.0;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
 fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
+    counting_alloc::allocations_in(f).0
 }
 
 /// One correctly rounded reference: RN(f(x)) = `y`, ulp(f(x)) = 2^`e`, and the exact value's
@@ -104,6 +80,7 @@ fn load(name: &str) -> Vec<(f64, Vec<Reference>)> {
         .collect()
 }
 
+/// `F.exp`.
 /// `exp` is within 0.521 ulp of e^x for normal results and 0.761 ulp for subnormal ones, and
 /// overflows exactly where e^x rounds to +∞, on 2,281 points: random, tiny and subnormal
 /// arguments, both sides of every kind of reduction boundary, the overflow, subnormal and
@@ -128,6 +105,7 @@ fn exp_is_within_its_certified_bound() {
     eprintln!("exp: worst {worst_normal:.4} ulp (normal), {worst_subnormal:.4} ulp (subnormal)");
 }
 
+/// `F.tanh`.
 /// `tanh` is within 0.985 ulp below |x| = 0.625 and 0.764 ulp above, on 2,279 points:
 /// random, tiny and subnormal, both sides of the branch point, of each binade of tanh, of the
 /// ranges of tanh_rational_*.g, and of the saturation at 19.07.
@@ -184,6 +162,7 @@ fn the_slope_is_accurate_where_it_is_tiny() {
     );
 }
 
+/// `F.exp` (and `F.tanh`).
 /// Special values of both kernels, as IEEE 754's exp and tanh.
 #[test]
 fn special_values() {
@@ -208,6 +187,7 @@ fn up(x: f64) -> f64 {
     x.next_up()
 }
 
+/// `F.tanh`.
 /// Nondecreasing, ulp by ulp, across the places where the evaluation changes: exp at the
 /// boundaries of its reduction (kd changes at (m + ½)·ln2/128, k at multiples of ln2), at the
 /// subnormal and zero thresholds; tanh across its branch point 0.625, near 2^-27, at the
@@ -442,6 +422,7 @@ fn dual_paths_through_the_window_and_the_saturation() {
     }
 }
 
+/// `F.monitor-rounding`.
 /// The derived tolerance of the upstream monitor (`kernels::tolerance::upstream_margin`):
 /// where the exact margin M* = −Σ (1 − E_i) s_i g_i is 0 (no global action, or windows fully
 /// open) the monitor's margin is pure rounding, of either sign, and always within τ; with a
@@ -521,4 +502,68 @@ fn the_derived_monitor_tolerance_is_exact_about_the_sector_condition() {
     // The rounding noise is real: a zero tolerance would report violations that are not.
     assert!(noisy > 100 && negative > 50, "{noisy} {negative}");
     assert!(reported > 200, "{reported}");
+}
+
+/// `F.window-energy`: the window energy V = x²/(2(w̄² + w²)) of `AdaptiveWindow::energy` is
+/// within its certified relative error 4.0001·u on the plain branch (w̄² + w² normal), against
+/// a double-double evaluation (error-free products by `mul_add`, so the reference's own
+/// relative error is below 2⁻¹⁰⁰), on 100,000 seeded inputs spanning forty decades; and the
+/// bound is not vacuous: the worst case seen is more than 1u.
+#[test]
+fn window_energy_is_within_its_certified_bound() {
+    use ava_control::window::{AdaptiveWindow, WindowRole};
+    // x·y = hi + lo exactly.
+    let two_prod = |x: f64, y: f64| {
+        let hi = x * y;
+        (hi, x.mul_add(y, -hi))
+    };
+    // a + b = hi + lo exactly (Knuth's TwoSum).
+    let two_sum = |a: f64, b: f64| {
+        let s = a + b;
+        let bb = s - a;
+        (s, (a - (s - bb)) + (b - bb))
+    };
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let u = f64::EPSILON / 2.0;
+    let mut worst = 0.0f64;
+    for _ in 0..100_000 {
+        let width = 10f64.powf(uniform(-20.0, 20.0));
+        let state = uniform(-1.0, 1.0) * 10f64.powf(uniform(-20.0, 20.0));
+        let error = uniform(-1.0, 1.0) * width.max(state.abs()) * 10f64.powf(uniform(-3.0, 1.5));
+        if !(state * state + width * width).is_normal() || error == 0.0 {
+            continue;
+        }
+        let w = AdaptiveWindow::new(WindowRole::Downstream, 0, width, 2.0, 1.0).unwrap();
+        let v: f64 = w.energy(error, state);
+        // The exact value, in double-double: n/d with n = x², d = 2(w̄² + w²).
+        let (n_hi, n_lo) = two_prod(error, error);
+        let (a_hi, a_lo) = two_prod(state, state);
+        let (b_hi, b_lo) = two_prod(width, width);
+        let (s_hi, s_lo) = two_sum(a_hi, b_hi);
+        let (d_hi, d_lo) = two_sum(s_hi, s_lo + a_lo + b_lo);
+        let (d_hi, d_lo) = (2.0 * d_hi, 2.0 * d_lo);
+        let q = n_hi / d_hi;
+        // One Newton correction: (n − q·d)/d, with q·d formed exactly.
+        let (qd_hi, qd_lo) = two_prod(q, d_hi);
+        let residual = ((n_hi - qd_hi) - qd_lo + n_lo - q * d_lo) / d_hi;
+        let exact_hi = q + residual;
+        let relative = ((v - exact_hi) - (q - exact_hi + residual)).abs() / exact_hi.abs();
+        assert!(
+            relative <= 4.0001 * u,
+            "V({error:e}, {state:e}; {width:e}) = {v:e}: {} u",
+            relative / u
+        );
+        worst = worst.max(relative / u);
+    }
+    assert!(
+        worst > 1.0,
+        "the inputs never reached the interesting region: {worst} u"
+    );
+    eprintln!("window energy: worst {worst:.3} u (certified 4.0001 u)");
 }

@@ -180,11 +180,13 @@ proptest! {
         let mut out = ControlOutput { s: s.clone(), ..ControlOutput::default() };
         out.e_rho = vec![0.0; n];
         out.feedback = vec![0.0; n];
+        out.v_g2 = vec![0.0; n];
         let mut bound = 0.0;
         for j in 0..n {
             let t = up.terms(j, s[j], rho[j]);
             out.e_rho[j] = t.window;
             out.feedback[j] = t.feedback;
+            out.v_g2[j] = t.global;
             bound -= t.window * gains.damping()[j] * s[j] * s[j];
         }
         let report = upstream_report(&mass, &out, gains.damping(), 1e-12).unwrap();

@@ -1,3 +1,4 @@
+# obligation: F.exp
 # The evaluation of src/kernels/exp.rs (`table_and_poly`, then `t + tp`), as written:
 #
 #   r2 = r * r;

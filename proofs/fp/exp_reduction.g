@@ -1,3 +1,4 @@
+# obligation: F.exp
 # The range reduction of src/kernels/exp.rs (`reduce`), as written: binary64, round to
 # nearest, no FMA, same operation order.
 #

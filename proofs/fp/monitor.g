@@ -1,3 +1,4 @@
+# obligation: F.monitor-rounding
 # The per-joint operations of the upstream Lyapunov monitor and of the blend (9), as written
 # (binary64, round to nearest, no FMA):
 #

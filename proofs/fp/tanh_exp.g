@@ -1,3 +1,4 @@
+# obligation: F.tanh
 # The exponential branch of src/kernels/tanh.rs (`tanh_core` for a >= 0.625), as written, for
 # 0.625 <= a <= 373.5 (binary64, round to nearest, no FMA, same operation order). The kernel
 # works scaled by 2^-k: e^(2a) = (hi + lo) 2^k from `exp_split`, I = 2^-k = i1 * i2 (k in

@@ -1,3 +1,4 @@
+# obligation: F.tanh
 # The rational branch of src/kernels/tanh.rs (`tanh_core` for a < 0.625; the same expression
 # as the first branch of stable_tanh in src/global.rs), as written: binary64, round to
 # nearest, no FMA.

@@ -1,3 +1,4 @@
+# obligation: F.window-energy
 # The window energy of src/window.rs (`AdaptiveWindow::energy` on f64), as written:
 #
 #   plain branch (w^2 + wbar^2 normal):   spread = state * state + width * width;

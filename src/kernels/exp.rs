@@ -88,6 +88,7 @@ pub(super) fn pow2_biased(e: u64) -> f64 {
 /// Branch-free: the clamps and the NaN case are selects, so the same code vectorizes over
 /// lanes ([`super::exp_slice`], [`super::exp4`]) and gives the same bits as this scalar call.
 #[inline(always)]
+// obligation: F.exp
 pub fn exp(x: f64) -> f64 {
     // Comparisons, not f64::max/min: a NaN fails both and flows through the arithmetic.
     let x = if x < X_MIN { X_MIN } else { x };

@@ -106,6 +106,7 @@ pub(super) fn tanh_sech2_small(x: f64) -> (f64, f64) {
 /// Odd (tanh(−x) = −tanh(x) bit for bit, −0 ↦ −0), exactly ±1 for |x| ≥ 19.07, x itself for
 /// |x| < 2^-27 (subnormals included), NaN ↦ NaN. Branch-free (see the module docs).
 #[inline(always)]
+// obligation: F.tanh
 pub fn tanh(x: f64) -> f64 {
     tanh_core(x.abs()).0.copysign(x)
 }

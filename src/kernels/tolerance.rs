@@ -93,6 +93,7 @@ pub fn gamma(k: usize) -> f64 {
 ///
 /// # Panics
 /// If the slices differ in length.
+// obligation: F.monitor-rounding
 pub fn upstream_margin(
     s: &[f64],
     feedback: &[f64],

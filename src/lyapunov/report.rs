@@ -1,8 +1,11 @@
 //! What every monitor returns ([`MonitorReport`]), and the tolerances the crate's own runs use.
 
-/// Relative tolerance of the pointwise check of (17) in the simulator's monitors: rounding of
-/// the sums sᵀv and sᵀE_ρH1 s, relative to the size of their terms.
-pub const POINTWISE_REL_TOL: f64 = 1e-9;
+/// The allowance beyond rounding of the pointwise check of (17) in the simulator's monitors:
+/// none. Its rounding is bounded by the derived τ of
+/// [`upstream_margin`](crate::kernels::tolerance::upstream_margin), which every report carries
+/// (obligation `F.monitor-rounding`), so that a reported violation is one in exact arithmetic
+/// on the controller's own values. (Until 0.2 this was a fixed relative 1e-9.)
+pub const POINTWISE_REL_TOL: f64 = 0.0;
 
 /// Absolute tolerance of the simulator's downstream bounds (rounding, and the trapezoidal rule
 /// on ∫|s|).

@@ -6,6 +6,7 @@ use super::storage::quadratic_form;
 use crate::controller::{ControlOutput, UnitingController};
 use crate::error::{Input, StateError, check_square_matrix, check_vector};
 use crate::global::GlobalController;
+use crate::kernels::tolerance::upstream_margin;
 use crate::model::RobotModel;
 use crate::window::AdaptiveWindow;
 use nalgebra::DMatrix;
@@ -13,13 +14,21 @@ use nalgebra::DMatrix;
 /// The upstream inequality (17) at one instant from the controller's output: rate U̇ = sᵀ v
 /// (along (10a) with Ṁ = C + Cᵀ), bound −sᵀ E_ρ H1 s, value U = ½ sᵀ M s.
 ///
-/// The tolerance is `rel_tol` times the size of the terms, Σ|s_i|(|v_i| + E_ρ,i H1,i |s_i|).
+/// The tolerance is the derived rounding bound τ of [`upstream_margin`] (certified per term
+/// in `proofs/fp/monitor.g`; obligation `F.monitor-rounding`) plus `rel_tol` times the size
+/// of the terms, Σ|s_i|(|v_i| + E_ρ,i H1,i |s_i|) (the report's `scale`): with `rel_tol = 0`
+/// the verdict is a statement about real numbers, rounding included. If every v_g2(s_i) the
+/// controller computed satisfies the sector condition, the report holds; if it does not hold,
+/// Σ(1 − E_ρ,i) s_i v_g2(s_i) > 0 exactly, on the controller's own values. A positive
+/// `rel_tol` adds an allowance for errors outside the monitor (an integrator's, in
+/// `verification`).
 ///
 /// # Errors
 /// [`StateError`] if `mass`, the output's s, E_ρ, v or `damping` do not agree in size or have
 /// non-finite entries.
 // obligation: L4.decrease
 // obligation: T2.sector-g2
+// obligation: F.monitor-rounding
 pub fn upstream_report(
     mass: &DMatrix<f64>,
     output: &ControlOutput,
@@ -32,6 +41,7 @@ pub fn upstream_report(
     check_vector(Input::Sliding, s, n)?;
     check_vector(Input::Output, &output.e_rho, n)?;
     check_vector(Input::Output, &output.feedback, n)?;
+    check_vector(Input::Output, &output.v_g2, n)?;
     check_vector(Input::Output, damping, n)?;
     let mut rate = 0.0;
     let mut bound = 0.0;
@@ -42,12 +52,21 @@ pub fn upstream_report(
         bound -= local;
         size += s[i].abs() * output.feedback[i].abs() + local;
     }
+    let margin = bound - rate;
+    let rounding = upstream_margin(
+        s,
+        &output.feedback,
+        &output.e_rho,
+        damping,
+        &output.v_g2,
+        margin,
+    );
     Ok(MonitorReport {
         value: quadratic_form(mass, s),
         rate,
         bound,
-        margin: bound - rate,
-        tolerance: rel_tol * size.max(f64::MIN_POSITIVE),
+        margin,
+        tolerance: rounding + rel_tol * size,
         scale: size,
     })
 }
@@ -154,7 +173,9 @@ mod tests {
     use super::*;
     use crate::window::WindowRole;
 
-    /// `L4.uniform-c`: the floor is a number in (0, 1] for valid input and 0 otherwise.
+    /// `F.monitor-rounding`: the tolerance is the derived rounding bound plus the relative
+    /// allowance. `L4.uniform-c`: the floor is a number in (0, 1] for valid input and 0
+    /// otherwise.
     /// `L4.decrease`: the report's rate is sᵀv, its bound −Σ E_ρ H1 s², its margin bound − rate,
     /// and the margin is judged against rel_tol times the size of those terms,
     /// Σ (|s_i|·|v_i| + E_ρ,i H1_i s_i²): a margin of −1 on terms of size 9 is a violation at
@@ -172,10 +193,22 @@ mod tests {
         assert_eq!(report.rate, -4.0);
         assert_eq!(report.bound, -5.0);
         assert_eq!(report.margin, -1.0);
-        assert!((report.tolerance - 0.9).abs() < 1e-15, "{report:?}");
+        assert_eq!(report.scale, 9.0);
+        // The rounding bound τ is tiny beside these terms (a few ulps of 9).
+        let rounding = upstream_report(&mass, &out, &damping, 0.0)
+            .unwrap()
+            .tolerance;
+        assert!(rounding > 0.0 && rounding < 1e-14, "{rounding}");
+        assert!(
+            (report.tolerance - (0.9 + rounding)).abs() < 1e-15,
+            "{report:?}"
+        );
         assert!(!report.holds());
         let report = upstream_report(&mass, &out, &damping, 0.2).unwrap();
-        assert!((report.tolerance - 1.8).abs() < 1e-15, "{report:?}");
+        assert!(
+            (report.tolerance - (1.8 + rounding)).abs() < 1e-15,
+            "{report:?}"
+        );
         assert!(report.holds());
     }
 
