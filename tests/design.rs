@@ -292,6 +292,11 @@ fn designed_gains_meet_the_step_target_on_the_shipped_robots() {
         for random in [false, true] {
             let q0 = start(&design, random.then_some(&mut rng));
             let (late, torque, saturated) = step_run(&model, &design, &q0);
+            eprintln!(
+                "{name} ({}): max |xi~| over [4.5, 5] s {late:.3e} rad, peak torque {:.1} % of its limit",
+                if random { "random start" } else { "middle" },
+                100.0 * torque
+            );
             assert!(
                 late < 1e-3,
                 "{name} from {q0:?}: error {late:e} after 4.5 s"
@@ -380,6 +385,10 @@ fn designed_gains_meet_the_step_target_on_random_trees() {
         let design = design_gains(&model, &DesignTargets::default()).unwrap();
         let q0 = start(&design, None);
         let (late, torque, saturated) = step_run(&model, &design, &q0);
+        eprintln!(
+            "tree {k} ({n} joints): max |xi~| over [4.5, 5] s {late:.3e} rad, peak torque {:.1} % of its limit",
+            100.0 * torque
+        );
         assert!(
             late < 1e-3,
             "tree {k} ({n} joints): error {late:e} after 4.5 s; upstream omega {}",

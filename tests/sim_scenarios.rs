@@ -192,6 +192,7 @@ fn tracking_target_with_the_shipped_gains() {
         .filter(|s| s.t >= 2.0)
         .flat_map(|s| s.q.iter().zip(&s.q_d).map(|(q, d)| (q - d).abs()))
         .fold(0.0f64, f64::max);
+    eprintln!("tracking: max |xi~| over t >= 2 s {worst:.3e} rad");
     assert!(worst < 1e-3, "tracking error after the transient {worst:e}");
     assert_eq!(r.summary.saturation_time, 0.0);
 }

@@ -245,6 +245,15 @@ fn gains_of(
     }
     let design =
         design_gains(model, targets).map_err(|e| invalid(prefix, InvalidValue::Design(e)))?;
+    if gains.is_none() && g1.is_none() && g2.is_none() {
+        let source = format!("all from the {}", design.provenance());
+        return Ok((
+            design.gains,
+            design.downstream_global,
+            design.upstream_global,
+            source,
+        ));
+    }
     let from = |given: bool, what: &str| {
         if given {
             format!("{what} from the scenario file")
