@@ -175,6 +175,8 @@ obligations! {
     F_WINDOW_ENERGY = "F.window-energy";
     /// (17); a requirement of this crate (the monitors' verdicts are statements about the reals).
     F_MONITOR_ROUNDING = "F.monitor-rounding";
+    /// Lemma 4, (16), footnote 2: the constants of `T2.inertia-bounds`, estimated.
+    D_SAMPLED_BOUNDS = "D.sampled-bounds";
 }
 
 #[cfg(test)]
