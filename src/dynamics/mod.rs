@@ -76,9 +76,13 @@ mod robot_model;
 pub mod spatial;
 mod tree;
 mod urdf;
+mod xml_scan;
 
 pub use builder::{JointSpec, ModelError, TreeBuilder};
 pub use closed_form::{ClosedFormWorkspace, Pendulum, TwoLinkArm};
 pub use joint::{Joint, JointKind, JointLimits};
 pub use tree::{TreeModel, TreeWorkspace};
-pub use urdf::UrdfError;
+pub use urdf::{
+    BoundedReadError, MAX_DOF, MAX_JOINTS, MAX_LINKS, MAX_URDF_BYTES, MAX_XML_DEPTH,
+    MAX_XML_ELEMENTS, UrdfError, UrdfLimit, UrdfWarning, read_bounded,
+};

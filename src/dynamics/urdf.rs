@@ -15,16 +15,109 @@
 //! - A link without `<inertial>` is massless.
 //! - Limits: `(lower, upper)` when finite with `lower < upper` for revolute and prismatic joints
 //!   (none for continuous ones); velocity and effort when positive and finite. urdf-rs reads an
-//!   absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as "absent".
+//!   absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as "absent". A
+//!   negative effort or velocity, or `lower > upper`, is refused ([`UrdfError::InvalidLimit`]).
+//! - `<mimic>` is not modelled: the joint stays an independent coordinate, and
+//!   [`TreeModel::from_urdf_str_with_warnings`] says so ([`UrdfWarning::MimicIgnored`]); real
+//!   grippers (the Panda's fingers) carry one, so it is a warning, not an error.
+//! - Limits, checked before the text reaches the parser (whose recursion would overflow the
+//!   stack on deep nesting): at most [`MAX_URDF_BYTES`] bytes, [`MAX_XML_DEPTH`] levels of
+//!   nesting and [`MAX_XML_ELEMENTS`] elements; after parsing, at most [`MAX_LINKS`] links,
+//!   [`MAX_JOINTS`] joints and [`MAX_DOF`] moving joints ([`UrdfError::TooLarge`]).
 
 use super::builder::{JointSpec, ModelError, TreeBuilder};
 use super::joint::{JointKind, JointLimits};
 use super::spatial::{Inertia, Transform, rotation_rpy};
 use super::tree::TreeModel;
+use super::xml_scan::{ShapeError, measure};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
 use std::fmt;
+use std::io::Read;
 use std::path::Path;
+
+/// The largest URDF text read, in bytes (1 MiB; the Panda's is 14 KB, large humanoids' a few
+/// hundred KB). A larger file is refused with [`UrdfError::TooLarge`] before it is read whole.
+/// A URDF of this size parses in about half a second.
+pub const MAX_URDF_BYTES: usize = 1 << 20;
+/// The deepest nesting of XML elements (a URDF needs about 6: robot, link, visual, geometry,
+/// mesh).
+pub const MAX_XML_DEPTH: usize = 64;
+/// The most XML elements in a URDF text (the Panda has 230).
+pub const MAX_XML_ELEMENTS: usize = 50_000;
+/// The most `<link>` elements.
+pub const MAX_LINKS: usize = 1024;
+/// The most `<joint>` elements (fixed ones included).
+pub const MAX_JOINTS: usize = 1024;
+/// The most moving (revolute, continuous, prismatic) joints: the degrees of freedom.
+pub const MAX_DOF: usize = 256;
+
+/// Which limit of the reader a URDF exceeds ([`UrdfError::TooLarge`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UrdfLimit {
+    /// The text's size in bytes ([`MAX_URDF_BYTES`]).
+    Bytes,
+    /// The nesting depth of XML elements ([`MAX_XML_DEPTH`]).
+    Depth,
+    /// The number of XML elements ([`MAX_XML_ELEMENTS`]).
+    Elements,
+    /// The number of links ([`MAX_LINKS`]).
+    Links,
+    /// The number of joints ([`MAX_JOINTS`]).
+    Joints,
+    /// The number of moving joints ([`MAX_DOF`]).
+    Dof,
+}
+
+impl UrdfLimit {
+    /// The limit's value.
+    pub fn max(self) -> usize {
+        match self {
+            UrdfLimit::Bytes => MAX_URDF_BYTES,
+            UrdfLimit::Depth => MAX_XML_DEPTH,
+            UrdfLimit::Elements => MAX_XML_ELEMENTS,
+            UrdfLimit::Links => MAX_LINKS,
+            UrdfLimit::Joints => MAX_JOINTS,
+            UrdfLimit::Dof => MAX_DOF,
+        }
+    }
+
+    fn what(self) -> &'static str {
+        match self {
+            UrdfLimit::Bytes => "bytes",
+            UrdfLimit::Depth => "levels of XML nesting",
+            UrdfLimit::Elements => "XML elements",
+            UrdfLimit::Links => "links",
+            UrdfLimit::Joints => "joints",
+            UrdfLimit::Dof => "moving joints",
+        }
+    }
+}
+
+/// Something a URDF says that the model does not represent, reported beside the model by
+/// [`TreeModel::from_urdf_str_with_warnings`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum UrdfWarning {
+    /// A `<mimic>` tag: the joint is kept as an independent coordinate.
+    MimicIgnored {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it mimics.
+        mimics: String,
+    },
+}
+
+impl fmt::Display for UrdfWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            UrdfWarning::MimicIgnored { joint, mimics } => write!(
+                f,
+                "joint `{joint}` mimics `{mimics}`: the mimic is ignored, `{joint}` is an \
+                 independent coordinate"
+            ),
+        }
+    }
+}
 
 /// Why a URDF was refused. Each variant names the joint or link at fault.
 #[derive(Clone, Debug, PartialEq)]
@@ -118,6 +211,29 @@ pub enum UrdfError {
         /// Which quantity (`"origin"`, `"axis"`, `"mass"`, `"inertia"`, `"limit"`).
         what: &'static str,
     },
+    /// A joint's `<limit>` is invalid: a negative `effort` or `velocity` (`value`), or
+    /// `lower > upper` (`attribute` is `"lower"`, `value` the lower bound, `other` the upper).
+    InvalidLimit {
+        /// The joint's name.
+        joint: String,
+        /// `"effort"`, `"velocity"` or `"lower"`.
+        attribute: &'static str,
+        /// The value given.
+        value: f64,
+        /// For `"lower"`: the upper bound it exceeds.
+        other: Option<f64>,
+    },
+    /// The URDF exceeds a limit of the reader (size, nesting, elements, links, joints, moving
+    /// joints), checked before the work that limit bounds.
+    TooLarge {
+        /// Which limit.
+        limit: UrdfLimit,
+        /// The count found (for [`UrdfLimit::Depth`] and [`UrdfLimit::Elements`], the limit
+        /// plus one: the scan stops there).
+        found: usize,
+        /// The 1-based line where the scan stopped, for depth and elements.
+        line: Option<usize>,
+    },
     /// The robot has no link.
     NoLink,
     /// The robot has no revolute, continuous or prismatic joint.
@@ -169,6 +285,38 @@ impl fmt::Display for UrdfError {
             Self::NonFinite { element, what } => {
                 write!(f, "`{element}`: {what} has a non-finite number")
             }
+            Self::InvalidLimit {
+                joint,
+                attribute,
+                value,
+                other: Some(upper),
+            } => write!(
+                f,
+                "joint `{joint}`: <limit {attribute}=\"{value}\"> exceeds upper=\"{upper}\" \
+                 (lower <= upper is required)"
+            ),
+            Self::InvalidLimit {
+                joint,
+                attribute,
+                value,
+                other: None,
+            } => write!(
+                f,
+                "joint `{joint}`: <limit {attribute}=\"{value}\"> is negative (>= 0 is required; \
+                 omit it for no limit)"
+            ),
+            Self::TooLarge { limit, found, line } => {
+                write!(
+                    f,
+                    "the URDF has more than {} {} ({found}",
+                    limit.max(),
+                    limit.what()
+                )?;
+                if let Some(l) = line {
+                    write!(f, ", at line {l}")?;
+                }
+                write!(f, "): the reader's limit")
+            }
             Self::NoLink => write!(f, "the robot has no link"),
             Self::NoMovingJoint => write!(f, "the robot has no moving joint"),
             Self::Model(e) => write!(f, "{e}"),
@@ -194,7 +342,8 @@ impl TreeModel<f64> {
     ///   [`JointKind::Prismatic`]; `fixed` joints merge their child link's inertia, with its
     ///   placement, into the parent body, and the child's own joints get the composed placement.
     ///   `floating`, `planar` and `spherical` joints are refused. Mimic tags are ignored (each joint
-    ///   is an independent coordinate, as Pinocchio's `buildModelFromUrdf`).
+    ///   is an independent coordinate, as Pinocchio's `buildModelFromUrdf`);
+    ///   [`TreeModel::from_urdf_str_with_warnings`] reports each one.
     /// - The coordinates are the moving joints in depth-first (pre-)order of the link tree, the
     ///   children of a link visited in the order of their joints' names (urdfdom keeps joints in a
     ///   sorted map; this is the order of Pinocchio's models).
@@ -204,35 +353,150 @@ impl TreeModel<f64> {
     /// - Limits: `(lower, upper)` when finite with `lower < upper` for revolute and prismatic
     ///   joints (none for continuous ones); velocity and effort when positive and finite. urdf-rs
     ///   reads an absent `<limit>` as zeros (URDF 1.2: infinities), so such values are read as
-    ///   "absent".
+    ///   "absent"; a negative effort or velocity, or `lower > upper`, is refused.
+    /// - Sizes: at most [`MAX_URDF_BYTES`] bytes, [`MAX_XML_DEPTH`] levels of nesting and
+    ///   [`MAX_XML_ELEMENTS`] elements, checked before parsing; at most [`MAX_LINKS`] links,
+    ///   [`MAX_JOINTS`] joints and [`MAX_DOF`] moving joints.
     ///
     /// # Errors
     /// [`UrdfError`] naming the joint or link: parse error, unsupported joint type, missing
     /// link, a link with two parents, a loop, several roots, duplicate names, zero axis,
     /// negative mass, inertia not positive semidefinite or violating the triangle inequality,
-    /// non-finite numbers.
+    /// non-finite numbers, an invalid limit ([`UrdfError::InvalidLimit`]), a limit of the
+    /// reader exceeded ([`UrdfError::TooLarge`]).
     pub fn from_urdf_str(urdf: &str) -> Result<Self, UrdfError> {
+        Self::from_urdf_str_with_warnings(urdf).map(|(model, _)| model)
+    }
+
+    /// As [`TreeModel::from_urdf_str`], with what the model leaves out
+    /// ([`UrdfWarning::MimicIgnored`]), for the caller to show.
+    ///
+    /// # Errors
+    /// As [`TreeModel::from_urdf_str`].
+    pub fn from_urdf_str_with_warnings(urdf: &str) -> Result<(Self, Vec<UrdfWarning>), UrdfError> {
+        if urdf.len() > MAX_URDF_BYTES {
+            return Err(UrdfError::TooLarge {
+                limit: UrdfLimit::Bytes,
+                found: urdf.len(),
+                line: None,
+            });
+        }
+        measure(urdf, MAX_XML_DEPTH, MAX_XML_ELEMENTS).map_err(|e| match e {
+            ShapeError::TooDeep { line } => UrdfError::TooLarge {
+                limit: UrdfLimit::Depth,
+                found: MAX_XML_DEPTH + 1,
+                line: Some(line),
+            },
+            ShapeError::TooManyElements { line } => UrdfError::TooLarge {
+                limit: UrdfLimit::Elements,
+                found: MAX_XML_ELEMENTS + 1,
+                line: Some(line),
+            },
+        })?;
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| {
             // urdf-rs reports an unknown joint type without the joint's name: find it.
             unknown_joint_type(urdf).unwrap_or(UrdfError::Parse {
                 message: e.to_string(),
             })
         })?;
-        from_robot(&robot)
+        let model = from_robot(&robot)?;
+        let warnings = robot
+            .joints
+            .iter()
+            .filter_map(|j| {
+                j.mimic.as_ref().map(|m| UrdfWarning::MimicIgnored {
+                    joint: j.name.clone(),
+                    mimics: m.joint.clone(),
+                })
+            })
+            .collect();
+        Ok((model, warnings))
     }
 
-    /// Loads a fixed-base tree from a URDF file; see [`TreeModel::from_urdf_str`].
+    /// Loads a fixed-base tree from a URDF file; see [`TreeModel::from_urdf_str`]. The file
+    /// must be a regular file (not a device or a pipe, which could block or never end) of at
+    /// most [`MAX_URDF_BYTES`] bytes; it is never read past that.
     ///
     /// # Errors
-    /// [`UrdfError::Io`] if the file cannot be read, else as [`TreeModel::from_urdf_str`].
+    /// [`UrdfError::Io`] if the file cannot be read or is not a regular file,
+    /// [`UrdfError::TooLarge`] if it is too large, else as [`TreeModel::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, UrdfError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text)
+        Self::from_urdf_file_with_warnings(path).map(|(model, _)| model)
     }
+
+    /// As [`TreeModel::from_urdf_file`], with the warnings of
+    /// [`TreeModel::from_urdf_str_with_warnings`].
+    ///
+    /// # Errors
+    /// As [`TreeModel::from_urdf_file`].
+    pub fn from_urdf_file_with_warnings(
+        path: impl AsRef<Path>,
+    ) -> Result<(Self, Vec<UrdfWarning>), UrdfError> {
+        let path = path.as_ref();
+        let io = |message: String| UrdfError::Io {
+            path: path.display().to_string(),
+            message,
+        };
+        let text = read_bounded(path, MAX_URDF_BYTES).map_err(|e| match e {
+            BoundedReadError::Io(e) => io(e.to_string()),
+            BoundedReadError::NotAFile => io("not a regular file".into()),
+            BoundedReadError::TooLarge(found) => UrdfError::TooLarge {
+                limit: UrdfLimit::Bytes,
+                found,
+                line: None,
+            },
+        })?;
+        Self::from_urdf_str_with_warnings(&text)
+    }
+}
+
+/// Why [`read_bounded`] read nothing.
+#[derive(Debug)]
+pub enum BoundedReadError {
+    /// The system's error (missing, unreadable, not UTF-8).
+    Io(std::io::Error),
+    /// Not a regular file (a folder, a device, a pipe).
+    NotAFile,
+    /// Larger than the bound (the size found, or the bound plus one if the size was unknown).
+    TooLarge(usize),
+}
+
+impl fmt::Display for BoundedReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BoundedReadError::Io(e) => e.fmt(f),
+            BoundedReadError::NotAFile => f.write_str("not a regular file"),
+            BoundedReadError::TooLarge(n) => write!(f, "{n} bytes is too large"),
+        }
+    }
+}
+
+impl std::error::Error for BoundedReadError {}
+
+/// Reads a regular file of at most `max` bytes as UTF-8 text, never reading more than
+/// `max + 1` bytes (a file that grows while read is caught too).
+///
+/// # Errors
+/// [`BoundedReadError`].
+pub fn read_bounded(path: &Path, max: usize) -> Result<String, BoundedReadError> {
+    let meta = std::fs::metadata(path).map_err(BoundedReadError::Io)?;
+    if !meta.is_file() {
+        return Err(BoundedReadError::NotAFile);
+    }
+    if meta.len() > max as u64 {
+        return Err(BoundedReadError::TooLarge(
+            usize::try_from(meta.len()).unwrap_or(usize::MAX),
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(BoundedReadError::Io)?;
+    let mut text = String::new();
+    file.take(max as u64 + 1)
+        .read_to_string(&mut text)
+        .map_err(BoundedReadError::Io)?;
+    if text.len() > max {
+        return Err(BoundedReadError::TooLarge(max + 1));
+    }
+    Ok(text)
 }
 
 /// The first `<joint name=.. type=..>` start tag whose type is not a URDF joint type.
@@ -371,6 +635,27 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<TreeModel<f64>, UrdfError> {
     if robot.links.is_empty() {
         return Err(UrdfError::NoLink);
     }
+    let too_many = |limit: UrdfLimit, found: usize| {
+        if found > limit.max() {
+            Err(UrdfError::TooLarge {
+                limit,
+                found,
+                line: None,
+            })
+        } else {
+            Ok(())
+        }
+    };
+    too_many(UrdfLimit::Links, robot.links.len())?;
+    too_many(UrdfLimit::Joints, robot.joints.len())?;
+    too_many(
+        UrdfLimit::Dof,
+        robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
+            .count(),
+    )?;
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     let mut inertias = Vec::with_capacity(robot.links.len());
     for (k, link) in robot.links.iter().enumerate() {
@@ -434,6 +719,24 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<TreeModel<f64>, UrdfError> {
                 return Err(UrdfError::NonFinite {
                     element: name(),
                     what: "limit",
+                });
+            }
+            for (attribute, value) in [("effort", l.effort), ("velocity", l.velocity)] {
+                if value < 0.0 {
+                    return Err(UrdfError::InvalidLimit {
+                        joint: name(),
+                        attribute,
+                        value,
+                        other: None,
+                    });
+                }
+            }
+            if joint.joint_type != J::Continuous && l.lower > l.upper {
+                return Err(UrdfError::InvalidLimit {
+                    joint: name(),
+                    attribute: "lower",
+                    value: l.lower,
+                    other: Some(l.upper),
                 });
             }
         }
