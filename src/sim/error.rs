@@ -36,6 +36,20 @@ pub enum SetupError {
     },
     /// The initial position or velocity is unusable (`Input::Position` or `Input::Velocity`).
     InitialState(StateError),
+    /// The run would record more than `max_values` values (rows × columns,
+    /// [`MAX_RECORDED_VALUES`](super::MAX_RECORDED_VALUES)): record fewer samples.
+    Record {
+        /// Rows the run would record.
+        rows: f64,
+        /// Columns per row.
+        columns: usize,
+        /// The limit on rows × columns.
+        max_values: f64,
+        /// The `record_every` given.
+        record_every: usize,
+        /// The smallest `record_every` within the limit.
+        least_record_every: usize,
+    },
 }
 
 impl fmt::Display for SetupError {
@@ -59,6 +73,18 @@ impl fmt::Display for SetupError {
                  number from 1 to {max_periods:e}"
             ),
             SetupError::InitialState(e) => write!(f, "initial state: {e}"),
+            SetupError::Record {
+                rows,
+                columns,
+                max_values,
+                record_every,
+                least_record_every,
+            } => write!(
+                f,
+                "record_every = {record_every} records {rows} rows of {columns} values, more \
+                 than the {max_values:e} values a run may record: set record_every >= \
+                 {least_record_every}"
+            ),
         }
     }
 }
@@ -69,7 +95,9 @@ impl std::error::Error for SetupError {
             SetupError::Dof(e) => Some(e),
             SetupError::Trajectory(e) => Some(e),
             SetupError::InitialState(e) => Some(e),
-            SetupError::Option { .. } | SetupError::Periods { .. } => None,
+            SetupError::Option { .. } | SetupError::Periods { .. } | SetupError::Record { .. } => {
+                None
+            }
         }
     }
 }
@@ -93,6 +121,24 @@ pub enum SimError {
     },
     /// The ODE solver of the continuous mode gave up (its message).
     Solver(String),
+    /// The continuous mode used up its step budget
+    /// ([`SimOptions::ode_step_budget`](super::SimOptions::ode_step_budget)) at time `t`: the
+    /// loop is too stiff for an explicit solver at these gains, or the tolerances too tight.
+    StepBudget {
+        /// The time reached (s).
+        t: f64,
+        /// The budget (steps).
+        steps: usize,
+    },
+    /// The recorded samples could not be written (`trajectory.csv`): the run stopped at `t`.
+    Sink {
+        /// The time of the sample (s).
+        t: f64,
+        /// The kind of I/O failure.
+        kind: std::io::ErrorKind,
+        /// The system's message.
+        message: String,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -100,8 +146,22 @@ impl fmt::Display for SimError {
         match self {
             SimError::Setup(e) => write!(f, "simulation setup: {e}"),
             SimError::Control { t, error } => write!(f, "controller at t = {t} s: {error}"),
-            SimError::Diverged { t } => write!(f, "the plant state diverged at t = {t} s"),
+            SimError::Diverged { t } => write!(
+                f,
+                "the plant state diverged (became non-finite) at t = {t} s: a sampled loop at a \
+                 low control rate, or with gains too high for its rate, is unstable; raise \
+                 `rate` (docs/reliability.md gives the rates the shipped scenarios need)"
+            ),
             SimError::Solver(m) => write!(f, "ODE solver: {m}"),
+            SimError::StepBudget { t, steps } => write!(
+                f,
+                "the ODE solver used its budget of {steps} steps by t = {t} s: the loop is too \
+                 stiff for dopri5 at these gains (or the tolerances too tight); use mode = \
+                 \"sampled\" or smaller gains"
+            ),
+            SimError::Sink { t, message, .. } => {
+                write!(f, "writing the samples at t = {t} s: {message}")
+            }
         }
     }
 }
@@ -111,7 +171,10 @@ impl std::error::Error for SimError {
         match self {
             SimError::Setup(e) => Some(e),
             SimError::Control { error, .. } => Some(error),
-            SimError::Diverged { .. } | SimError::Solver(_) => None,
+            SimError::Diverged { .. }
+            | SimError::Solver(_)
+            | SimError::StepBudget { .. }
+            | SimError::Sink { .. } => None,
         }
     }
 }

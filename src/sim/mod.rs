@@ -31,11 +31,16 @@ pub use controllers::{
     Controller, LyapunovSample, PdGravity, SlotineLi, Switched, Telemetry, UnitingWithMonitors,
 };
 pub use error::{SetupError, SimError};
-pub use options::{MAX_PERIODS, Mode, SimOptions, check_periods};
+pub use options::{
+    MAX_ODE_TOLERANCE, MAX_PERIODS, MAX_RECORDED_VALUES, MAX_RK4_STEPS, MAX_SUBSTEPS, MIN_ODE_RTOL,
+    Mode, ODE_STEPS_BASE, ODE_STEPS_PER_SECOND, SimOptions, check_periods, record_columns,
+};
 pub use plant::{Payload, Plant, PlantError, with_payload};
-pub use record::{LyapunovSummary, Sample, SimResult, Summary};
+pub use record::{
+    Discard, LyapunovSummary, MAX_KEPT_VALUES, Sample, SampleSink, SimResult, Summary, kept_samples,
+};
 pub use rk4::Rk4;
-pub use run::simulate;
+pub use run::{simulate, simulate_into};
 
 /// The desired trajectory: moved to [`crate::desired::Trajectory`].
 #[deprecated(note = "moved to `ava_control::desired::Trajectory`")]

@@ -58,20 +58,58 @@ impl Default for SimOptions {
     }
 }
 
-/// The most control periods one run may have (the record grows with them).
+/// The most control periods one run may have.
 pub const MAX_PERIODS: f64 = 1e8;
+
+/// The most RK4 steps per control period in sampled mode (`substeps`).
+pub const MAX_SUBSTEPS: usize = 1000;
+
+/// The most RK4 steps of a sampled run, periods × substeps (about an hour of a 6-joint arm on
+/// one core).
+pub const MAX_RK4_STEPS: f64 = 1e9;
+
+/// The loosest dopri5 tolerance of the continuous mode (rtol and atol): a looser one lets the
+/// solver step over the dynamics and is no longer a simulation of the loop.
+pub const MAX_ODE_TOLERANCE: f64 = 1e-2;
+
+/// The tightest dopri5 relative tolerance: below about 100 ulp the solver cannot meet it and
+/// shrinks its steps without end.
+pub const MIN_ODE_RTOL: f64 = 1e-13;
+
+/// The step budget of the continuous mode: dopri5 may take at most this many steps per second
+/// of simulated time, plus [`ODE_STEPS_BASE`]. The shipped scenarios need 40 to 1,800 steps per
+/// simulated second (tracking at rtol = atol = 1e-13 the most); a run that needs more than the
+/// budget (a stiff loop: a huge H1 or K1, an unstable plant) stops with
+/// [`SimError::StepBudget`](super::SimError::StepBudget), after well under a second of work per
+/// simulated second on a 6-joint arm.
+pub const ODE_STEPS_PER_SECOND: f64 = 4_000.0;
+
+/// See [`ODE_STEPS_PER_SECOND`].
+pub const ODE_STEPS_BASE: f64 = 10_000.0;
+
+/// The most values (rows × columns) a run may record for `trajectory.csv`: about 400 MB of
+/// text. A longer run records every `record_every`-th sample.
+pub const MAX_RECORDED_VALUES: f64 = 2e7;
+
+/// The columns of a recorded sample for `dof` joints: t, nine per joint, U.
+pub fn record_columns(dof: usize) -> usize {
+    dof.saturating_mul(9).saturating_add(2)
+}
 
 impl SimOptions {
     /// Checks every option for a plant of `dof` joints: rate, duration, the tolerances and, in
-    /// continuous mode, rtol and atol finite and > 0; the duration a whole number of periods
-    /// ([`MAX_PERIODS`] at most); `substeps` and `record_every` ≥ 1; the initial position and
-    /// velocity, if given, one finite value per joint.
+    /// continuous mode, rtol in [[`MIN_ODE_RTOL`], [`MAX_ODE_TOLERANCE`]] and atol in
+    /// (0, [`MAX_ODE_TOLERANCE`]]; the duration a whole number of periods ([`MAX_PERIODS`] at
+    /// most); `substeps` from 1 to [`MAX_SUBSTEPS`] and periods × substeps at most
+    /// [`MAX_RK4_STEPS`]; `record_every` ≥ 1, and the recorded values (rows × columns) at most
+    /// [`MAX_RECORDED_VALUES`]; the initial position and velocity, if given, one finite value
+    /// per joint.
     ///
     /// # Errors
     /// [`SetupError::Option`] naming the option by its scenario key (`rate`, `duration`,
     /// `substeps`, `record_every`, `rtol`, `atol`, `convergence_tolerance`,
-    /// `lyapunov_tolerance`), [`SetupError::Periods`], or [`SetupError::InitialState`]
-    /// (`Input::Position` or `Input::Velocity`).
+    /// `lyapunov_tolerance`), [`SetupError::Periods`], [`SetupError::Record`], or
+    /// [`SetupError::InitialState`] (`Input::Position` or `Input::Velocity`).
     pub fn check(&self, dof: usize) -> Result<(), SetupError> {
         let positive = |option: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {
@@ -101,12 +139,55 @@ impl SimOptions {
         positive("convergence_tolerance", self.convergence_tolerance)?;
         positive("lyapunov_tolerance", self.lyapunov_rel_tol)?;
         at_least_one("record_every", self.record_every)?;
+        let periods = self.periods() as f64;
         match self.mode {
-            Mode::Sampled { substeps } => at_least_one("substeps", substeps)?,
+            Mode::Sampled { substeps } => {
+                at_least_one("substeps", substeps)?;
+                if substeps > MAX_SUBSTEPS {
+                    return Err(SetupError::Option {
+                        option: "substeps",
+                        value: substeps as f64,
+                        condition: "<= 1000 (MAX_SUBSTEPS)",
+                    });
+                }
+                if periods * substeps as f64 > MAX_RK4_STEPS {
+                    return Err(SetupError::Option {
+                        option: "substeps",
+                        value: substeps as f64,
+                        condition: "periods x substeps <= 1e9 (MAX_RK4_STEPS)",
+                    });
+                }
+            }
             Mode::Continuous { rtol, atol } => {
                 positive("rtol", rtol)?;
                 positive("atol", atol)?;
+                let within = |option: &'static str, value: f64, lo: f64, condition| {
+                    if (lo..=MAX_ODE_TOLERANCE).contains(&value) {
+                        Ok(())
+                    } else {
+                        Err(SetupError::Option {
+                            option,
+                            value,
+                            condition,
+                        })
+                    }
+                };
+                within("rtol", rtol, MIN_ODE_RTOL, "in [1e-13, 1e-2]")?;
+                within("atol", atol, 0.0, "in (0, 1e-2]")?;
             }
+        }
+        let rows = (periods / self.record_every as f64).floor() + 2.0;
+        let values = rows * record_columns(dof) as f64;
+        if values > MAX_RECORDED_VALUES {
+            return Err(SetupError::Record {
+                rows,
+                columns: record_columns(dof),
+                max_values: MAX_RECORDED_VALUES,
+                record_every: self.record_every,
+                least_record_every: (periods * record_columns(dof) as f64
+                    / (MAX_RECORDED_VALUES - 2.0 * record_columns(dof) as f64))
+                    .ceil() as usize,
+            });
         }
         if let Some(q) = &self.initial_position {
             check_vector(Input::Position, q, dof).map_err(SetupError::InitialState)?;
@@ -117,9 +198,15 @@ impl SimOptions {
         Ok(())
     }
 
-    /// The number of control periods of the run.
+    /// The number of control periods of the run (at most [`MAX_PERIODS`] once checked).
     pub(super) fn periods(&self) -> usize {
         (self.duration * self.rate).round() as usize
+    }
+
+    /// The continuous mode's step budget: [`ODE_STEPS_PER_SECOND`] × duration +
+    /// [`ODE_STEPS_BASE`].
+    pub fn ode_step_budget(&self) -> usize {
+        (ODE_STEPS_PER_SECOND * self.duration + ODE_STEPS_BASE).min(1e12) as usize
     }
 }
 

@@ -6,6 +6,36 @@ use super::options::SimOptions;
 use crate::lyapunov::SampledDecrease;
 use serde::Serialize;
 
+/// Where the recorded samples go while the run goes (the application streams them into
+/// `trajectory.csv`), so that a run never keeps every sample in memory.
+pub trait SampleSink {
+    /// Takes one recorded sample (every `record_every`-th, and the last).
+    ///
+    /// # Errors
+    /// An I/O error, which stops the run with [`SimError::Sink`](super::SimError::Sink).
+    fn record(&mut self, sample: &Sample) -> std::io::Result<()>;
+}
+
+/// A sink that drops every sample.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Discard;
+
+impl SampleSink for Discard {
+    fn record(&mut self, _: &Sample) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The most values (samples × values per sample) a run keeps in memory in
+/// [`SimResult::samples`], for the figures and the claims: 16 MB of numbers.
+pub const MAX_KEPT_VALUES: usize = 2_000_000;
+
+/// The most samples a run of `dof` joints keeps in [`SimResult::samples`]: [`MAX_KEPT_VALUES`]
+/// over the values of one sample, at least 64.
+pub fn kept_samples(dof: usize) -> usize {
+    (MAX_KEPT_VALUES / dof.saturating_mul(10).saturating_add(2)).max(64)
+}
+
 /// One recorded sample (per-joint vectors; NaN where the controller has no such quantity).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {
@@ -99,10 +129,12 @@ pub struct Summary {
     pub lyapunov: LyapunovSummary,
 }
 
-/// A finished run: the recorded samples and the summary.
+/// A finished run: the kept samples and the summary.
 #[derive(Clone, Debug)]
 pub struct SimResult {
-    /// Every `record_every`-th sample, and the last.
+    /// Every `record_every`-th sample and the last, thinned evenly to at most
+    /// [`kept_samples`] (every second one dropped, as often as needed, when the buffer fills):
+    /// for figures and claims. The sink saw every recorded sample.
     pub samples: Vec<Sample>,
     /// The summary over every sample.
     pub summary: Summary,
@@ -114,6 +146,14 @@ pub(super) struct Recorder {
     options: SimOptions,
     period: f64,
     samples: Vec<Sample>,
+    /// The most samples kept.
+    capacity: usize,
+    /// Keep every `stride`-th recorded sample (doubles when the buffer fills).
+    stride: usize,
+    /// Recorded samples so far (every `record_every`-th).
+    recorded: usize,
+    /// Whether the sink has seen the last sample pushed.
+    last_recorded: bool,
     count: usize,
     max_cmd: Vec<f64>,
     max_applied: Vec<f64>,
@@ -160,6 +200,10 @@ impl Recorder {
             options: options.clone(),
             period: 1.0 / options.rate,
             samples: Vec::new(),
+            capacity: kept_samples(n),
+            stride: 1,
+            recorded: 0,
+            last_recorded: false,
             count: 0,
             max_cmd: vec![0.0; n],
             max_applied: vec![0.0; n],
@@ -221,7 +265,8 @@ impl Recorder {
         applied: &[f64],
         clipped: &[bool],
         lyap: Option<LyapunovSample>,
-    ) {
+        sink: &mut dyn SampleSink,
+    ) -> std::io::Result<()> {
         let n = self.n;
         let tel = ctrl.telemetry();
         let get = |x: Option<&[f64]>| x.map_or_else(|| vec![f64::NAN; n], <[f64]>::to_vec);
@@ -259,15 +304,49 @@ impl Recorder {
             self.rho_max[j] = nan_max(self.rho_max[j], sample.rho[j]);
             self.e_rho_min[j] = nan_min(self.e_rho_min[j], sample.e_rho[j]);
         }
-        if self.count.is_multiple_of(self.options.record_every.max(1)) {
-            self.samples.push(sample.clone());
+        self.last_recorded = self.count.is_multiple_of(self.options.record_every.max(1));
+        if self.last_recorded {
+            sink.record(&sample)?;
+            if self.recorded.is_multiple_of(self.stride) {
+                if self.samples.len() >= self.capacity {
+                    // Thin evenly: keep every second sample, and from now on every 2·stride-th.
+                    let mut k = 0;
+                    self.samples.retain(|_| {
+                        k += 1;
+                        k % 2 == 1
+                    });
+                    self.stride *= 2;
+                }
+                if self.recorded.is_multiple_of(self.stride) {
+                    self.samples.push(sample.clone());
+                }
+            }
+            self.recorded += 1;
         }
         self.count += 1;
         self.last = Some(sample);
+        Ok(())
     }
 
-    pub(super) fn finish(mut self, name: &str, torque_limit: Option<&[f64]>) -> SimResult {
+    /// The time of the last sample pushed.
+    pub(super) fn last_time(&self) -> f64 {
+        self.last.as_ref().map_or(0.0, |s| s.t)
+    }
+
+    /// Ends the record: the last sample goes to the sink if it has not, and is kept.
+    ///
+    /// # Errors
+    /// The sink's.
+    pub(super) fn finish(
+        mut self,
+        name: &str,
+        torque_limit: Option<&[f64]>,
+        sink: &mut dyn SampleSink,
+    ) -> std::io::Result<SimResult> {
         let last = self.last.take().expect("at least one sample");
+        if !self.last_recorded {
+            sink.record(&last)?;
+        }
         if self.samples.last().map(|s| s.t) != Some(last.t) {
             self.samples.push(last.clone());
         }
@@ -302,9 +381,9 @@ impl Recorder {
             e_rho_min: opt(&self.e_rho_min),
             lyapunov: self.lyap,
         };
-        SimResult {
+        Ok(SimResult {
             samples: self.samples,
             summary,
-        }
+        })
     }
 }

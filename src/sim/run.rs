@@ -12,17 +12,24 @@
 //! Both saturate the commanded torque per joint at the plant's limits before applying it and
 //! account the time spent saturated (in continuous mode on the sample grid: a sample saturated
 //! counts one period), and run the controller's Lyapunov monitors at every sample.
+//!
+//! Both hand every recorded sample to a [`SampleSink`] as the run goes and keep only a
+//! bounded, thinned record in memory ([`kept_samples`](super::kept_samples)); the continuous
+//! mode takes its samples from the solver's dense output as it steps, within a step budget
+//! tied to the duration ([`SimOptions::ode_step_budget`]).
 
 use super::controllers::Controller;
 use super::error::{SetupError, SimError};
 use super::options::{Mode, SimOptions};
 use super::plant::Plant;
-use super::record::{Recorder, SimResult};
+use super::record::{Discard, Recorder, SampleSink, SimResult};
 use super::rk4::Rk4;
 use crate::desired::{Desired, Trajectory};
 use crate::error::DofMismatch;
 use crate::model::ForwardDynamics;
+use differential_equations::interpolate::Interpolation;
 use differential_equations::prelude::*;
+use differential_equations::solout::{EvenSolout, Solout};
 use std::cell::RefCell;
 
 fn check_setup<P: ForwardDynamics>(
@@ -51,25 +58,55 @@ fn check_setup<P: ForwardDynamics>(
     Ok((q0, v0))
 }
 
-/// Runs the closed loop `plant` + `controller` along `trajectory`.
+/// Runs the closed loop `plant` + `controller` along `trajectory`, keeping a bounded record
+/// ([`SimResult::samples`]); [`simulate_into`] also streams every recorded sample.
 ///
 /// # Errors
 /// [`SimError::Setup`] for inconsistent sizes or options, [`SimError::Control`] if the
 /// controller refuses a sample, [`SimError::Diverged`] if the state becomes non-finite,
-/// [`SimError::Solver`] if dopri5 fails.
+/// [`SimError::Solver`] if dopri5 fails, [`SimError::StepBudget`] if it needs more steps than
+/// the budget.
 pub fn simulate<P: ForwardDynamics>(
     plant: &Plant<P>,
     controller: &mut dyn Controller,
     trajectory: &Trajectory,
     options: &SimOptions,
 ) -> Result<SimResult, SimError> {
+    simulate_into(plant, controller, trajectory, options, &mut Discard)
+}
+
+/// As [`simulate`], handing every recorded sample (every `record_every`-th, and the last) to
+/// `sink` as the run goes.
+///
+/// # Errors
+/// As [`simulate`], and [`SimError::Sink`] if the sink fails (the run stops there).
+pub fn simulate_into<P: ForwardDynamics>(
+    plant: &Plant<P>,
+    controller: &mut dyn Controller,
+    trajectory: &Trajectory,
+    options: &SimOptions,
+    sink: &mut dyn SampleSink,
+) -> Result<SimResult, SimError> {
     match options.mode {
-        Mode::Sampled { substeps } => {
-            simulate_sampled(plant, controller, trajectory, options, substeps.max(1))
-        }
+        Mode::Sampled { substeps } => simulate_sampled(
+            plant,
+            controller,
+            trajectory,
+            options,
+            substeps.max(1),
+            sink,
+        ),
         Mode::Continuous { rtol, atol } => {
-            simulate_continuous(plant, controller, trajectory, options, rtol, atol)
+            simulate_continuous(plant, controller, trajectory, options, rtol, atol, sink)
         }
+    }
+}
+
+fn sink_error(t: f64, e: &std::io::Error) -> SimError {
+    SimError::Sink {
+        t,
+        kind: e.kind(),
+        message: e.to_string(),
     }
 }
 
@@ -79,6 +116,7 @@ fn simulate_sampled<P: ForwardDynamics>(
     trajectory: &Trajectory,
     options: &SimOptions,
     substeps: usize,
+    sink: &mut dyn SampleSink,
 ) -> Result<SimResult, SimError> {
     let (mut q, mut v) = check_setup(plant, controller, trajectory, options)?;
     let n = plant.dof();
@@ -98,7 +136,10 @@ fn simulate_sampled<P: ForwardDynamics>(
             .map_err(|error| SimError::Control { t, error })?;
         plant.saturate(&cmd, &mut applied, &mut clipped);
         let lyap = controller.lyapunov(&q, dt);
-        rec.push(t, &q, &v, &qd, controller, &cmd, &applied, &clipped, lyap);
+        rec.push(
+            t, &q, &v, &qd, controller, &cmd, &applied, &clipped, lyap, sink,
+        )
+        .map_err(|e| sink_error(t, &e))?;
         if k == total {
             break;
         }
@@ -109,7 +150,9 @@ fn simulate_sampled<P: ForwardDynamics>(
             return Err(SimError::Diverged { t: t + dt });
         }
     }
-    Ok(rec.finish(controller.name(), plant.torque_limit()))
+    let t_end = rec.last_time();
+    rec.finish(controller.name(), plant.torque_limit(), sink)
+        .map_err(|e| sink_error(t_end, &e))
 }
 
 /// The continuous closed loop, state [q, v, x_controller], for dopri5.
@@ -174,6 +217,126 @@ impl<P: ForwardDynamics> ODE<f64, Vec<f64>> for ContinuousLoop<'_, P> {
     }
 }
 
+/// The even sample grid of the continuous mode, handed to the recorder as the solver steps
+/// (nothing accumulates in the solver's solution but the sample in hand, which the grid may
+/// still replace by the exact final time).
+struct Streaming<'s, 'a, P: ForwardDynamics> {
+    grid: EvenSolout<f64>,
+    sys: &'s ContinuousLoop<'a, P>,
+    recorder: Recorder,
+    sink: &'s mut dyn SampleSink,
+    dt: f64,
+    failure: Option<SimError>,
+}
+
+impl<P: ForwardDynamics> Streaming<'_, '_, P> {
+    /// Records one sample of the state y at t: the controller's output there, the saturation,
+    /// the monitors.
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        let n = self.sys.plant.dof();
+        let (q, rest) = y.split_at(n);
+        let (v, x) = rest.split_at(n);
+        if !y.iter().all(|x| x.is_finite()) {
+            return Err(SimError::Diverged { t });
+        }
+        let mut c = self.sys.controller.borrow_mut();
+        let controller: &mut dyn Controller = &mut **c;
+        let mut s = self.sys.scratch.borrow_mut();
+        let s = &mut *s;
+        for (dst, src) in s.state.iter_mut().zip(x) {
+            *dst = src.max(0.0);
+        }
+        self.sys
+            .trajectory
+            .sample(t, &mut s.qd, &mut s.vd, &mut s.ad);
+        controller
+            .set_state(&s.state)
+            .and_then(|()| {
+                controller.evaluate(
+                    t,
+                    q,
+                    v,
+                    Desired::new(&s.qd, &s.vd, &s.ad),
+                    &mut s.cmd,
+                    &mut s.rate,
+                )
+            })
+            .map_err(|error| SimError::Control { t, error })?;
+        self.sys
+            .plant
+            .saturate(&s.cmd, &mut s.applied, &mut s.clipped);
+        let lyap = controller.lyapunov(q, self.dt);
+        self.recorder
+            .push(
+                t, q, v, &s.qd, controller, &s.cmd, &s.applied, &s.clipped, lyap, self.sink,
+            )
+            .map_err(|e| sink_error(t, &e))
+    }
+
+    /// Records every sample of `solution` but the last.
+    fn drain(&mut self, solution: &mut Solution<f64, Vec<f64>>) -> Result<(), SimError> {
+        let keep = solution.t.len().saturating_sub(1);
+        let ts: Vec<f64> = solution.t.drain(..keep).collect();
+        for (t, y) in ts
+            .into_iter()
+            .zip(solution.y.drain(..keep).collect::<Vec<_>>())
+        {
+            self.sample(t, &y)?;
+        }
+        Ok(())
+    }
+}
+
+impl<P: ForwardDynamics> Solout<f64, Vec<f64>> for Streaming<'_, '_, P> {
+    fn solout<I>(
+        &mut self,
+        t_curr: f64,
+        t_prev: f64,
+        y_curr: &Vec<f64>,
+        y_prev: &Vec<f64>,
+        interpolator: &mut I,
+        solution: &mut Solution<f64, Vec<f64>>,
+    ) -> ControlFlag<f64, Vec<f64>>
+    where
+        I: Interpolation<f64, Vec<f64>> + ?Sized,
+    {
+        let flag = self
+            .grid
+            .solout(t_curr, t_prev, y_curr, y_prev, interpolator, solution);
+        if self.failure.is_none()
+            && let Err(e) = self.drain(solution)
+        {
+            self.failure = Some(e);
+        }
+        if self.failure.is_some() || self.sys.failure.borrow().is_some() {
+            return ControlFlag::Terminate;
+        }
+        flag
+    }
+}
+
+/// A solout lent to the solver, so that the recorder inside comes back after the solve.
+struct ByRef<'r, S>(&'r mut S);
+
+impl<S: Solout<f64, Vec<f64>>> Solout<f64, Vec<f64>> for ByRef<'_, S> {
+    fn solout<I>(
+        &mut self,
+        t_curr: f64,
+        t_prev: f64,
+        y_curr: &Vec<f64>,
+        y_prev: &Vec<f64>,
+        interpolator: &mut I,
+        solution: &mut Solution<f64, Vec<f64>>,
+    ) -> ControlFlag<f64, Vec<f64>>
+    where
+        I: Interpolation<f64, Vec<f64>> + ?Sized,
+    {
+        self.0
+            .solout(t_curr, t_prev, y_curr, y_prev, interpolator, solution)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn simulate_continuous<P: ForwardDynamics>(
     plant: &Plant<P>,
     controller: &mut dyn Controller,
@@ -181,6 +344,7 @@ fn simulate_continuous<P: ForwardDynamics>(
     options: &SimOptions,
     rtol: f64,
     atol: f64,
+    sink: &mut dyn SampleSink,
 ) -> Result<SimResult, SimError> {
     let (q0, v0) = check_setup(plant, controller, trajectory, options)?;
     let n = plant.dof();
@@ -212,55 +376,49 @@ fn simulate_continuous<P: ForwardDynamics>(
         }),
         failure: RefCell::new(None),
     };
-    let solution = IVP::ode(&sys, 0.0, tf, y0)
+    let budget = options.ode_step_budget();
+    let mut stream = Streaming {
+        grid: EvenSolout::new(dt, 0.0, tf),
+        sys: &sys,
+        recorder: Recorder::new(n, options),
+        sink,
+        dt,
+        failure: None,
+    };
+    let solved = IVP::ode(&sys, 0.0, tf, y0)
         .method(
             ExplicitRungeKutta::dopri5()
                 .rtol(rtol)
                 .atol(atol)
-                .max_steps(100_000_000),
+                .max_steps(budget),
         )
-        .even(dt)
-        .solve()
-        .map_err(|e| SimError::Solver(format!("{e:?}")))?;
+        .solout(ByRef(&mut stream))
+        .solve();
     if let Some(e) = sys.failure.borrow_mut().take() {
         return Err(e);
     }
-    let ContinuousLoop {
-        controller,
-        scratch,
-        ..
-    } = sys;
-    let controller = controller.into_inner();
-    let mut s = scratch.into_inner();
-    let mut rec = Recorder::new(n, options);
-    for (t, y) in solution.t.iter().zip(&solution.y) {
-        let (q, rest) = y.split_at(n);
-        let (v, x) = rest.split_at(n);
-        if !y.iter().all(|x| x.is_finite()) {
-            return Err(SimError::Diverged { t: *t });
-        }
-        for (dst, src) in s.state.iter_mut().zip(x) {
-            *dst = src.max(0.0);
-        }
-        trajectory.sample(*t, &mut s.qd, &mut s.vd, &mut s.ad);
-        controller
-            .set_state(&s.state)
-            .and_then(|()| {
-                controller.evaluate(
-                    *t,
-                    q,
-                    v,
-                    Desired::new(&s.qd, &s.vd, &s.ad),
-                    &mut s.cmd,
-                    &mut s.rate,
-                )
-            })
-            .map_err(|error| SimError::Control { t: *t, error })?;
-        plant.saturate(&s.cmd, &mut s.applied, &mut s.clipped);
-        let lyap = controller.lyapunov(q, dt);
-        rec.push(
-            *t, q, v, &s.qd, controller, &s.cmd, &s.applied, &s.clipped, lyap,
-        );
+    if let Some(e) = stream.failure.take() {
+        return Err(e);
     }
-    Ok(rec.finish(controller.name(), plant.torque_limit()))
+    let mut solution = match solved {
+        Ok(solution) => solution,
+        Err(differential_equations::error::Error::MaxSteps { t, .. }) => {
+            return Err(SimError::StepBudget { t, steps: budget });
+        }
+        Err(e) => return Err(SimError::Solver(format!("{e:?}"))),
+    };
+    // The sample the grid held back: the final one.
+    let (ts, ys) = (
+        std::mem::take(&mut solution.t),
+        std::mem::take(&mut solution.y),
+    );
+    for (t, y) in ts.into_iter().zip(ys) {
+        stream.sample(t, &y)?;
+    }
+    let Streaming { recorder, sink, .. } = stream;
+    let t_end = recorder.last_time();
+    let name = sys.controller.borrow().name().to_owned();
+    recorder
+        .finish(&name, plant.torque_limit(), sink)
+        .map_err(|e| sink_error(t_end, &e))
 }
