@@ -52,7 +52,7 @@ pub struct SolutionSummary {
     pub xi0: f64,
     /// σ(0).
     pub sigma0: f64,
-    /// Largest σ(t) and when.
+    /// Largest |σ(t)| and when.
     pub sigma_peak: f64,
     /// Time of the peak of σ.
     pub sigma_peak_time: f64,
@@ -77,6 +77,17 @@ pub enum IntegrationError {
     Argument(StateError),
     /// The integrator gave up (step size or step count), with its message.
     Solver(String),
+    /// The solution breaks what (2b) guarantees exactly: σ keeps its sign (σ0 ≥ 0 gives
+    /// σ ≥ 0) and stays finite. The integration is wrong at this tolerance (too loose), and
+    /// any summary of it would be too.
+    Inaccurate {
+        /// The time of the first bad sample (s).
+        t: f64,
+        /// σ there.
+        sigma: f64,
+        /// The tolerance used.
+        tol: f64,
+    },
 }
 
 impl fmt::Display for IntegrationError {
@@ -84,6 +95,11 @@ impl fmt::Display for IntegrationError {
         match self {
             IntegrationError::Argument(e) => e.fmt(f),
             IntegrationError::Solver(m) => write!(f, "integration failed: {m}"),
+            IntegrationError::Inaccurate { t, sigma, tol } => write!(
+                f,
+                "integration failed: sigma = {sigma:e} at t = {t} s, but (2b) keeps sigma >= 0: \
+                 the tolerance {tol:e} is too loose for this run (try 1e-10)"
+            ),
         }
     }
 }
@@ -161,7 +177,9 @@ impl ScalarAva {
     ///
     /// # Errors
     /// [`IntegrationError::Argument`] unless ξ0, σ0 are finite and horizon, output_dt, tol are
-    /// finite and > 0; [`IntegrationError::Solver`] if the integrator gives up.
+    /// finite and > 0; [`IntegrationError::Solver`] if the integrator gives up;
+    /// [`IntegrationError::Inaccurate`] if a sample has a non-finite ξ or σ, or σ of the sign
+    /// opposite to σ0's by more than 10·tol·(1 + |σ0|) (the exact solution keeps the sign).
     // obligation: T1.gas
     pub fn simulate(
         &self,
@@ -202,6 +220,20 @@ impl ScalarAva {
             sigma: solution.y.iter().map(|y| y[1]).collect(),
             t: solution.t,
         };
+        let slack = 10.0 * tol * (1.0 + sigma0.abs());
+        let sign = if sigma0 < 0.0 { -1.0 } else { 1.0 };
+        let bad = trajectory
+            .xi
+            .iter()
+            .zip(&trajectory.sigma)
+            .position(|(x, s)| !x.is_finite() || !s.is_finite() || sign * s < -slack);
+        if let Some(k) = bad {
+            return Err(IntegrationError::Inaccurate {
+                t: trajectory.t[k],
+                sigma: trajectory.sigma[k],
+                tol,
+            });
+        }
         let k = trajectory.t.len();
         if k >= 2 && trajectory.t[k - 1] - trajectory.t[k - 2] < 1e-9 * output_dt {
             // Keep the sample at the horizon itself.
@@ -215,13 +247,14 @@ impl ScalarAva {
     /// The summary of a trajectory of this system, with settling tolerance `tolerance` on |ξ|.
     pub fn summarize(&self, trajectory: &Solution, tolerance: f64) -> SolutionSummary {
         let (t, xi, sigma) = (&trajectory.t, &trajectory.xi, &trajectory.sigma);
-        // The first of equal maxima: a constant σ peaks at t = 0.
+        // The peak of |σ|, which the bound is about; the first of equal maxima: a constant σ
+        // peaks at t = 0.
         let (peak_index, sigma_peak) =
             sigma
                 .iter()
                 .enumerate()
                 .fold((0, f64::NEG_INFINITY), |best, (k, &s)| {
-                    if s > best.1 { (k, s) } else { best }
+                    if s.abs() > best.1 { (k, s.abs()) } else { best }
                 });
         let sigma_peak = if sigma.is_empty() { 0.0 } else { sigma_peak };
         let settled_from = xi.iter().rposition(|x| x.abs() >= tolerance);

@@ -82,7 +82,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub dt: f64,
 
-    /// Relative and absolute tolerance of the integrator, > 0.
+    /// Relative and absolute tolerance of the integrator, from 1e-14 to 1e-3. A run whose σ
+    /// leaves σ ≥ 0 (which (2b) keeps exactly) is reported as an integration failure.
     #[arg(long, default_value = "1e-10", allow_negative_numbers = true)]
     pub ode_tol: f64,
 
@@ -98,6 +99,11 @@ pub struct Args {
 
 /// The most samples a run may produce (horizon / dt), so that a typo cannot exhaust memory.
 const MAX_SAMPLES: f64 = 1e7;
+
+/// The loosest integrator tolerance: looser ones step over the dynamics (σ ran to −3e15 at 1).
+const MAX_ODE_TOL: f64 = 1e-3;
+/// The tightest: below about 100 ulp dopri5 cannot meet it.
+const MIN_ODE_TOL: f64 = 1e-14;
 
 /// Rows of the table.
 const TABLE_ROWS: usize = 12;
@@ -174,8 +180,8 @@ pub fn simulate(args: &Args) -> Result<Report, CliError> {
     check(
         "--ode-tol",
         args.ode_tol,
-        positive(args.ode_tol),
-        "ode-tol > 0 and finite",
+        positive(args.ode_tol) && (MIN_ODE_TOL..=MAX_ODE_TOL).contains(&args.ode_tol),
+        "1e-14 <= ode-tol <= 1e-3",
     )?;
     check(
         "--settling-tol",
@@ -454,6 +460,9 @@ mod tests {
             &["--dt", "100"],
             &["--xi0", "inf"],
             &["--ode-tol", "0"],
+            &["--ode-tol", "1"],
+            &["--ode-tol", "1e-2"],
+            &["--ode-tol", "1e-20"],
             &["--settling-tol", "nan"],
             &["--horizon", "1e6", "--dt", "1e-3"],
         ] {
