@@ -11,7 +11,7 @@
 //! The scenarios are embedded in the binary; [`reproduce`] runs them, writes each run's folder
 //! and returns the claims table. `docs/claims.md` explains each claim and its threshold.
 
-use super::output::{OutputError, write_file};
+use super::output::{OutputDir, OutputError, write_file};
 use super::scenario::{ControllerSpec, Scenario, ScenarioError};
 use crate::desired::Trajectory;
 use crate::error::{ParamError, Parameter};
@@ -178,6 +178,32 @@ fn joint_index(names: &[String], name: &'static str) -> Result<usize, ReproduceE
 /// [`ReproduceError::Scenario`] if a shipped scenario fails to build or run (or its outputs
 /// cannot be written), [`ReproduceError::Output`] if the claims cannot be written.
 pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ReproduceError> {
+    reproduce_with(out, false)
+}
+
+/// As [`reproduce`]; the three run folders follow the output contract of
+/// [`crate::app::output`]: all three are checked and staged before the first run, and put in
+/// place (each replaced as a whole; one holding files no ava run wrote only with `force`)
+/// after the last one and the claims, so that a failure leaves the previous results intact.
+///
+/// # Errors
+/// As [`reproduce`], and [`ReproduceError::Output`] if a folder is refused.
+pub fn reproduce_with(out: Option<&Path>, force: bool) -> Result<ReproduceReport, ReproduceError> {
+    let staged = match out {
+        Some(o) => {
+            let prepare = |name: &str| {
+                OutputDir::prepare(&o.join(name), "reproduce", force)
+                    .map_err(ReproduceError::Output)
+            };
+            Some([
+                prepare("experiment1")?,
+                prepare("experiment1_local")?,
+                prepare("experiment2")?,
+            ])
+        }
+        None => None,
+    };
+    let dir = |k: usize| staged.as_ref().map(|s| &s[k]);
     let e1 = Scenario::from_toml(EXPERIMENT1, ".")?;
     let mut local = e1.clone();
     local.name = Some("experiment1_local".into());
@@ -185,10 +211,9 @@ pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ReproduceError> 
         gains: ava_gains(&e1.controller).cloned(),
     };
     let e2 = Scenario::from_toml(EXPERIMENT2, ".")?;
-    let dir = |name: &str| out.map(|o| o.join(name));
-    let r1 = e1.run(dir("experiment1").as_deref())?;
-    let r1l = local.run(dir("experiment1_local").as_deref())?;
-    let r2 = e2.run(dir("experiment2").as_deref())?;
+    let r1 = e1.run_in(dir(0))?;
+    let r1l = local.run_in(dir(1))?;
+    let r2 = e2.run_in(dir(2))?;
     // The same experiment without the payload: the monitor's reference for what is the payload.
     let mut nominal = e2.clone();
     nominal.plant.payload = None;
@@ -203,7 +228,10 @@ pub fn reproduce(out: Option<&Path>) -> Result<ReproduceReport, ReproduceError> 
         experiment2: r2,
         claims,
     };
-    if let Some(o) = out {
+    if let (Some(o), Some(staged)) = (out, staged) {
+        for dir in staged {
+            dir.commit().map_err(ReproduceError::Output)?;
+        }
         write_file(&o.join("claims.md"), report.table().as_bytes())
             .map_err(ReproduceError::Output)?;
         let json = serde_json::to_string_pretty(&report.claims).unwrap_or_default() + "\n";

@@ -20,8 +20,8 @@ pub mod output;
 pub mod robots;
 pub mod scenario;
 
-pub use experiments::{Claim, ReproduceError, ReproduceReport, reproduce};
+pub use experiments::{Claim, ReproduceError, ReproduceReport, reproduce, reproduce_with};
 pub use gains::default_gains;
-pub use output::OutputError;
+pub use output::{OutputDir, OutputError, Replaced};
 pub use robots::{RobotError, SHIPPED_ROBOTS, shipped_robot};
 pub use scenario::{InvalidValue, Scenario, ScenarioError};

@@ -1,27 +1,46 @@
 //! The outputs of a run: `trajectory.csv`, `summary.json` and SVG figures (plotters' SVG
-//! backend; text is written as SVG `<text>` elements, so no system font is needed).
+//! backend; text is written as SVG `<text>` elements, so no system font is needed), and the
+//! output contract every command that writes a folder follows ([`OutputDir`]).
 //!
 //! CSV columns, in this order (joint names from the model, `i` the joint): `t`, then per joint
 //! `q_<name>`, `v_<name>`, `qd_<name>`, `sigma_<name>`, `rho_<name>`, `e_sigma_<name>`,
 //! `e_rho_<name>`, `tau_cmd_<name>`, `tau_<name>` (applied), then `U`. Quantities a controller
-//! does not have are written `NaN`.
+//! does not have are written `NaN`. The file is written by the `csv` crate (RFC 4180 quoting:
+//! a joint name with a comma, a quote or a line break is quoted, so header and rows align).
+//!
+//! # The output contract
+//!
+//! - The folder is checked, and a staging folder beside it created, before any work starts
+//!   ([`OutputDir::prepare`]): a `--out` that is a file, a symbolic link or unwritable fails at
+//!   once, not after the run.
+//! - Everything is written into the staging folder, each file created new
+//!   (`O_CREAT | O_EXCL`, which never follows a symbolic link), the CSV streamed as the run
+//!   goes; [`OutputDir::commit`] then renames the staging folder into place.
+//! - An existing folder is replaced as a whole, never merged into: if it holds an earlier
+//!   run's outputs (its marker file [`MARKER`]) or is empty, silently; if it holds anything
+//!   else, only with `force` (`--force`), else [`OutputError`] with kind `AlreadyExists`
+//!   says so. [`Replaced`] says which happened.
+//! - A run that fails drops its staging folder: the previous results stay as they were.
 
 use crate::dynamics::TreeModel;
-use crate::sim::{Sample, SimResult};
+use crate::sim::{Sample, SampleSink, SimResult};
 use plotters::prelude::*;
 use std::fmt;
-use std::fmt::Write as _;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An output file or folder could not be written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputError {
     /// The file or folder.
     pub path: PathBuf,
-    /// The kind of I/O failure (`PermissionDenied`, `NotADirectory`, ...); `Other` for a
-    /// failure of the SVG backend.
+    /// The kind of I/O failure (`PermissionDenied`, `NotADirectory`, `AlreadyExists` for a
+    /// folder the contract refuses to replace, `InvalidInput` for a symbolic link or a path
+    /// that names no folder, ...); `Other` for a failure of the SVG backend.
     pub kind: std::io::ErrorKind,
-    /// The system's or the backend's message.
+    /// The system's or the backend's message, or what the contract refuses.
     pub message: String,
 }
 
@@ -41,6 +60,14 @@ impl OutputError {
             message: e.to_string(),
         }
     }
+
+    fn refused(path: &Path, kind: std::io::ErrorKind, message: impl Into<String>) -> Self {
+        Self {
+            path: path.to_owned(),
+            kind,
+            message: message.into(),
+        }
+    }
 }
 
 impl fmt::Display for OutputError {
@@ -51,34 +78,343 @@ impl fmt::Display for OutputError {
 
 impl std::error::Error for OutputError {}
 
-/// Writes `bytes` to `path`.
+/// The file that marks a folder as an ava run's outputs: a folder holding it is replaced as a
+/// whole by the next run into it.
+pub const MARKER: &str = ".ava-output";
+
+/// A unique suffix for temporary names: the process and a counter.
+fn unique() -> String {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    format!(
+        "{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    )
+}
+
+/// Creates `path` new (never through a symbolic link, never over an existing file).
+fn create_new(path: &Path) -> Result<File, OutputError> {
+    OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| OutputError::io(path, &e))
+}
+
+/// Writes `bytes` to `path` through a temporary file beside it, renamed into place: a reader
+/// sees the old file or the new one, never half of one; a symbolic link at `path` is replaced,
+/// not followed.
 ///
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    std::fs::write(path, bytes).map_err(|e| OutputError::io(path, &e))
+    let name = path
+        .file_name()
+        .ok_or_else(|| {
+            OutputError::refused(path, std::io::ErrorKind::InvalidInput, "not a file name")
+        })?
+        .to_string_lossy()
+        .into_owned();
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let tmp = dir.join(format!(".{name}.ava-tmp-{}", unique()));
+    let result = create_new(&tmp).and_then(|mut f| {
+        f.write_all(bytes)
+            .and_then(|()| f.flush())
+            .map_err(|e| OutputError::io(&tmp, &e))
+    });
+    let result =
+        result.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, &e)));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
-/// The CSV header for a model's joint names.
-pub fn csv_header(names: &[String]) -> String {
-    let mut h = String::from("t");
+/// What [`OutputDir::commit`] did with the folder that was there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Replaced {
+    /// There was none: the folder is new.
+    Created,
+    /// An empty folder, or one holding an earlier run's outputs ([`MARKER`]), replaced as a
+    /// whole.
+    EarlierRun,
+    /// A folder holding other files, replaced as a whole because `force` was given.
+    Forced,
+}
+
+/// What is at the output path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Existing {
+    Nothing,
+    Ours,
+    Foreign,
+}
+
+fn classify(target: &Path) -> Result<Existing, OutputError> {
+    match std::fs::symlink_metadata(target) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Existing::Nothing),
+        Err(e) => Err(OutputError::io(target, &e)),
+        Ok(m) if m.file_type().is_symlink() => Err(OutputError::refused(
+            target,
+            std::io::ErrorKind::InvalidInput,
+            "it is a symbolic link, and outputs are never written through one: give the \
+             folder itself",
+        )),
+        Ok(m) if !m.is_dir() => Err(OutputError::refused(
+            target,
+            std::io::ErrorKind::NotADirectory,
+            "it exists and is not a folder",
+        )),
+        Ok(_) => {
+            let marker = std::fs::symlink_metadata(target.join(MARKER));
+            if marker.is_ok_and(|m| m.is_file()) {
+                return Ok(Existing::Ours);
+            }
+            let mut entries = std::fs::read_dir(target).map_err(|e| OutputError::io(target, &e))?;
+            Ok(if entries.next().is_none() {
+                Existing::Ours
+            } else {
+                Existing::Foreign
+            })
+        }
+    }
+}
+
+/// An output folder under the contract of this module: checked and staged by
+/// [`OutputDir::prepare`], written through [`OutputDir::create`], put in place by
+/// [`OutputDir::commit`]; dropped uncommitted, it removes its staging folder and leaves the
+/// target as it was.
+#[derive(Debug)]
+pub struct OutputDir {
+    target: PathBuf,
+    staging: PathBuf,
+    command: String,
+    force: bool,
+    existing: Existing,
+    committed: bool,
+}
+
+impl OutputDir {
+    /// Checks `target` and creates its staging folder (`.<name>.ava-tmp-*` beside it, its
+    /// parents created if missing), before any work: `target` must not be a symbolic link
+    /// or a file, and if it is a folder holding files that no ava run wrote, `force` must be
+    /// given. `command` is written into the marker.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the folder: kind `InvalidInput` (a symbolic link, or a path such
+    /// as `..` that names no folder), `NotADirectory`, `AlreadyExists` (a foreign folder
+    /// without `force`), or the system's error creating the staging folder.
+    pub fn prepare(target: &Path, command: &str, force: bool) -> Result<Self, OutputError> {
+        let name = match target.components().next_back() {
+            Some(std::path::Component::Normal(n)) => n.to_string_lossy().into_owned(),
+            _ => {
+                return Err(OutputError::refused(
+                    target,
+                    std::io::ErrorKind::InvalidInput,
+                    "the path names no folder (it ends in `..`, `.` or a root)",
+                ));
+            }
+        };
+        let existing = classify(target)?;
+        if existing == Existing::Foreign && !force {
+            return Err(OutputError::refused(
+                target,
+                std::io::ErrorKind::AlreadyExists,
+                format!(
+                    "the folder exists and holds files that no ava run wrote (it has no \
+                     `{MARKER}`); it would be replaced as a whole: choose a new or empty \
+                     folder, or pass --force to replace it"
+                ),
+            ));
+        }
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(|e| OutputError::io(&parent, &e))?;
+        let staging = parent.join(format!(".{name}.ava-tmp-{}", unique()));
+        std::fs::create_dir(&staging).map_err(|e| OutputError::io(&staging, &e))?;
+        Ok(Self {
+            target: target.to_owned(),
+            staging,
+            command: command.to_owned(),
+            force,
+            existing,
+            committed: false,
+        })
+    }
+
+    /// The folder the outputs go to once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// The staging folder the outputs are written into.
+    pub fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Creates the file `name` (a path relative to the folder, its parents inside the folder
+    /// created) in the staging folder, new.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn create(&self, name: &str) -> Result<File, OutputError> {
+        let path = self.staging.join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| OutputError::io(parent, &e))?;
+        }
+        create_new(&path)
+    }
+
+    /// Writes the file `name` whole (see [`OutputDir::create`]).
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let path = self.staging.join(name);
+        let mut f = self.create(name)?;
+        f.write_all(bytes)
+            .and_then(|()| f.flush())
+            .map_err(|e| OutputError::io(&path, &e))
+    }
+
+    /// Puts the staging folder in place of the target, replacing what was there as a whole
+    /// (checked again: it must still be absent, empty, an earlier run's, or `force` given).
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the folder; the target is then as it was.
+    pub fn commit(mut self) -> Result<Replaced, OutputError> {
+        self.write(
+            MARKER,
+            format!(
+                "written by ava {} {}\n",
+                self.command,
+                env!("CARGO_PKG_VERSION")
+            )
+            .as_bytes(),
+        )?;
+        let now = classify(&self.target)?;
+        if now == Existing::Foreign && !self.force {
+            return Err(OutputError::refused(
+                &self.target,
+                std::io::ErrorKind::AlreadyExists,
+                "another process filled the folder during the run; nothing was replaced",
+            ));
+        }
+        let replaced = match (now, self.existing) {
+            (Existing::Nothing, _) => {
+                std::fs::rename(&self.staging, &self.target)
+                    .map_err(|e| OutputError::io(&self.target, &e))?;
+                Replaced::Created
+            }
+            (Existing::Foreign, _) | (_, Existing::Foreign) if self.force => {
+                self.swap()?;
+                Replaced::Forced
+            }
+            _ => {
+                self.swap()?;
+                Replaced::EarlierRun
+            }
+        };
+        self.committed = true;
+        Ok(replaced)
+    }
+
+    /// Moves the target aside, the staging folder in, and removes the old one.
+    fn swap(&self) -> Result<(), OutputError> {
+        let old = self.staging.with_extension("old");
+        std::fs::rename(&self.target, &old).map_err(|e| OutputError::io(&self.target, &e))?;
+        if let Err(e) = std::fs::rename(&self.staging, &self.target) {
+            let _ = std::fs::rename(&old, &self.target);
+            return Err(OutputError::io(&self.target, &e));
+        }
+        // `remove_dir_all` does not follow symbolic links inside the old folder.
+        std::fs::remove_dir_all(&old).map_err(|e| OutputError::io(&old, &e))
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// The CSV header fields for a model's joint names.
+pub fn csv_header_fields(names: &[String]) -> Vec<String> {
+    let mut h = vec!["t".to_owned()];
     for group in [
         "q", "v", "qd", "sigma", "rho", "e_sigma", "e_rho", "tau_cmd", "tau",
     ] {
         for name in names {
-            let _ = write!(h, ",{group}_{name}");
+            h.push(format!("{group}_{name}"));
         }
     }
-    h.push_str(",U");
+    h.push("U".to_owned());
     h
 }
 
-/// The samples as CSV text (header and one line per sample).
-pub fn csv(samples: &[Sample], names: &[String]) -> String {
-    let mut s = csv_header(names);
-    s.push('\n');
-    for x in samples {
-        let _ = write!(s, "{}", x.t);
+/// The CSV header line for a model's joint names (quoted where a name needs it).
+pub fn csv_header(names: &[String]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // Writing to memory cannot fail.
+    let _ = w.write_record(csv_header_fields(names));
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8_lossy(&bytes).trim_end().to_owned()
+}
+
+/// Writes `trajectory.csv` sample by sample, as the run goes (a [`SampleSink`]).
+pub struct CsvSink<W: std::io::Write> {
+    writer: csv::Writer<W>,
+    field: String,
+}
+
+impl<W: std::io::Write> CsvSink<W> {
+    /// A CSV writer over `out` for a model's joint names; writes the header.
+    ///
+    /// # Errors
+    /// If writing the header fails.
+    pub fn new(out: W, names: &[String]) -> std::io::Result<Self> {
+        let mut writer = csv::WriterBuilder::new().from_writer(out);
+        writer
+            .write_record(csv_header_fields(names))
+            .map_err(std::io::Error::other)?;
+        Ok(Self {
+            writer,
+            field: String::new(),
+        })
+    }
+
+    fn number(&mut self, v: f64) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        self.field.clear();
+        // Shortest round-trip form, with an exponent for tiny and huge magnitudes (Display
+        // would print 1e-60 as sixty zeros).
+        let _ = write!(self.field, "{v:?}");
+        self.writer
+            .write_field(&self.field)
+            .map_err(std::io::Error::other)
+    }
+
+    /// Flushes and returns the writer.
+    ///
+    /// # Errors
+    /// If flushing fails.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.writer
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.error().to_string()))
+    }
+}
+
+impl<W: std::io::Write> SampleSink for CsvSink<W> {
+    fn record(&mut self, x: &Sample) -> std::io::Result<()> {
+        self.number(x.t)?;
         for group in [
             &x.q,
             &x.v,
@@ -91,35 +427,64 @@ pub fn csv(samples: &[Sample], names: &[String]) -> String {
             &x.applied,
         ] {
             for v in group.iter() {
-                let _ = write!(s, ",{v}");
+                self.number(*v)?;
             }
         }
-        let _ = writeln!(s, ",{}", x.storage);
+        self.number(x.storage)?;
+        self.writer
+            .write_record(None::<&[u8]>)
+            .map_err(std::io::Error::other)
     }
-    s
 }
 
-/// Writes `trajectory.csv`, `summary.json` and the figures `positions.svg`, `windows_state.svg`
-/// (σ, ρ), `windows.svg` (E_σ, E_ρ), `torques.svg`, `storage.svg` (U) into `dir`.
+/// The samples as CSV text (header and one line per sample).
+pub fn csv(samples: &[Sample], names: &[String]) -> String {
+    // Writing to memory cannot fail.
+    let bytes = CsvSink::new(Vec::new(), names)
+        .and_then(|mut sink| {
+            for x in samples {
+                sink.record(x)?;
+            }
+            sink.finish()
+        })
+        .unwrap_or_default();
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+/// The joint names of a model, for the CSV and the figures.
+pub fn joint_names(model: &TreeModel) -> Vec<String> {
+    model.joint_names().map(str::to_owned).collect()
+}
+
+/// Opens `trajectory.csv` in `dir` for streaming.
 ///
 /// # Errors
-/// [`OutputError`] naming the file or folder that cannot be written.
-pub fn write_all(
-    dir: &Path,
+/// [`OutputError`] naming the file.
+pub fn trajectory_sink(
+    dir: &OutputDir,
+    names: &[String],
+) -> Result<CsvSink<BufWriter<File>>, OutputError> {
+    let path = dir.path().join("trajectory.csv");
+    let file = dir.create("trajectory.csv")?;
+    CsvSink::new(BufWriter::new(file), names).map_err(|e| OutputError::io(&path, &e))
+}
+
+/// Writes `summary.json` and the figures `positions.svg`, `windows_state.svg` (σ, ρ),
+/// `windows.svg` (E_σ, E_ρ), `torques.svg`, `storage.svg` (U) of a run into `dir` (the CSV
+/// was streamed during the run; the figures use the kept, possibly thinned, samples).
+///
+/// # Errors
+/// [`OutputError`] naming the file that cannot be written.
+pub fn write_summary_and_figures(
+    dir: &OutputDir,
     title: &str,
     result: &SimResult,
-    model: &TreeModel,
+    names: &[String],
 ) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, &e))?;
-    let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
-    write_file(
-        &dir.join("trajectory.csv"),
-        csv(&result.samples, &names).as_bytes(),
-    )?;
-    let path = dir.join("summary.json");
+    let path = dir.path().join("summary.json");
     let json =
         serde_json::to_string_pretty(&result.summary).map_err(|e| OutputError::other(&path, e))?;
-    write_file(&path, (json + "\n").as_bytes())?;
+    dir.write("summary.json", (json + "\n").as_bytes())?;
     let s = &result.samples;
     let n = names.len();
     let per = |f: fn(&Sample) -> &Vec<f64>, label: &str| -> Lines {
@@ -163,11 +528,32 @@ pub fn write_all(
         ),
     ];
     for (file, caption, groups) in figures {
-        let path = dir.join(file);
-        plot(&path, &format!("{title}: {caption}"), &groups)
+        let path = dir.path().join(file);
+        let mut svg = String::new();
+        plot(&mut svg, &format!("{title}: {caption}"), &groups)
             .map_err(|e| OutputError::other(&path, e))?;
+        dir.write(file, svg.as_bytes())?;
     }
     Ok(())
+}
+
+/// Writes `trajectory.csv` (from the kept samples), `summary.json` and the figures into `dir`
+/// under the output contract ([`OutputDir`], no `force`): for a result simulated without a
+/// sink. [`Scenario::run`](crate::app::Scenario::run) streams the CSV instead.
+///
+/// # Errors
+/// [`OutputError`] naming the file or folder that cannot be written.
+pub fn write_all(
+    dir: &Path,
+    title: &str,
+    result: &SimResult,
+    model: &TreeModel,
+) -> Result<Replaced, OutputError> {
+    let out = OutputDir::prepare(dir, "simulate", false)?;
+    let names = joint_names(model);
+    out.write("trajectory.csv", csv(&result.samples, &names).as_bytes())?;
+    write_summary_and_figures(&out, title, result, &names)?;
+    out.commit()
 }
 
 /// Named lines of (t, value) points.
@@ -177,7 +563,11 @@ type Lines = Vec<(String, Vec<(f64, f64)>)>;
 const MAX_POINTS: usize = 2000;
 
 /// Draws line groups (first group solid, second dashed, same colour per index) into an SVG.
-fn plot(path: &Path, caption: &str, groups: &[Lines]) -> Result<(), Box<dyn std::error::Error>> {
+fn plot(
+    svg: &mut String,
+    caption: &str,
+    groups: &[Lines],
+) -> Result<(), Box<dyn std::error::Error>> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -193,7 +583,7 @@ fn plot(path: &Path, caption: &str, groups: &[Lines]) -> Result<(), Box<dyn std:
             y1 = y1.max(*y);
         }
     }
-    let root = SVGBackend::new(path, (1000, 600)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (1000, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     if !(x0.is_finite() && y0.is_finite()) {
         root.titled(&format!("{caption}: no data"), ("sans-serif", 20))?;

@@ -3,6 +3,7 @@
 
 use crate::dynamics::{TreeModel, UrdfError};
 use std::fmt;
+use std::sync::OnceLock;
 
 /// The URDFs shipped with the binary, by name.
 pub const SHIPPED_ROBOTS: [(&str, &str); 3] = [
@@ -60,14 +61,18 @@ impl std::error::Error for RobotError {
 /// [`RobotError::Unknown`] for an unknown name, [`RobotError::Urdf`] if its URDF fails to
 /// load.
 pub fn shipped_robot(name: &str) -> Result<TreeModel, RobotError> {
-    let urdf = SHIPPED_ROBOTS
+    // Each embedded URDF is parsed once per process, then cloned.
+    static LOADED: [OnceLock<Result<TreeModel, RobotError>>; 3] =
+        [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let k = SHIPPED_ROBOTS
         .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, u)| *u)
+        .position(|(n, _)| *n == name)
         .ok_or_else(|| RobotError::Unknown {
             name: name.to_owned(),
         })?;
-    TreeModel::from_urdf_str(urdf).map_err(RobotError::Urdf)
+    LOADED[k]
+        .get_or_init(|| TreeModel::from_urdf_str(SHIPPED_ROBOTS[k].1).map_err(RobotError::Urdf))
+        .clone()
 }
 
 #[cfg(test)]

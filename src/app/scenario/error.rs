@@ -91,6 +91,13 @@ pub enum InvalidValue {
     Conflict(&'static str),
     /// A value of the wrong type inside a controller table (the TOML parser's message).
     Type(String),
+    /// A name or folder that would write outside the place it may (`name`, `output`).
+    Path {
+        /// What was written.
+        value: String,
+        /// What it must be.
+        condition: &'static str,
+    },
 }
 
 impl fmt::Display for InvalidValue {
@@ -124,6 +131,9 @@ impl fmt::Display for InvalidValue {
             }
             InvalidValue::Conflict(m) => f.write_str(m),
             InvalidValue::Type(m) => f.write_str(m),
+            InvalidValue::Path { value, condition } => {
+                write!(f, "{value:?} must be {condition}")
+            }
         }
     }
 }

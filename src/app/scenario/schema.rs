@@ -2,8 +2,9 @@
 //! reading a file into a [`Scenario`].
 
 use super::diagnose::locate_controller_type_error;
-use super::error::ScenarioError;
+use super::error::{InvalidValue, ScenarioError, invalid};
 use crate::desired::Trajectory;
+use crate::dynamics::read_bounded;
 use crate::global::GlobalSpec;
 use crate::params::{GainSpec, PerJoint};
 use serde::{Deserialize, Serialize};
@@ -179,7 +180,8 @@ pub struct SimulationSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// A name for reports.
+    /// A name for reports and the default output folder `out/<name>`: one plain path
+    /// component ([`check_name`]).
     pub name: Option<String>,
     /// `[robot]`.
     pub robot: RobotSpec,
@@ -194,7 +196,8 @@ pub struct Scenario {
     pub trajectory: Trajectory,
     /// `[simulation]`.
     pub simulation: SimulationSpec,
-    /// Output folder, relative to the working directory (default `out/<name>`).
+    /// Output folder, relative to the working directory and below it (default `out/<name>`;
+    /// [`check_output`]).
     pub output: Option<String>,
     /// The folder of the scenario file (for relative URDF paths); not a key.
     #[serde(skip)]
@@ -215,6 +218,12 @@ impl Scenario {
                 .unwrap_or_else(|| ScenarioError::Parse(e.to_string()))
         })?;
         s.base_dir = base_dir.into();
+        if let Some(name) = &s.name {
+            check_name(name)?;
+        }
+        if let Some(output) = &s.output {
+            check_output(output)?;
+        }
         Ok(s)
     }
 
@@ -224,7 +233,7 @@ impl Scenario {
     /// [`ScenarioError::Io`] or as [`Scenario::from_toml`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        let text = read_bounded(path, MAX_SCENARIO_BYTES).map_err(|e| ScenarioError::Io {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
@@ -240,12 +249,111 @@ impl Scenario {
         self.name.as_deref().unwrap_or("scenario")
     }
 
-    /// The output folder: `out_override`, else `output`, else `out/<name>`.
-    pub fn output_dir(&self, out_override: Option<&Path>) -> PathBuf {
-        match (out_override, &self.output) {
-            (Some(p), _) => p.to_owned(),
-            (None, Some(o)) => PathBuf::from(o),
-            (None, None) => Path::new("out").join(self.name()),
+    /// The output folder: `out_override` (the user's own, taken as given), else `output`, else
+    /// `out/<name>`. A folder the scenario file names is checked again here ([`check_output`]:
+    /// relative, no `..`, no symbolic link on the way), so that a shared scenario file cannot
+    /// direct the writes anywhere else than below the working directory.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `output` or `name`.
+    pub fn output_dir(&self, out_override: Option<&Path>) -> Result<PathBuf, ScenarioError> {
+        let (key, dir) = match (out_override, &self.output) {
+            (Some(p), _) => return Ok(p.to_owned()),
+            (None, Some(o)) => ("output", PathBuf::from(o)),
+            (None, None) => {
+                check_name(self.name())?;
+                ("name", Path::new("out").join(self.name()))
+            }
+        };
+        if let Some(o) = &self.output {
+            check_output(o)?;
+        }
+        // No symbolic link on the way: each existing prefix must be a real folder.
+        let mut prefix = PathBuf::new();
+        for part in dir.components() {
+            prefix.push(part);
+            if std::fs::symlink_metadata(&prefix).is_ok_and(|m| m.file_type().is_symlink()) {
+                return Err(invalid(
+                    key,
+                    InvalidValue::Path {
+                        value: dir.display().to_string(),
+                        condition: "no symbolic link on the way (give --out to write through one)",
+                    },
+                ));
+            }
+        }
+        Ok(dir)
+    }
+}
+
+/// The largest scenario file read (1 MiB).
+pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
+
+/// The longest `name` (bytes): a file name on every common file system.
+pub const MAX_NAME_BYTES: usize = 128;
+
+/// Checks that `name` is one plain path component: not empty, at most [`MAX_NAME_BYTES`]
+/// bytes, not `.` or `..`, no `/`, `\`, NUL or control character.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] with key `name`.
+pub fn check_name(name: &str) -> Result<(), ScenarioError> {
+    let bad = |condition| {
+        Err(invalid(
+            "name",
+            InvalidValue::Path {
+                value: name.to_owned(),
+                condition,
+            },
+        ))
+    };
+    if name.is_empty() || name == "." || name == ".." {
+        return bad("one plain path component (not empty, `.` or `..`)");
+    }
+    if name.len() > MAX_NAME_BYTES {
+        return bad("at most 128 bytes");
+    }
+    if name
+        .chars()
+        .any(|c| c == '/' || c == '\\' || c.is_control())
+    {
+        return bad("one plain path component (no `/`, `\\` or control character)");
+    }
+    Ok(())
+}
+
+/// Checks that the scenario's `output` is a relative path below the working directory: not
+/// empty, not absolute, no `..` component, no control character.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] with key `output`.
+pub fn check_output(output: &str) -> Result<(), ScenarioError> {
+    let bad = |condition| {
+        Err(invalid(
+            "output",
+            InvalidValue::Path {
+                value: output.to_owned(),
+                condition,
+            },
+        ))
+    };
+    let path = Path::new(output);
+    if output.is_empty() || output.chars().any(char::is_control) {
+        return bad("a relative path to a folder (not empty, no control character)");
+    }
+    if path.has_root() || path.is_absolute() || output.contains('\\') {
+        return bad("a relative path below the working directory (use --out for another place)");
+    }
+    let mut normal = 0;
+    for c in path.components() {
+        match c {
+            std::path::Component::Normal(_) => normal += 1,
+            std::path::Component::CurDir => {}
+            _ => return bad("a relative path without `..` (use --out for another place)"),
         }
     }
+    if normal == 0 {
+        return bad("a folder below the working directory, not the working directory itself");
+    }
+    Ok(())
 }

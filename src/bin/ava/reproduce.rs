@@ -2,7 +2,7 @@
 //! folder written under DIR, and the table of the paper's claims checked on them.
 
 use crate::error::CliError;
-use ava_control::app::reproduce;
+use ava_control::app::{ReproduceError, reproduce_with};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -19,9 +19,13 @@ codes: 0 every claim held; 1 a claim did not hold (after the table) or a run fai
 /// Arguments of `ava reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Output folder.
+    /// Output folder. Its experiment folders are replaced as a whole (a folder holding files
+    /// no ava run wrote only with --force); claims.md and claims.json are replaced.
     #[arg(long, default_value = "out", value_name = "DIR")]
     pub out: PathBuf,
+    /// Replace the experiment folders even if they hold files no ava run wrote.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs both experiments, writes their folders and the claims under `--out`, and prints the
@@ -31,7 +35,12 @@ pub struct Args {
 /// [`CliError::Computation`] if a run or writing failed, or a claim did not hold (after the
 /// table is printed).
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let report = reproduce(Some(&args.out)).map_err(|e| CliError::Computation(e.to_string()))?;
+    let report = reproduce_with(Some(&args.out), args.force).map_err(|e| match &e {
+        ReproduceError::Output(o) if crate::simulate::is_refusal(o.kind) => {
+            CliError::Input(e.to_string())
+        }
+        _ => CliError::Computation(e.to_string()),
+    })?;
     write!(out, "{}", report.table())?;
     eprintln!("wrote {}", args.out.display());
     if report.all_held() {
