@@ -67,7 +67,7 @@ impl Family {
 /// Why a [`Family`] cannot be sampled.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FamilyError {
-    /// The joint range is empty or starts at 0.
+    /// The joint range is empty, starts at 0 or ends past [`MAX_CASE_DOF`].
     Joints {
         /// Fewest joints asked for.
         dof_min: usize,
@@ -87,7 +87,10 @@ impl std::fmt::Display for FamilyError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             FamilyError::Joints { dof_min, dof_max } => {
-                write!(f, "joints {dof_min}..={dof_max}: need 1 <= min <= max")
+                write!(
+                    f,
+                    "joints {dof_min}..={dof_max}: need 1 <= min <= max <= {MAX_CASE_DOF}"
+                )
             }
             FamilyError::Condition { max_condition } => {
                 write!(f, "max condition {max_condition} must be finite and >= 1")
@@ -99,8 +102,22 @@ impl std::fmt::Display for FamilyError {
 
 impl std::error::Error for FamilyError {}
 
+/// The most joints of a drawn case (constant inertias and random trees): each step of a case
+/// costs O(n³), and a drawn inertia n² numbers.
+pub const MAX_CASE_DOF: usize = 32;
+
+/// The most cases of one campaign run (shards with `first` cover more).
+pub const MAX_CASES: u64 = 1_000_000;
+
+/// The most flagged (failed or inconclusive) cases a report keeps whole, with their files; the
+/// others are counted.
+pub const MAX_FLAGGED: usize = 1000;
+
+/// The largest simulation budget of a case (s).
+pub const MAX_BUDGET: f64 = 10_000.0;
+
 fn check_joints(dof_min: usize, dof_max: usize) -> Result<(), FamilyError> {
-    if dof_min == 0 || dof_min > dof_max {
+    if dof_min == 0 || dof_min > dof_max || dof_max > MAX_CASE_DOF {
         Err(FamilyError::Joints { dof_min, dof_max })
     } else {
         Ok(())
@@ -252,17 +269,72 @@ pub struct CampaignReport {
     pub convergence_times: Vec<f64>,
     /// Convergence time over derived horizon, per converged case.
     pub horizon_use: Vec<f64>,
-    /// The failing and inconclusive cases, whole.
+    /// The failing and inconclusive cases, whole: the first [`MAX_FLAGGED`] by index.
     pub flagged: Vec<CaseRecord>,
+    /// The failing and inconclusive cases, all of them counted.
+    pub flagged_total: u64,
     /// Wall time (s).
     pub elapsed: f64,
     /// The check options' budget (s).
     pub budget: f64,
 }
 
+/// Why a campaign cannot run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CampaignError {
+    /// `cases` is 0 or more than [`MAX_CASES`].
+    Cases {
+        /// The number asked for.
+        cases: u64,
+    },
+    /// `first + cases` passes the largest index (`u64::MAX`).
+    IndexOverflow {
+        /// The first index.
+        first: u64,
+        /// The number of cases.
+        cases: u64,
+    },
+}
+
+impl std::fmt::Display for CampaignError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CampaignError::Cases { cases } => {
+                write!(f, "{cases} cases: need 1 <= cases <= {MAX_CASES}")
+            }
+            CampaignError::IndexOverflow { first, cases } => write!(
+                f,
+                "cases {first}..{first}+{cases} pass the largest index {}",
+                u64::MAX
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CampaignError {}
+
+/// Checks a range of cases: 1 to [`MAX_CASES`] of them, `first + cases` without overflow.
+///
+/// # Errors
+/// [`CampaignError`].
+pub fn check_range(first: u64, cases: u64) -> Result<(), CampaignError> {
+    if cases == 0 || cases > MAX_CASES {
+        return Err(CampaignError::Cases { cases });
+    }
+    first
+        .checked_add(cases)
+        .map(|_| ())
+        .ok_or(CampaignError::IndexOverflow { first, cases })
+}
+
 /// Runs the cases `first..first + cases` of `sampler` with `seed` on rayon's pool, calling
 /// `progress(done, failed)` now and then. Shards of one campaign (consecutive ranges of the
-/// same seed) together are exactly the whole campaign.
+/// same seed) together are exactly the whole campaign. Memory stays bounded whatever the
+/// number of cases: each case is folded into the summary as it finishes, and at most
+/// [`MAX_FLAGGED`] flagged cases are kept whole.
+///
+/// # Errors
+/// [`CampaignError`] unless [`check_range`] accepts the range (checked before any case runs).
 pub fn run(
     sampler: &Sampler,
     seed: u64,
@@ -270,13 +342,14 @@ pub fn run(
     cases: u64,
     options: &CheckOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> CampaignReport {
+) -> Result<CampaignReport, CampaignError> {
+    check_range(first, cases)?;
     let start = std::time::Instant::now();
     let done = AtomicU64::new(0);
     let failed = AtomicU64::new(0);
-    let records: Vec<CaseRecord> = (first..first + cases)
+    let partial = (first..first + cases)
         .into_par_iter()
-        .map(|index| {
+        .fold(Partial::new, |mut acc, index| {
             let record = run_case(sampler, seed, index, options);
             if !record.holds {
                 failed.fetch_add(1, Ordering::Relaxed);
@@ -285,17 +358,11 @@ pub fn run(
             if d.is_multiple_of(64) || d == cases {
                 progress(d, failed.load(Ordering::Relaxed));
             }
-            record
+            acc.add(record);
+            acc
         })
-        .collect();
-    summarize(
-        sampler,
-        seed,
-        first,
-        records,
-        options,
-        start.elapsed().as_secs_f64(),
-    )
+        .reduce(Partial::new, Partial::merge);
+    Ok(partial.report(sampler, seed, first, options, start.elapsed().as_secs_f64()))
 }
 
 /// Checks one case of the campaign.
@@ -325,31 +392,45 @@ pub fn run_case(sampler: &Sampler, seed: u64, index: u64, options: &CheckOptions
     }
 }
 
-fn summarize(
-    sampler: &Sampler,
-    seed: u64,
-    first: u64,
-    records: Vec<CaseRecord>,
-    options: &CheckOptions,
-    elapsed: f64,
-) -> CampaignReport {
-    let mut obligations: Vec<ObligationSummary> = CLOSED_LOOP_OBLIGATIONS
-        .iter()
-        .map(|id| ObligationSummary {
-            id: *id,
-            failures: 0,
+/// The summary of the cases seen so far, in index order (rayon's reduce keeps the order of
+/// the range, so that the report is the same on any number of threads).
+struct Partial {
+    obligations: Vec<ObligationSummary>,
+    passed: u64,
+    failed: u64,
+    inconclusive: u64,
+    convergence_times: Vec<f64>,
+    horizon_use: Vec<f64>,
+    flagged: Vec<CaseRecord>,
+    flagged_total: u64,
+}
+
+impl Partial {
+    fn new() -> Self {
+        Self {
+            obligations: CLOSED_LOOP_OBLIGATIONS
+                .iter()
+                .map(|id| ObligationSummary {
+                    id: *id,
+                    failures: 0,
+                    inconclusive: 0,
+                    worst_margin: f64::INFINITY,
+                    worst_case: 0,
+                    worst_detail: String::new(),
+                })
+                .collect(),
+            passed: 0,
+            failed: 0,
             inconclusive: 0,
-            worst_margin: f64::INFINITY,
-            worst_case: 0,
-            worst_detail: String::new(),
-        })
-        .collect();
-    let (mut passed, mut failed, mut inconclusive) = (0, 0, 0);
-    let mut convergence_times = Vec::new();
-    let mut horizon_use = Vec::new();
-    let mut flagged = Vec::new();
-    for r in records {
-        for (o, summary) in r.outcomes.iter().zip(obligations.iter_mut()) {
+            convergence_times: Vec::new(),
+            horizon_use: Vec::new(),
+            flagged: Vec::new(),
+            flagged_total: 0,
+        }
+    }
+
+    fn add(&mut self, r: CaseRecord) {
+        for (o, summary) in r.outcomes.iter().zip(self.obligations.iter_mut()) {
             summary.failures += u64::from(!o.holds);
             summary.inconclusive += u64::from(o.inconclusive);
             if o.margin < summary.worst_margin {
@@ -359,36 +440,73 @@ fn summarize(
             }
         }
         if let Some(t) = r.convergence_time {
-            convergence_times.push(t);
+            self.convergence_times.push(t);
             if r.horizon > 0.0 {
-                horizon_use.push(t / r.horizon);
+                self.horizon_use.push(t / r.horizon);
             }
         }
         if !r.holds {
-            failed += 1;
+            self.failed += 1;
         } else if !r.conclusive {
-            inconclusive += 1;
+            self.inconclusive += 1;
         } else {
-            passed += 1;
+            self.passed += 1;
         }
         if !r.holds || !r.conclusive {
-            flagged.push(r);
+            self.flagged_total += 1;
+            if self.flagged.len() < MAX_FLAGGED {
+                self.flagged.push(r);
+            }
         }
     }
-    CampaignReport {
-        family: sampler.family().describe(),
-        seed,
-        first,
-        cases: passed + failed + inconclusive,
-        passed,
-        failed,
-        inconclusive,
-        obligations,
-        convergence_times,
-        horizon_use,
-        flagged,
-        elapsed,
-        budget: options.max_time,
+
+    /// `self` then `later` (the cases of `later` have the larger indices).
+    fn merge(mut self, later: Self) -> Self {
+        for (a, b) in self.obligations.iter_mut().zip(later.obligations) {
+            a.failures += b.failures;
+            a.inconclusive += b.inconclusive;
+            // The first of equal worst margins, as a sequential pass keeps.
+            if b.worst_margin < a.worst_margin {
+                a.worst_margin = b.worst_margin;
+                a.worst_case = b.worst_case;
+                a.worst_detail = b.worst_detail;
+            }
+        }
+        self.passed += later.passed;
+        self.failed += later.failed;
+        self.inconclusive += later.inconclusive;
+        self.convergence_times.extend(later.convergence_times);
+        self.horizon_use.extend(later.horizon_use);
+        self.flagged_total += later.flagged_total;
+        let room = MAX_FLAGGED - self.flagged.len().min(MAX_FLAGGED);
+        self.flagged.extend(later.flagged.into_iter().take(room));
+        self
+    }
+
+    fn report(
+        self,
+        sampler: &Sampler,
+        seed: u64,
+        first: u64,
+        options: &CheckOptions,
+        elapsed: f64,
+    ) -> CampaignReport {
+        CampaignReport {
+            family: sampler.family().describe(),
+            seed,
+            first,
+            cases: self.passed + self.failed + self.inconclusive,
+            passed: self.passed,
+            failed: self.failed,
+            inconclusive: self.inconclusive,
+            obligations: self.obligations,
+            convergence_times: self.convergence_times,
+            horizon_use: self.horizon_use,
+            flagged: self.flagged,
+            flagged_total: self.flagged_total,
+            elapsed,
+            budget: options.max_time,
+        }
     }
 }
 
@@ -403,8 +521,105 @@ pub struct CaseFile {
     pub seed: u64,
     /// The case's index.
     pub index: u64,
+    /// The simulation budget of the campaign that flagged it (s): with the drawn case, all
+    /// that decides its verdict (the other check options are the code's defaults). Files
+    /// written before it was recorded replay with the default, 100 s.
+    #[serde(default = "default_budget")]
+    pub budget: f64,
     /// The drawn values (informative; the replay regenerates them and checks they agree).
     pub drawn: DrawnCase,
+}
+
+fn default_budget() -> f64 {
+    CheckOptions::default().max_time
+}
+
+/// Why a case file was refused.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CaseFileError {
+    /// Not TOML, or not the case-file schema (the parser's message, naming the key).
+    Parse(String),
+    /// The family cannot be sampled.
+    Family(FamilyError),
+    /// The budget is not finite, or not in (0, [`MAX_BUDGET`]].
+    Budget(f64),
+    /// The drawn values differ from what the seed and index give (edited, or written by
+    /// another version).
+    Drawn {
+        /// The seed.
+        seed: u64,
+        /// The index.
+        index: u64,
+    },
+}
+
+impl std::fmt::Display for CaseFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CaseFileError::Parse(m) => f.write_str(m.trim_end()),
+            CaseFileError::Family(e) => write!(f, "family: {e}"),
+            CaseFileError::Budget(b) => {
+                write!(f, "budget = {b}: need 0 < budget <= {MAX_BUDGET} (s)")
+            }
+            CaseFileError::Drawn { seed, index } => write!(
+                f,
+                "the drawn values differ from what seed {seed} and index {index} give (edited, \
+                 or written by another version)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CaseFileError {}
+
+/// Checks a simulation budget: finite, in (0, [`MAX_BUDGET`]].
+///
+/// # Errors
+/// [`CaseFileError::Budget`].
+pub fn check_budget(budget: f64) -> Result<(), CaseFileError> {
+    if budget.is_finite() && budget > 0.0 && budget <= MAX_BUDGET {
+        Ok(())
+    } else {
+        Err(CaseFileError::Budget(budget))
+    }
+}
+
+/// The largest case file read (1 MiB).
+pub const MAX_CASE_FILE_BYTES: usize = 1 << 20;
+
+impl CaseFile {
+    /// Reads a case file's text and checks what can be checked without its robot: the schema,
+    /// the budget, and for constant inertias and random trees the family and the drawn
+    /// values against a regeneration. A [`Family::Robot`] case needs the robot loaded:
+    /// [`CaseFile::check_drawn`].
+    ///
+    /// # Errors
+    /// [`CaseFileError`].
+    pub fn from_toml(text: &str) -> Result<Self, CaseFileError> {
+        let file: CaseFile =
+            toml::from_str(text).map_err(|e| CaseFileError::Parse(e.to_string()))?;
+        check_budget(file.budget)?;
+        if !matches!(file.family, Family::Robot { .. }) {
+            let sampler = Sampler::new(file.family.clone(), None).map_err(CaseFileError::Family)?;
+            file.check_drawn(&sampler)?;
+        }
+        Ok(file)
+    }
+
+    /// Checks that the drawn values are what `sampler` gives for the seed and index.
+    ///
+    /// # Errors
+    /// [`CaseFileError::Drawn`].
+    pub fn check_drawn(&self, sampler: &Sampler) -> Result<(), CaseFileError> {
+        if DrawnCase::of(&sampler.case(self.seed, self.index)) == self.drawn {
+            Ok(())
+        } else {
+            Err(CaseFileError::Drawn {
+                seed: self.seed,
+                index: self.index,
+            })
+        }
+    }
 }
 
 /// The drawn values of a case, as written to a [`CaseFile`].
@@ -428,15 +643,22 @@ pub struct DrawnCase {
 }
 
 impl CaseFile {
-    /// The file of case `index`.
+    /// The file of case `index`, with the default budget.
     pub fn new(sampler: &Sampler, seed: u64, index: u64) -> Self {
         let case = sampler.case(seed, index);
         Self {
             family: sampler.family().clone(),
             seed,
             index,
+            budget: default_budget(),
             drawn: DrawnCase::of(&case),
         }
+    }
+
+    /// The file with the campaign's simulation budget (s).
+    pub fn with_budget(mut self, budget: f64) -> Self {
+        self.budget = budget;
+        self
     }
 }
 
@@ -501,7 +723,7 @@ mod tests {
 
     #[test]
     fn a_small_campaign_passes_and_counts_every_case() {
-        let report = run(&sampler(), 1, 0, 6, &CheckOptions::default(), &|_, _| {});
+        let report = run(&sampler(), 1, 0, 6, &CheckOptions::default(), &|_, _| {}).unwrap();
         assert_eq!(report.cases, 6);
         assert_eq!(report.failed, 0, "{:?}", report.flagged);
         assert_eq!(report.obligations.len(), CLOSED_LOOP_OBLIGATIONS.len());

@@ -1,10 +1,14 @@
 //! `ava campaign`: the property checks of Theorem 2 as a Monte Carlo campaign on all cores.
 
 use crate::error::CliError;
+use ava_control::app::output::OutputDir;
 use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
+use ava_control::dynamics::read_bounded;
 use ava_control::verification::CheckOptions;
-use ava_control::verification::campaign::{self, CampaignReport, CaseFile, Family, Sampler};
+use ava_control::verification::campaign::{
+    self, CampaignReport, CaseFile, Family, MAX_CASE_FILE_BYTES, Sampler,
+};
 use clap::Args as ClapArgs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,7 +20,11 @@ trajectories on constant SPD inertias (default), random kinematic trees (--trees
 (--robot NAME or --urdf PATH). Cases run in parallel; each is reproducible from --seed and its \
 index. Writes into --out: report.json (everything), report.md (summary), convergence.svg \
 (histogram of convergence times) and cases/case-INDEX.toml for each failed or inconclusive \
-case (replay with --replay FILE). Exit code 1 if a case failed.";
+case (the first 1000; replay with --replay FILE, which uses the budget recorded in the file). \
+The output folder is checked before the first case runs and replaced as a whole at the end (a \
+folder holding files no ava run wrote only with --force). Limits: 1 <= cases <= 1e6, \
+first-index + cases <= 2^64 - 1, joints <= 32, threads <= 256, 0 < budget <= 10000 s. Exit \
+code 1 if a case failed, 2 for an invalid argument.";
 
 /// Arguments of `ava campaign`.
 #[derive(Debug, ClapArgs)]
@@ -49,14 +57,18 @@ pub struct Args {
     /// seed (shards of consecutive ranges together are the whole campaign).
     #[arg(long, default_value_t = 0)]
     pub first_index: u64,
-    /// Simulation budget per case (s): a convergence not seen by then, with a derived horizon
-    /// beyond it, is inconclusive.
-    #[arg(long, default_value_t = 100.0)]
-    pub budget: f64,
-    /// Output directory.
+    /// Simulation budget per case (s, default 100): a convergence not seen by then, with a
+    /// derived horizon beyond it, is inconclusive. With --replay: the file's budget unless
+    /// given.
+    #[arg(long)]
+    pub budget: Option<f64>,
+    /// Output directory (replaced as a whole at the end of the campaign).
     #[arg(long, default_value = "campaign-out")]
     pub out: PathBuf,
-    /// Worker threads (default: all cores).
+    /// Replace the output directory even if it holds files no ava run wrote.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads, 1 to 256 (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Re-run one case from its file (cases/case-INDEX.toml) and print its outcomes.
@@ -115,16 +127,17 @@ fn family(args: &Args) -> Result<Family, CliError> {
     })
 }
 
-fn options(args: &Args) -> Result<CheckOptions, CliError> {
-    if !(args.budget.is_finite() && args.budget > 0.0) {
-        return Err(CliError::Argument {
-            flag: "--budget",
-            value: args.budget,
-            condition: "0 < budget < inf",
-        });
-    }
+/// The most worker threads.
+pub const MAX_THREADS: usize = 256;
+
+fn options(budget: f64) -> Result<CheckOptions, CliError> {
+    campaign::check_budget(budget).map_err(|_| CliError::Argument {
+        flag: "--budget",
+        value: budget,
+        condition: "0 < budget <= 10000 (s)",
+    })?;
     Ok(CheckOptions {
-        max_time: args.budget,
+        max_time: budget,
         ..CheckOptions::default()
     })
 }
@@ -135,18 +148,35 @@ fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
 
 /// Runs `ava campaign`.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let options = options(args)?;
     if let Some(file) = &args.replay {
-        return replay(file, &options, out);
+        return replay(file, args.budget, out);
     }
-    if args.cases == 0 {
+    let budget = args.budget.unwrap_or(CheckOptions::default().max_time);
+    let options = options(budget)?;
+    campaign::check_range(args.first_index, args.cases).map_err(|e| {
+        CliError::Input(format!(
+            "--cases {} --first-index {}: {e}",
+            args.cases, args.first_index
+        ))
+    })?;
+    if let Some(t) = args.threads
+        && !(1..=MAX_THREADS).contains(&t)
+    {
         return Err(CliError::Argument {
-            flag: "--cases",
-            value: 0.0,
-            condition: "cases >= 1",
+            flag: "--threads",
+            value: t as f64,
+            condition: "1 <= threads <= 256",
         });
     }
     let sampler = sampler_of(family(args)?)?;
+    // The folder is checked, and staged, before any case runs.
+    let dir = OutputDir::prepare(&args.out, "campaign", args.force).map_err(|e| {
+        if crate::simulate::is_refusal(e.kind) {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Computation(e.to_string())
+        }
+    })?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         pool = pool.num_threads(t);
@@ -174,17 +204,23 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             eprintln!();
         }
     };
-    let report = pool.install(|| {
-        campaign::run(
-            &sampler,
-            args.seed,
-            args.first_index,
-            args.cases,
-            &options,
-            &progress,
-        )
-    });
-    write_outputs(&args.out, &sampler, &report)?;
+    let report = pool
+        .install(|| {
+            campaign::run(
+                &sampler,
+                args.seed,
+                args.first_index,
+                args.cases,
+                &options,
+                &progress,
+            )
+        })
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    write_outputs(&dir, &args.out, &sampler, &report)?;
+    let replaced = dir
+        .commit()
+        .map_err(|e| CliError::Computation(e.to_string()))?;
+    eprintln!("{}", crate::simulate::wrote(&args.out, replaced));
     print_summary(out, &report, &args.out)?;
     if report.failed > 0 {
         return Err(CliError::Computation(format!(
@@ -197,25 +233,22 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn replay(file: &Path, options: &CheckOptions, out: &mut dyn Write) -> Result<(), CliError> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| CliError::Input(format!("{}: {e}", file.display())))?;
-    let case_file: CaseFile =
-        toml::from_str(&text).map_err(|e| CliError::Input(format!("{}: {e}", file.display())))?;
+fn replay(file: &Path, budget: Option<f64>, out: &mut dyn Write) -> Result<(), CliError> {
+    let input = |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", file.display()));
+    let text = read_bounded(file, MAX_CASE_FILE_BYTES).map_err(|e| input(&e))?;
+    let case_file = CaseFile::from_toml(&text).map_err(|e| input(&e))?;
     let sampler = sampler_of(case_file.family.clone())?;
-    let regenerated = CaseFile::new(&sampler, case_file.seed, case_file.index);
-    if regenerated.drawn != case_file.drawn {
-        return Err(CliError::Input(format!(
-            "{}: the drawn values differ from what seed {} and index {} give (edited, or written by another version)",
-            file.display(),
-            case_file.seed,
-            case_file.index
-        )));
-    }
-    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, options);
+    case_file.check_drawn(&sampler).map_err(|e| input(&e))?;
+    // The file's budget decides the verdict it recorded; --budget overrides it, said so.
+    let (budget, from) = match budget {
+        Some(b) => (b, "--budget"),
+        None => (case_file.budget, "the case file"),
+    };
+    let options = options(budget)?;
+    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, &options);
     writeln!(
         out,
-        "case {} of seed {} ({}), {} joints",
+        "case {} of seed {} ({}), {} joints, budget {budget} s (from {from})",
         record.index,
         case_file.seed,
         case_file.family.describe(),
@@ -298,26 +331,37 @@ fn quantiles(xs: &[f64]) -> Option<(f64, f64, f64)> {
     Some((at(0.5), at(0.99), at(1.0)))
 }
 
-fn write_outputs(dir: &Path, sampler: &Sampler, r: &CampaignReport) -> Result<(), CliError> {
-    let cases = dir.join("cases");
-    std::fs::create_dir_all(&cases).map_err(|e| io(&cases, e))?;
+/// Writes the report into the staging folder `staged` (`dir` is where it will be, for the
+/// texts).
+fn write_outputs(
+    staged: &OutputDir,
+    dir: &Path,
+    sampler: &Sampler,
+    r: &CampaignReport,
+) -> Result<(), CliError> {
+    let put = |name: &str, bytes: &[u8]| {
+        staged
+            .write(name, bytes)
+            .map_err(|e| CliError::Computation(e.to_string()))
+    };
     let json = dir.join("report.json");
     let text = serde_json::to_string_pretty(r).map_err(|e| io(&json, e))?;
-    std::fs::write(&json, text).map_err(|e| io(&json, e))?;
+    put("report.json", text.as_bytes())?;
     for record in &r.flagged {
-        let path = cases.join(format!("case-{}.toml", record.index));
-        let file = CaseFile::new(sampler, r.seed, record.index);
-        let text = toml::to_string(&file).map_err(|e| io(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        let name = format!("cases/case-{}.toml", record.index);
+        let file = CaseFile::new(sampler, r.seed, record.index).with_budget(r.budget);
+        let text = toml::to_string(&file).map_err(|e| io(&dir.join(&name), e))?;
+        put(&name, text.as_bytes())?;
     }
     let svg = dir.join("convergence.svg");
+    let mut figure = String::new();
     histogram(
-        &svg,
+        &mut figure,
         &r.convergence_times,
         &format!("convergence time, {} cases", r.convergence_times.len()),
     )
     .map_err(|e| io(&svg, e))?;
-    let md = dir.join("report.md");
+    put("convergence.svg", figure.as_bytes())?;
     let mut text = Vec::new();
     writeln!(text, "# Campaign report\n")?;
     writeln!(
@@ -353,6 +397,14 @@ fn write_outputs(dir: &Path, sampler: &Sampler, r: &CampaignReport) -> Result<()
             "\n## Flagged cases\n\nReplay with `ava campaign --replay {}/cases/case-INDEX.toml`.\n",
             dir.display()
         )?;
+        if r.flagged_total > r.flagged.len() as u64 {
+            writeln!(
+                text,
+                "{} cases were flagged; the first {} by index are listed and have files.\n",
+                r.flagged_total,
+                r.flagged.len()
+            )?;
+        }
         for c in &r.flagged {
             let what: Vec<String> = c
                 .outcomes
@@ -371,14 +423,18 @@ fn write_outputs(dir: &Path, sampler: &Sampler, r: &CampaignReport) -> Result<()
             )?;
         }
     }
-    std::fs::write(&md, text).map_err(|e| io(&md, e))?;
+    put("report.md", &text)?;
     Ok(())
 }
 
 /// A histogram of `xs` on a log-spaced axis (convergence times spread over decades).
-fn histogram(path: &Path, xs: &[f64], caption: &str) -> Result<(), Box<dyn std::error::Error>> {
+fn histogram(
+    svg: &mut String,
+    xs: &[f64],
+    caption: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (900, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let positive: Vec<f64> = xs.iter().copied().filter(|x| *x > 0.0).collect();
     if positive.is_empty() {
