@@ -392,8 +392,27 @@ impl TreeModel<f64> {
                 found: MAX_XML_ELEMENTS + 1,
                 line: Some(line),
             },
+            ShapeError::BadName { line, name } => UrdfError::Parse {
+                message: format!(
+                    "line {line}: `{name}` is not a valid XML name (namespace prefix and local \
+                     part must both be non-empty, `xmlns` and `xml` cannot be rebound)"
+                ),
+            },
         })?;
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| {
+        // The XML reader under urdf-rs panics on some inputs instead of reporting an error (the
+        // fuzz target found names it cannot format; those are refused above). Should another
+        // one be found, the caller still gets a typed error and the process goes on.
+        let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(urdf)).map_err(|p| {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            UrdfError::Parse {
+                message: format!("the XML reader failed on this input ({what})"),
+            }
+        })?;
+        let robot = parsed.map_err(|e| {
             // urdf-rs reports an unknown joint type without the joint's name: find it.
             unknown_joint_type(urdf).unwrap_or(UrdfError::Parse {
                 message: e.to_string(),

@@ -1,5 +1,6 @@
-//! The shape of an XML text, measured before it is handed to a parser: its nesting depth and
-//! its number of elements, in one pass over the bytes with constant memory.
+//! The shape of an XML text, measured before it is handed to a parser: its nesting depth, its
+//! number of elements and the form of its qualified names, in one pass over the bytes with
+//! constant memory.
 //!
 //! The URDF reader (urdf-rs over xml-rs and serde-xml-rs) recurses once per level of nesting,
 //! so that a few thousand nested elements overflow a thread's stack and abort the process,
@@ -13,7 +14,7 @@
 //! reports the error.
 
 /// Why a text is refused before parsing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(super) enum ShapeError {
     /// An element is nested deeper than the limit.
     TooDeep {
@@ -25,6 +26,74 @@ pub(super) enum ShapeError {
         /// The 1-based line of the first element past the limit.
         line: usize,
     },
+    /// A qualified name the namespace rules forbid, on which the XML reader under urdf-rs
+    /// (RustyXML 0.3) panics instead of reporting an error: an empty prefix or local part
+    /// (`:name`, `a:`), more than one colon, or a declaration that rebinds `xmlns` or `xml`
+    /// (`xmlns:xmlns`).
+    BadName {
+        /// The 1-based line of the tag.
+        line: usize,
+        /// The name.
+        name: String,
+    },
+}
+
+/// The first qualified name in the tag `tag` (the bytes after `<` or `</`, up to its end)
+/// that the namespace rules forbid.
+fn bad_name(tag: &[u8]) -> Option<String> {
+    let is_space = |c: u8| c.is_ascii_whitespace();
+    let ends_name = |c: u8| is_space(c) || c == b'/' || c == b'>' || c == b'=';
+    let check = |name: &[u8], attribute: bool| -> Option<String> {
+        if !name.contains(&b':') {
+            return None;
+        }
+        let text = String::from_utf8_lossy(name).into_owned();
+        let mut parts = name.split(|c| *c == b':');
+        let (prefix, local) = (parts.next().unwrap_or(&[]), parts.next().unwrap_or(&[]));
+        let bad = parts.next().is_some()
+            || prefix.is_empty()
+            || local.is_empty()
+            || (prefix == b"xmlns" && (!attribute || local == b"xmlns" || local == b"xml"));
+        bad.then_some(text)
+    };
+    let mut i = usize::from(tag.first() == Some(&b'/'));
+    let start = i;
+    while i < tag.len() && !ends_name(tag[i]) {
+        i += 1;
+    }
+    if let Some(bad) = check(&tag[start..i], false) {
+        return Some(bad);
+    }
+    // Attributes: name, `=`, a quoted value.
+    loop {
+        while i < tag.len() && is_space(tag[i]) {
+            i += 1;
+        }
+        if i >= tag.len() || tag[i] == b'/' || tag[i] == b'>' {
+            return None;
+        }
+        let start = i;
+        while i < tag.len() && !ends_name(tag[i]) {
+            i += 1;
+        }
+        if let Some(bad) = check(&tag[start..i], true) {
+            return Some(bad);
+        }
+        while i < tag.len() && (is_space(tag[i]) || tag[i] == b'=') {
+            i += 1;
+        }
+        match tag.get(i) {
+            Some(&q) if q == b'"' || q == b'\'' => {
+                i += 1;
+                while i < tag.len() && tag[i] != q {
+                    i += 1;
+                }
+                i += 1;
+            }
+            // Not an attribute the parser accepts: it reports the error itself.
+            _ => return None,
+        }
+    }
 }
 
 /// The byte offset of `needle` in `hay` at or after `from`, if any.
@@ -94,6 +163,12 @@ pub(super) fn measure(text: &str, max_depth: usize, max_elements: usize) -> Resu
             j += 1;
         }
         let self_closing = end >= 2 && end <= b.len() && b[end - 1] == b'>' && b[end - 2] == b'/';
+        if let Some(name) = bad_name(&b[at + 1..end]) {
+            return Err(ShapeError::BadName {
+                line: line_of(b, at),
+                name,
+            });
+        }
         if closing {
             depth = depth.saturating_sub(1);
         } else {
@@ -161,6 +236,38 @@ mod tests {
             measure(text, 8, 3),
             Err(ShapeError::TooManyElements { line: 4 })
         );
+    }
+
+    #[test]
+    fn names_the_xml_reader_would_panic_on_are_refused() {
+        // Found by the `urdf` fuzz target: RustyXML panics formatting these.
+        for text in [
+            "<robot :name=\"p\" xmlns=\"2.1\"/>",
+            "<robot name=\"r\" xmlns:xmlns=\"u\"/>",
+            "<r>\n<a b:=\"1\"/></r>",
+            "<r><a:b:c/></r>",
+            "<xmlns:r/>",
+        ] {
+            assert!(
+                matches!(measure(text, 8, 100), Err(ShapeError::BadName { .. })),
+                "{text}"
+            );
+        }
+        assert_eq!(
+            measure("<r>\n<x :y='1'/></r>", 8, 100),
+            Err(ShapeError::BadName {
+                line: 2,
+                name: ":y".into()
+            })
+        );
+        // Namespaces as URDFs in the wild use them are accepted.
+        for text in [
+            "<robot name=\"r\" xmlns:xacro=\"http://ros.org/wiki/xacro\"><xacro:p a=\"1\"/></robot>",
+            "<robot name=\"r\" xml:lang=\"en\"/>",
+            "<robot name=\"r\" a = '1' b=\"2\"></robot>",
+        ] {
+            assert_eq!(measure(text, 8, 100), Ok(()), "{text}");
+        }
     }
 
     #[test]
