@@ -1,0 +1,9 @@
+//! Fuzz target `controller_step`: the body is `fuzz/bodies.rs`, shared with `tests/fuzz_regressions.rs`.
+#![no_main]
+#![allow(dead_code)]
+
+include!("../bodies.rs");
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    controller_step(data);
+});
