@@ -5,15 +5,33 @@
 //! One [`UnitingController::step`] checks its inputs, evaluates the law and advances σ and ρ
 //! over dt with the windows' exact update; it allocates nothing (obligation `C.no-alloc`, see
 //! `tests/controller_alloc.rs`). A failed call leaves σ and ρ exactly as they were.
+//!
+//! σ and ρ are held as their logarithms (the values are reported beside them), so that a long
+//! rest, which contracts them far below the smallest f64, does not kill the adaptation
+//! (obligation `W.update`, [`crate::window::WindowState`]).
 
 use crate::cascade::{Downstream, Upstream};
 pub use crate::desired::Desired;
-use crate::error::{DofMismatch, Input, StateError, check_dof, check_time_step, check_vector};
+use crate::error::{
+    DofMismatch, Input, StateError, check_dof, check_limit, check_time_step, check_vector,
+};
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
 use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
+use crate::window::{LN_MAX_STATE, state_ln, state_value};
 use std::fmt;
+
+/// The longest control period [`UnitingController::step`] accepts (s).
+///
+/// The update over a period treats the error as frozen at the sample for all of it. A
+/// period of more than a second is a pause, not a period: taken as one, it would adapt σ and ρ
+/// as if the sampled error had been held throughout (at rest, a pause of 100 s contracts σ by
+/// e^{−100(K2 − K3)}, which then takes 100(K2 − K3)/K3 s of held error to undo). `step` refuses
+/// it with [`StateError::ExceedsLimit`]. To resume after a pause, call `step` with the loop's
+/// period as usual: σ and ρ are then as they were when the loop stopped (the adaptation
+/// pauses with the loop).
+pub const MAX_TIME_STEP: f64 = 1.0;
 
 /// Everything one evaluation of the law computes, per joint; overwritten by each call.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -136,15 +154,20 @@ impl From<StateError> for ControlError {
 /// The uniting controller (6)–(9) with its internal state (σ, ρ), over a [`RobotModel`].
 ///
 /// The initial state is σ = σ̄ and ρ = ρ̄ (windows able to open); set another with
-/// [`UnitingController::set_state`]. σ = 0 or ρ = 0 is an equilibrium of the adaptation: a
-/// window whose state is 0 never opens, which is valid but not adaptive.
+/// [`UnitingController::set_state`] (values) or [`UnitingController::set_ln_state`]
+/// (logarithms). σ = 0 or ρ = 0 is an equilibrium of the adaptation: a window whose state is 0
+/// never opens, which is valid but not adaptive.
 // obligation: T2.ugas
 pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     model: R,
     downstream: Downstream<G1>,
     upstream: Upstream<G2>,
+    /// σ and ρ as values (what the law uses; 0 where they underflow).
     sigma: Vec<f64>,
     rho: Vec<f64>,
+    /// ln σ and ln ρ: the state itself (−∞ for 0).
+    sigma_ln: Vec<f64>,
+    rho_ln: Vec<f64>,
     workspace: R::Workspace,
     out: ControlOutput,
 }
@@ -161,16 +184,18 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         check_dof("gains", n, Some(gains.dof()))?;
         let downstream = Downstream::new(gains, g1)?;
         let upstream = Upstream::new(gains, g2)?;
-        let sigma = gains
+        let sigma: Vec<f64> = gains
             .downstream_windows()
             .iter()
             .map(|w| w.width())
             .collect();
-        let rho = gains.upstream_windows().iter().map(|w| w.width()).collect();
+        let rho: Vec<f64> = gains.upstream_windows().iter().map(|w| w.width()).collect();
         let workspace = model.workspace();
         Ok(Self {
             downstream,
             upstream,
+            sigma_ln: sigma.iter().map(|x| state_ln(*x)).collect(),
+            rho_ln: rho.iter().map(|x| state_ln(*x)).collect(),
             sigma,
             rho,
             workspace,
@@ -199,14 +224,25 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         &self.upstream
     }
 
-    /// The window state σ.
+    /// The window state σ as values: exp(ln σ), 0 where that underflows (after a long rest;
+    /// [`UnitingController::sigma_ln`] is the state itself).
     pub fn sigma(&self) -> &[f64] {
         &self.sigma
     }
 
-    /// The window state ρ.
+    /// The window state ρ as values (see [`UnitingController::sigma`]).
     pub fn rho(&self) -> &[f64] {
         &self.rho
+    }
+
+    /// ln σ, the state the controller holds and advances (−∞ for σ = 0), always representable.
+    pub fn sigma_ln(&self) -> &[f64] {
+        &self.sigma_ln
+    }
+
+    /// ln ρ (see [`UnitingController::sigma_ln`]).
+    pub fn rho_ln(&self) -> &[f64] {
+        &self.rho_ln
     }
 
     /// The output of the last evaluation.
@@ -225,6 +261,35 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         check_window_state(Parameter::InitialRho, rho, n)?;
         self.sigma.copy_from_slice(sigma);
         self.rho.copy_from_slice(rho);
+        for (l, x) in self.sigma_ln.iter_mut().zip(sigma) {
+            *l = state_ln(*x);
+        }
+        for (l, x) in self.rho_ln.iter_mut().zip(rho) {
+            *l = state_ln(*x);
+        }
+        Ok(())
+    }
+
+    /// Sets the internal state by its logarithms (ln σ, ln ρ; −∞ for 0): a state saved with
+    /// [`UnitingController::sigma_ln`] and [`UnitingController::rho_ln`], also one far below the
+    /// smallest f64.
+    ///
+    /// # Errors
+    /// [`ControlError::Param`] naming `sigma0`/`rho0` and the joint unless both have one value
+    /// per joint, none NaN or above ln(f64::MAX) ([`LN_MAX_STATE`]); the state is then
+    /// unchanged.
+    pub fn set_ln_state(&mut self, sigma_ln: &[f64], rho_ln: &[f64]) -> Result<(), ControlError> {
+        let n = self.dof();
+        check_ln_state(Parameter::InitialSigma, sigma_ln, n)?;
+        check_ln_state(Parameter::InitialRho, rho_ln, n)?;
+        self.sigma_ln.copy_from_slice(sigma_ln);
+        self.rho_ln.copy_from_slice(rho_ln);
+        for (x, l) in self.sigma.iter_mut().zip(sigma_ln) {
+            *x = state_value(*l);
+        }
+        for (x, l) in self.rho.iter_mut().zip(rho_ln) {
+            *x = state_value(*l);
+        }
         Ok(())
     }
 
@@ -248,16 +313,20 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     }
 
     /// One control period: evaluates the law as [`UnitingController::evaluate`], then advances
-    /// σ and ρ over `dt` with E_σ, E_ρ frozen at this sample ([`crate::window::AdaptiveWindow::advance`]).
-    /// Returns the output, whose `torque` is the command to hold over the period.
+    /// ln σ and ln ρ over `dt` with E_σ, E_ρ frozen at this sample
+    /// ([`crate::window::AdaptiveWindow::advance_ln`], exact for the frozen window), and the
+    /// values σ, ρ from them. Returns the output, whose `torque` is the command to hold over
+    /// the period.
     ///
     /// # Errors
     /// As [`UnitingController::evaluate`], and [`ControlError::State`] if `dt` is not positive
-    /// and finite. On error σ and ρ are unchanged.
+    /// and finite ([`StateError::OutOfDomain`]) or exceeds [`MAX_TIME_STEP`]
+    /// ([`StateError::ExceedsLimit`]: a pause, see there). On error σ and ρ are unchanged.
     // obligation: C.closed-loop
     // obligation: C.no-alloc
     // obligation: C.checked-door
     // obligation: M.joint-space
+    // obligation: W.update
     pub fn step(
         &mut self,
         q: &[f64],
@@ -266,13 +335,17 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         dt: f64,
     ) -> Result<&ControlOutput, ControlError> {
         check_time_step(dt)?;
+        check_limit(Input::TimeStep, dt, MAX_TIME_STEP)?;
         self.check_inputs(q, v, &desired)?;
         self.compute(q, v, &desired)?;
         let (down, up) = (self.downstream.windows(), self.upstream.windows());
         for j in 0..self.sigma.len() {
             let o = &self.out;
-            self.sigma[j] = down[j].advance_frozen(o.xi_tilde[j], self.sigma[j], o.e_sigma[j], dt);
-            self.rho[j] = up[j].advance_frozen(o.s[j], self.rho[j], o.e_rho[j], dt);
+            self.sigma_ln[j] =
+                down[j].advance_ln(o.xi_tilde[j], self.sigma_ln[j], o.e_sigma[j], dt);
+            self.rho_ln[j] = up[j].advance_ln(o.s[j], self.rho_ln[j], o.e_rho[j], dt);
+            self.sigma[j] = state_value(self.sigma_ln[j]);
+            self.rho[j] = state_value(self.rho_ln[j]);
         }
         Ok(&self.out)
     }
@@ -332,6 +405,26 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         check_output(Input::Sigma, &out.sigma_dot)?;
         check_output(Input::Rho, &out.rho_dot)?;
         Ok(())
+    }
+}
+
+/// Checks ln-states: one per joint, none NaN or above [`LN_MAX_STATE`] (−∞ is the state 0).
+fn check_ln_state(parameter: Parameter, values: &[f64], dof: usize) -> Result<(), ParamError> {
+    if values.len() != dof {
+        return Err(ParamError::WrongLength {
+            parameter,
+            expected: dof,
+            found: values.len(),
+        });
+    }
+    // NaN, or a value exp(ℓ) that is not a finite number.
+    match values.iter().position(|l| l.is_nan() || *l > LN_MAX_STATE) {
+        Some(joint) => Err(ParamError::NotFinite {
+            parameter,
+            joint,
+            value: state_value(values[joint]),
+        }),
+        None => Ok(()),
     }
 }
 

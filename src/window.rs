@@ -17,6 +17,15 @@
 //! this is |w| < w*(x) with w*(x)² = x²/(2 ln(c₂/c₃)) − w̄² (the [`AdaptiveWindow::ceiling`]).
 //! Hence |w(t)| ≤ max(|w(0)|, sup w*(x(t))) (obligation `L1.sigma-ceiling`, `L3.rho-ceiling`).
 //! w = 0 is an equilibrium: a window whose state starts at 0 never opens.
+//!
+//! At rest (x = 0, E = 1) the state contracts as e^{−(c₂ − c₃)t}: below the smallest f64 after
+//! about 745/(c₂ − c₃) seconds (50 s with c₂ = 20, c₃ = 5), where a state held as a value
+//! would round to a subnormal that no longer moves, or to 0, and never reopen. The state is
+//! therefore held as its sign and ln|w| ([`WindowState`]; the controller keeps ln σ and ln ρ),
+//! and the update over a period is an addition to the logarithm
+//! ([`AdaptiveWindow::advance_ln`]), exact for frozen E for every state the flow can reach
+//! (obligation `W.update`). What the mathematics itself does remains: after a rest of T the
+//! window needs about (c₂ − c₃)T/c₃ of held error to reopen (`docs/guide.md`).
 
 use crate::error::{ParamError, Parameter};
 use num_dual::DualNum;
@@ -56,6 +65,8 @@ pub struct AdaptiveWindow {
     expansion: f64,
     /// ln(c₂/c₃) > 0, the level of V above which the window may open.
     growth_threshold: f64,
+    /// w̄·√(2 ln(c₂/c₃)): the |x| beyond which the ceiling w*(x) is positive.
+    opening_error: f64,
 }
 
 /// V, E and the partial derivatives of E at one point, as the closed-form ξ̈_r needs them.
@@ -155,11 +166,17 @@ impl AdaptiveWindow {
                 });
             }
         }
+        let growth_threshold = ln_kernel(contraction / expansion);
         Ok(Self {
             width,
             contraction,
             expansion,
-            growth_threshold: (contraction / expansion).ln(),
+            growth_threshold,
+            opening_error: if growth_threshold > 0.0 {
+                width * (2.0 * growth_threshold).sqrt()
+            } else {
+                0.0
+            },
         })
     }
 
@@ -230,7 +247,7 @@ impl AdaptiveWindow {
     // obligation: W.partials
     pub fn evaluate(&self, error: f64, state: f64) -> WindowValue {
         let energy = self.energy(error, state);
-        let value = (-energy).exp();
+        let value = exp_kernel(-energy);
         if value == 0.0 {
             return WindowValue {
                 energy,
@@ -289,45 +306,177 @@ impl AdaptiveWindow {
         if c.is_finite() { c } else { f64::MAX }
     }
 
-    /// Advances the state w over dt > 0 with the window value E frozen, exactly:
-    /// w(dt) = w·exp((c₃ − c₂E)·dt); limited to the ceiling w*(x) when the window opens.
-    ///
-    /// With the error frozen too, the true flow of ẇ = (c₃ − c₂E(x, w))w never crosses w*(x)
-    /// (ẇ changes sign there), so the limit only removes an overshoot of the frozen-E
-    /// approximation. The result keeps the sign of w (0 stays 0), is finite for every finite
-    /// input and dt > 0, and moves monotonically in the direction of the rate
-    /// (obligation `W.update`).
-    // obligation: W.zero-equilibrium
+    /// ln w*(x), the logarithm of [`AdaptiveWindow::ceiling`], without forming w* (so without
+    /// overflow): −∞ where w* = 0 (the window contracts for every state), [`LN_MAX_STATE`] for a
+    /// window without the hypothesis c₂ > c₃ (no ceiling). One `ln`.
     // obligation: W.update
-    pub fn advance(&self, error: f64, state: f64, dt: f64) -> f64 {
-        let value = self.value(error, state);
-        self.advance_frozen(error, state, value, dt)
+    pub fn ln_ceiling(&self, error: f64) -> f64 {
+        if self.growth_threshold <= 0.0 {
+            return LN_MAX_STATE;
+        }
+        let a = error.abs() / (2.0 * self.growth_threshold).sqrt();
+        if a <= self.width {
+            return f64::NEG_INFINITY;
+        }
+        // ln √((a − w̄)(a + w̄)); the product may overflow (a ≳ 1e154) or be subnormal.
+        let product = (a - self.width) * (a + self.width);
+        let ln = if product.is_normal() {
+            0.5 * ln_kernel(product)
+        } else {
+            0.5 * (ln_kernel(a - self.width) + ln_kernel(a + self.width))
+        };
+        ln.min(LN_MAX_STATE)
     }
 
-    /// [`AdaptiveWindow::advance`] with E already evaluated at (error, state).
-    pub(crate) fn advance_frozen(&self, error: f64, state: f64, value: f64, dt: f64) -> f64 {
-        let exponent = (self.expansion - self.contraction * value) * dt;
-        if exponent <= 0.0 {
-            // Contraction: a factor in [0, 1].
-            return state * exponent.exp();
+    /// Advances ln|w| over dt > 0 with the window value E (`value`, evaluated at the sample's
+    /// (x, w)) frozen: the exact solution of ẇ = (c₃ − c₂E)w is w·exp((c₃ − c₂E)dt), so its
+    /// logarithm advances by (c₃ − c₂E)·dt, an addition that neither underflows nor overflows.
+    /// Then, with the error x frozen too:
+    ///
+    /// - where the window grows, ln|w| stops at ln w*(x): the true flow never crosses w*(x)
+    ///   (ẇ changes sign there), so the limit removes only the overshoot of frozen E;
+    /// - where it contracts from above a ceiling w*(x) > 0, ln|w| stops at ln w*(x), where the
+    ///   flow of frozen x settles (from above, E falls to c₃/c₂ as |w| falls to w*);
+    /// - where it contracts with w*(x) = 0, ln|w| decreases without bound, and stays finite:
+    ///   a nonzero state never becomes 0 (it is at least `f64::MIN`).
+    ///
+    /// ln|w| = −∞ (w = 0) is an equilibrium (obligation `W.zero-equilibrium`). ln|w| never moves
+    /// against the rate and never past ln w*(x) (obligation `W.update`). The flow of |w| does
+    /// not depend on the sign of w, so the sign is the caller's to keep ([`WindowState`]).
+    /// Transcendental calls: one `ln` (of the ceiling) where the window grows or contracts
+    /// onto a ceiling, none otherwise.
+    // obligation: W.zero-equilibrium
+    // obligation: W.update
+    pub fn advance_ln(&self, error: f64, ln_magnitude: f64, value: f64, dt: f64) -> f64 {
+        if ln_magnitude == f64::NEG_INFINITY {
+            return ln_magnitude;
         }
-        let magnitude = state.abs();
-        if magnitude == 0.0 {
-            return state;
-        }
-        let ceiling = self.ceiling(error);
-        let grown = if exponent < 700.0 {
-            // exp cannot overflow here; a product past f64::MAX is +∞, which the ceiling caps.
-            (magnitude * exponent.exp()).min(ceiling)
-        } else if exponent >= ceiling.ln() - magnitude.ln() {
-            // Compared in the log domain: exp alone would overflow.
-            ceiling
+        let exponent = self.rate(value, 1.0) * dt;
+        let free = ln_magnitude + exponent;
+        if exponent > 0.0 {
+            // Rounding in the ceiling must not turn a growing window into a shrinking one.
+            free.min(self.ln_ceiling(error)).max(ln_magnitude)
+        } else if exponent < 0.0 {
+            let floor = if error.abs() > self.opening_error {
+                self.ln_ceiling(error)
+            } else {
+                f64::NEG_INFINITY
+            };
+            // Nor rounding in the floor a shrinking window into a growing one.
+            free.max(floor).min(ln_magnitude).max(f64::MIN)
         } else {
-            (exponent + magnitude.ln()).exp()
-        };
-        // Rounding in the ceiling must not turn a growing window into a shrinking one.
-        grown.max(magnitude).copysign(state)
+            ln_magnitude
+        }
     }
+
+    /// [`AdaptiveWindow::advance_ln`] on a [`WindowState`], keeping its sign.
+    pub fn advance_state(
+        &self,
+        error: f64,
+        state: WindowState,
+        value: f64,
+        dt: f64,
+    ) -> WindowState {
+        WindowState {
+            ln_magnitude: self.advance_ln(error, state.ln_magnitude, value, dt),
+            negative: state.negative,
+        }
+    }
+
+    /// Advances a state held as a value w over dt > 0 with E evaluated at (x, w) and frozen:
+    /// [`AdaptiveWindow::advance_state`] from ln|w|, reported as the value exp(ln|w|)·sign(w),
+    /// which is 0 where that underflows (a state held as a value dies there: the controller
+    /// holds ln|w| instead, [`WindowState`]).
+    pub fn advance(&self, error: f64, state: f64, dt: f64) -> f64 {
+        let value = self.value(error, state);
+        let held = WindowState::from_value(state).unwrap_or(WindowState::ZERO);
+        self.advance_state(error, held, value, dt).value()
+    }
+}
+
+/// ln(f64::MAX): the largest ln|w| whose value is a finite number.
+pub const LN_MAX_STATE: f64 = 709.782_712_893_384;
+
+/// The exponential of the window's f64 path (E = exp(−V), a state's value from its logarithm):
+/// every f64 `exp` of this module, in one place for a batched or certified kernel to replace.
+#[inline]
+fn exp_kernel(x: f64) -> f64 {
+    x.exp()
+}
+
+/// The logarithm of the window's f64 path (a state's ln|w|, the ceiling's ln w*).
+#[inline]
+fn ln_kernel(x: f64) -> f64 {
+    x.ln()
+}
+
+/// A window state w held as its sign and ln|w|, so that no update underflows: a state that
+/// contracts at rest for minutes is e^{−(c₂ − c₃)t}, far below the smallest f64, and still
+/// grows back at the exact rate when an error is held (obligation `W.update`).
+///
+/// ln|w| ∈ [−∞, [`LN_MAX_STATE`]]; −∞ is w = 0, the equilibrium that never opens.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowState {
+    ln_magnitude: f64,
+    negative: bool,
+}
+
+impl WindowState {
+    /// w = 0.
+    pub const ZERO: Self = Self {
+        ln_magnitude: f64::NEG_INFINITY,
+        negative: false,
+    };
+
+    /// The state of the finite value `w` (ln|w|, −∞ for 0); `None` if `w` is not finite.
+    pub fn from_value(w: f64) -> Option<Self> {
+        w.is_finite().then(|| Self {
+            ln_magnitude: state_ln(w.abs()),
+            negative: w.is_sign_negative() && w != 0.0,
+        })
+    }
+
+    /// The state with ln|w| = `ln_magnitude` and the given sign; `None` if `ln_magnitude` is
+    /// NaN or above [`LN_MAX_STATE`] (its value would not be finite).
+    pub fn from_ln(ln_magnitude: f64, negative: bool) -> Option<Self> {
+        (ln_magnitude <= LN_MAX_STATE).then_some(Self {
+            ln_magnitude,
+            negative: negative && ln_magnitude > f64::NEG_INFINITY,
+        })
+    }
+
+    /// ln|w|, always representable (−∞ for w = 0).
+    pub fn ln_magnitude(self) -> f64 {
+        self.ln_magnitude
+    }
+
+    /// Whether w < 0.
+    pub fn is_negative(self) -> bool {
+        self.negative
+    }
+
+    /// Whether w = 0 exactly (not merely too small to be a nonzero f64).
+    pub fn is_zero(self) -> bool {
+        self.ln_magnitude == f64::NEG_INFINITY
+    }
+
+    /// The value w where it is representable: ±exp(ln|w|), a subnormal or 0 below about
+    /// e^{−708}, finite always.
+    pub fn value(self) -> f64 {
+        let magnitude = state_value(self.ln_magnitude);
+        if self.negative { -magnitude } else { magnitude }
+    }
+}
+
+/// exp(ln|w|), the magnitude of a state held as its logarithm: 0 for −∞, subnormal or 0 where
+/// it is below the normal range, finite up to [`LN_MAX_STATE`].
+pub fn state_value(ln_magnitude: f64) -> f64 {
+    exp_kernel(ln_magnitude)
+}
+
+/// ln(m) of a magnitude m ≥ 0 (−∞ for 0), the logarithm a state is held as.
+pub fn state_ln(magnitude: f64) -> f64 {
+    ln_kernel(magnitude)
 }
 
 #[cfg(test)]
@@ -433,25 +582,185 @@ mod tests {
         assert!(w.ceiling(f64::MAX).is_finite());
     }
 
-    /// `W.update` and `W.zero-equilibrium`.
+    /// The relative accuracy W.update promises for a value: ln|w| is advanced by one rounded
+    /// sum, so exp of it carries the rounding of |ln|w|| and |(c₃ − c₂E)dt| (proofs/controller.md).
+    fn update_tolerance(ln_magnitude: f64, exponent: f64) -> f64 {
+        4.0 * f64::EPSILON * (1.0 + ln_magnitude.abs() + exponent.abs())
+    }
+
+    /// `W.update` and `W.zero-equilibrium`: contracting, the update is w·exp((c₃ − c₂E)dt) to
+    /// the rounding of the logarithm; growing, it stops at the ceiling even for an enormous
+    /// step; the sign is kept and 0 stays 0.
     #[test]
     fn advance_is_exact_for_frozen_window_and_bounded() {
         let w = window();
-        // Contracting: exactly w·exp((c3 − c2 E) dt).
         let (x, s, dt) = (0.01, 0.5, 1e-3);
         let e = w.value(x, s);
         let expected = s * ((5.0 - 20.0 * e) * dt).exp();
-        assert!((w.advance(x, s, dt) - expected).abs() < 1e-16);
-        // Growing: stops at the ceiling, even for an enormous step.
+        let tol = update_tolerance(s.ln(), (5.0 - 20.0 * e) * dt) * expected;
+        assert!((w.advance(x, s, dt) - expected).abs() <= tol);
+        assert!(w.advance(x, s, dt) < s);
         let (x, s) = (5.0, 0.01);
-        assert_eq!(w.advance(x, s, 1e300), w.ceiling(x));
+        let c = w.ceiling(x);
+        let top = w.advance(x, s, 1e300);
+        assert!(
+            (top - c).abs() <= update_tolerance(c.ln(), 0.0) * c,
+            "{top} vs {c}"
+        );
         assert!(w.advance(x, s, 1e-3) > s);
         assert_eq!(w.advance(x, 0.0, 1.0), 0.0);
-        assert!(w.advance(x, -0.01, 1.0) < 0.0);
+        assert_eq!(w.advance(x, -0.01, 1e300), -top);
+        // ln w* is the logarithm of the ceiling, also where w* overflows a product.
+        for x in [0.1, 1.0, 3.0, 1e10, 1e200, f64::MAX] {
+            let (c, l) = (w.ceiling(x), w.ln_ceiling(x));
+            if c == 0.0 {
+                assert_eq!(l, f64::NEG_INFINITY, "x = {x}");
+            } else {
+                assert!(
+                    (l - c.ln()).abs() <= 4.0 * f64::EPSILON * l.abs().max(1.0),
+                    "x = {x}"
+                );
+            }
+        }
+    }
+
+    /// `W.update`: contracting from above a positive ceiling, the state stops at w*(x), where
+    /// the flow of frozen x settles, however large the step: before, a step of dt = 100 took
+    /// the state from above w* to exactly 0, an absorbing state.
+    #[test]
+    fn contraction_from_above_stops_at_the_ceiling() {
+        let w = window();
+        let (x, s) = (5.0, 10.0);
+        let c = w.ceiling(x);
+        assert!(c > 2.9 && c < s);
+        let rate: f64 = w.rate(w.value(x, s), 1.0);
+        assert!(rate < 0.0);
+        for dt in [100.0, 1e6, 1e300] {
+            let new = w.advance(x, s, dt);
+            assert!(
+                (new - c).abs() <= update_tolerance(c.ln(), 0.0) * c,
+                "dt {dt}: {new}"
+            );
+        }
+        // A short step does not reach the ceiling: exact.
+        let dt = 1e-3;
+        let exact = s * (rate * dt).exp();
+        assert!((w.advance(x, s, dt) - exact).abs() <= update_tolerance(s.ln(), rate * dt) * exact);
+        // At rest (w* = 0) it contracts without bound, and a nonzero state stays nonzero in
+        // the log domain however long the step.
+        let l = w.advance_ln(0.0, s.ln(), 1.0, 1e300);
+        assert!(l.is_finite() && l < -1e300, "{l}");
+        assert_eq!(w.advance_ln(0.0, f64::MIN, 1.0, 1e300), f64::MIN);
+        assert_eq!(
+            w.advance_ln(0.0, f64::NEG_INFINITY, 1.0, 1.0),
+            f64::NEG_INFINITY
+        );
+    }
+
+    /// ln|w| advanced at E frozen (Euler in the logarithm) for the time `t` with error `x`.
+    fn run(w: &AdaptiveWindow, x: f64, mut l: f64, t: f64, dt: f64) -> f64 {
+        let steps = (t / dt).round() as usize;
+        for _ in 0..steps {
+            let e = w.value(x, state_value(l));
+            l = w.advance_ln(x, l, e, dt);
+        }
+        l
+    }
+
+    /// The exact time the flow ℓ̇ = c₃ − c₂E(x, e^ℓ) of frozen x needs from ℓ₀ to ℓ₁ < ln w*(x):
+    /// ∫ dℓ/(c₃ − c₂E): in closed form where e^{2ℓ} is below the rounding of w̄² (E is the
+    /// constant E(x, 0) there), by composite Simpson above.
+    fn flow_time(w: &AdaptiveWindow, x: f64, l0: f64, l1: f64) -> f64 {
+        let f = |l: f64| w.rate(w.value(x, l.exp()), 1.0);
+        let split = (w.width().ln() - 20.0).clamp(l0, l1);
+        let constant = (split - l0) / f(l0);
+        let panels = 200_000;
+        let h = (l1 - split) / panels as f64;
+        let mut sum = 1.0 / f(split) + 1.0 / f(l1);
+        for k in 1..panels {
+            let weight = if k % 2 == 1 { 4.0 } else { 2.0 };
+            sum += weight / f(split + k as f64 * h);
+        }
+        constant + sum * h / 3.0
+    }
+
+    /// `W.update`, `W.zero-equilibrium`: the case. σ̄ = 0.2, K2 = 20, K3 = 5,
+    /// dt = 1 ms: 200 s at ξ̃ = 0, then ξ̃ = 5 held. At rest ln σ falls by exactly
+    /// (K2 − K3)·t (to 3000 below ln σ̄, where σ as a value is 0); held at ξ̃ = 5 it grows back
+    /// on the exact frozen-error flow, whose time from one level to another is
+    /// T(ℓ₁) − T(ℓ₀) = ∫ dℓ/(K3 − K2E). The update is Euler in ℓ with the rate at the left end,
+    /// and the rate falls with ℓ, so each step covers between dt and dt·f(ℓ_k)/f(ℓ_{k+1}) of
+    /// exact time: after k steps the exact time covered is in
+    /// [k dt, k dt + dt(1 + ln(f(ℓ₀)/f(ℓ_k)))]. The state then reaches the ceiling and stays.
+    /// With σ held as a value it stalled at 1.63e-322 and never reopened.
+    #[test]
+    fn long_rest_then_held_error_follows_the_exact_flow() {
+        let w = window();
+        let dt = 1e-3;
+        let rest = run(&w, 0.0, 0.2f64.ln(), 200.0, dt);
+        let closed_form = 0.2f64.ln() - 15.0 * 200.0;
+        assert!(
+            (rest - closed_form).abs() <= 200_000.0 * f64::EPSILON * 3002.0,
+            "{rest} vs {closed_form}"
+        );
+        assert_eq!(state_value(rest), 0.0);
+        let x = 5.0;
+        let target = (0.5 * w.ceiling(x)).ln();
+        let f = |l: f64| w.rate(w.value(x, l.exp()), 1.0);
+        // Step until the target is passed, counting steps.
+        let (mut l, mut k) = (rest, 0usize);
+        while l < target {
+            l = w.advance_ln(x, l, w.value(x, state_value(l)), dt);
+            k += 1;
+        }
+        let exact = flow_time(&w, x, rest, l);
+        let covered = k as f64 * dt;
+        // Σ (r_k − 1) ≤ r_max Σ ln r_k with r_k = f(ℓ_k)/f(ℓ_{k+1}) ≤ 1.1 here.
+        let lead = dt * (1.0 + 1.1 * (f(rest) / f(l)).ln());
+        assert!(
+            exact >= covered - 1e-9 && exact <= covered + lead + 1e-9,
+            "exact {exact} s, {k} steps of {dt} s, lead up to {lead} s"
+        );
+        // About (K2 − K3)/K3 · 200 s = 600 s: what the mathematics does after a long rest.
+        assert!((exact - 600.0).abs() < 2.0, "{exact}");
+        // Then the ceiling, and it stays there.
+        let top = run(&w, x, l, 100.0, dt);
+        let c = w.ln_ceiling(x);
+        assert!((top - c).abs() <= 1e-9, "{top} vs {c}");
+    }
+
+    /// `W.update`: tiny and huge steps, and states in and below the subnormal range, which a
+    /// state held as a value cannot hold: the logarithm moves by exactly (c₃ − c₂E)dt.
+    #[test]
+    fn extreme_steps_and_subnormal_states() {
+        let w = window();
+        // E = 0 at x = 1e20: the rate is c₃ = 5 exactly.
+        let x = 1e20;
+        for l0 in [(5e-324f64).ln(), (1e-310f64).ln(), -1e4, -1e15] {
+            for dt in [1e-300, 1e-9, 1e-3, 1.0, 144.0] {
+                let l1 = w.advance_ln(x, l0, 0.0, dt);
+                let exact = l0 + 5.0 * dt;
+                assert!(
+                    (l1 - exact).abs() <= f64::EPSILON * exact.abs().max(1.0),
+                    "{l0} + 5 * {dt}: {l1}"
+                );
+            }
+        }
+        // A subnormal value is held exactly enough to grow back: 5e-324 · e^{720}.
+        let s = 5e-324;
+        let grown = w.advance(x, s, 144.0);
+        let expected = (s.ln() + 720.0).exp();
+        assert!(
+            (grown - expected).abs() <= 1e-12 * expected,
+            "{grown} vs {expected}"
+        );
+        // A huge step from a tiny state grows to the ceiling, never past it.
+        let l = w.advance_ln(x, -1e15, 0.0, 1e300);
+        assert_eq!(l, w.ln_ceiling(x));
     }
 
     /// `W.update`: a growth factor beyond f64 (rate·dt ≥ 700) from a tiny state is still
-    /// exactly w·exp(rate·dt) while that is below the ceiling (formed in the log domain).
+    /// exactly w·exp(rate·dt) while that is below the ceiling (an addition to the logarithm).
     #[test]
     fn advance_is_exact_when_the_growth_factor_overflows() {
         let w = window();
@@ -462,10 +771,46 @@ mod tests {
         assert!(expected < w.ceiling(x));
         let new = w.advance(x, s, dt);
         assert!(
-            (new - expected).abs() <= 1e-12 * expected,
+            (new - expected).abs() <= update_tolerance(s.ln(), 720.0) * expected,
             "{new} vs {expected}"
         );
         assert_eq!(w.advance(x, -s, dt), -new);
+    }
+
+    /// `W.update`: a state is its sign and ln|w|: 0 is −∞, tiny values keep their logarithm,
+    /// and the value is reported where representable.
+    #[test]
+    fn window_state_holds_sign_and_logarithm() {
+        let zero = WindowState::from_value(0.0).unwrap();
+        assert!(zero.is_zero() && !zero.is_negative() && zero.value() == 0.0);
+        assert_eq!(zero, WindowState::ZERO);
+        assert_eq!(WindowState::from_value(-0.0), Some(WindowState::ZERO));
+        let s = WindowState::from_value(-0.25).unwrap();
+        assert!(s.is_negative() && !s.is_zero());
+        assert!((s.ln_magnitude() - 0.25f64.ln()).abs() < 1e-16);
+        assert_eq!(s.value(), -0.25);
+        assert!(WindowState::from_value(f64::NAN).is_none());
+        assert!(WindowState::from_value(f64::INFINITY).is_none());
+        let tiny = WindowState::from_ln(-3000.0, false).unwrap();
+        assert_eq!(tiny.value(), 0.0);
+        assert_eq!(tiny.ln_magnitude(), -3000.0);
+        assert!(WindowState::from_ln(f64::NAN, false).is_none());
+        assert!(WindowState::from_ln(LN_MAX_STATE * 1.0001, false).is_none());
+        assert!(
+            WindowState::from_ln(LN_MAX_STATE, false)
+                .unwrap()
+                .value()
+                .is_finite()
+        );
+        assert!(
+            !WindowState::from_ln(f64::NEG_INFINITY, true)
+                .unwrap()
+                .is_negative()
+        );
+        let w = window();
+        let grown = w.advance_state(5.0, s, 0.0, 1e-3);
+        assert!(grown.is_negative() && grown.value() < -0.25);
+        assert!((LN_MAX_STATE - f64::MAX.ln()).abs() == 0.0);
     }
 
     /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.

@@ -3,6 +3,7 @@
 
 mod common;
 
+use ava_control::controller::MAX_TIME_STEP;
 use ava_control::error::{Input, StateError};
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::{
@@ -35,6 +36,8 @@ fn state_bits(c: &UnitingController<ConstantInertia, Global, Global>) -> Vec<u64
     c.sigma()
         .iter()
         .chain(c.rho())
+        .chain(c.sigma_ln())
+        .chain(c.rho_ln())
         .map(|x| x.to_bits())
         .collect()
 }
@@ -95,7 +98,25 @@ fn wrong_length_and_non_finite_inputs_are_named() {
             })
         ));
     }
+    // A period beyond MAX_TIME_STEP is a pause, refused with the limit named (`W.update`).
+    for dt in [MAX_TIME_STEP * (1.0 + f64::EPSILON), 100.0, 1e300] {
+        let err = c
+            .step(&ok, &ok, Desired::new(&ok, &ok, &ok), dt)
+            .unwrap_err();
+        assert_eq!(
+            err,
+            ControlError::State(StateError::ExceedsLimit {
+                input: Input::TimeStep,
+                value: dt,
+                limit: MAX_TIME_STEP,
+            })
+        );
+    }
     assert_eq!(state_bits(&c), before);
+    assert!(
+        c.step(&ok, &ok, Desired::new(&ok, &ok, &ok), MAX_TIME_STEP)
+            .is_ok()
+    );
 }
 
 /// `C.checked-door`: a torque that overflows is an error naming the joint, not a NaN, and the
@@ -140,6 +161,32 @@ fn set_state_refuses_bad_windows_and_keeps_the_old_state() {
         }))
     ));
     assert_eq!(state_bits(&c), before);
+    // By logarithms (`W.update`): NaN or a value beyond f64 refused, the joint named, the state
+    // kept; −∞ (σ = 0) and states far below the smallest f64 accepted and held exactly.
+    let err = c
+        .set_ln_state(&[0.0, 0.0, 0.0], &[0.0, f64::NAN, 0.0])
+        .unwrap_err();
+    assert!(matches!(
+        err,
+        ControlError::Param(ava_control::ParamError::NotFinite {
+            parameter: Parameter::InitialRho,
+            joint: 1,
+            ..
+        })
+    ));
+    assert!(c.set_ln_state(&[0.0, 710.0, 0.0], &[0.0; 3]).is_err());
+    assert!(c.set_ln_state(&[0.0; 2], &[0.0; 3]).is_err());
+    assert_eq!(state_bits(&c), before);
+    c.set_ln_state(&[-5000.0, f64::NEG_INFINITY, 0.5], &[0.0; 3])
+        .unwrap();
+    assert_eq!(c.sigma_ln(), &[-5000.0, f64::NEG_INFINITY, 0.5]);
+    assert_eq!(c.sigma()[..2], [0.0, 0.0]);
+    assert_eq!(c.sigma()[2], 0.5f64.exp());
+    // set_state keeps the values exactly and their logarithms beside them.
+    c.set_state(&[0.3, 0.0, 1e-310], &[0.2, 0.4, 0.0]).unwrap();
+    assert_eq!(c.sigma(), &[0.3, 0.0, 1e-310]);
+    assert_eq!(c.sigma_ln()[1], f64::NEG_INFINITY);
+    assert_eq!(c.sigma_ln()[2], 1e-310f64.ln());
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! Property tests of the building blocks (fixed seeds; `PROPTEST_CASES` scales them up).
 //!
-//! Obligations: `W.window` (E ∈ (0, 1], never NaN), `W.update` (the exact update keeps the
-//! sign, stays finite, moves in the direction of the rate and never past the ceiling),
+//! Obligations: `W.window` (E ∈ (0, 1], never NaN), `W.update` (the update of ln|w| is exact
+//! for frozen E, keeps the sign, stays finite, moves in the direction of the rate and never
+//! crosses the ceiling),
 //! `T2.sector-g1`/`T2.sector-g2` (built-ins), `G.slope` (slopes are the derivatives),
 //! `T2.gains` and `T2.widths` (validation accepts exactly the hypotheses), `T2.lipschitz`
 //! (the built-ins are smooth with exact slopes), `L4.decrease` (U̇ ≤ −sᵀE_ρH1 s on
@@ -12,7 +13,7 @@ mod common;
 use ava_control::cascade::{Upstream, UpstreamState};
 use ava_control::global::{GlobalRole, check_sector_condition, check_slope};
 use ava_control::lyapunov::{storage, upstream_report};
-use ava_control::window::{AdaptiveWindow, WindowRole};
+use ava_control::window::{AdaptiveWindow, LN_MAX_STATE, WindowRole};
 use ava_control::{ControlOutput, GainSpec, GlobalController, ParamError, Parameter};
 use common::*;
 use nalgebra::{DMatrix, DVector};
@@ -54,29 +55,55 @@ proptest! {
         prop_assert!(ev.d_error.is_finite() && ev.d_state.is_finite() || e == 0.0);
     }
 
-    /// `W.update`: sign kept, finite, monotone in the rate's direction, never past the ceiling,
-    /// and exactly w·exp((c3 − c2 E) dt) when the ceiling is not reached.
+    /// `W.update`, held as ln|w| (what the controller holds): from any finite state ln|w|
+    /// (or −∞) and any dt, the new ln|w| is never NaN and at most ln(f64::MAX); −∞ stays −∞ and
+    /// a finite one stays finite; it moves in the direction of the rate and never crosses
+    /// ln w*(x) (growing: at most max(ln|w|, ln w*); contracting from above: at least
+    /// min(ln|w|, ln w*)); where no limit applies it is exactly the one rounded sum
+    /// ln|w| + (c₃ − c₂E)dt. The value reported keeps the sign and is exp of it to the rounding
+    /// of the sum, 4ε(1 + |ln|w|| + |(c₃ − c₂E)dt|) relative.
     #[test]
     fn window_update_keeps_sign_and_stays_finite(
         w in window(), x in any_finite(), s in any_finite(),
-        dt in prop_oneof![1e-9f64..1.0, 1.0f64..1e300],
+        l in prop_oneof![Just(None), (-1e6f64..700.0).prop_map(Some)],
+        dt in prop_oneof![1e-300f64..1e-9, 1e-9f64..1.0, 1.0f64..1e300],
     ) {
-        let new = w.advance(x, s, dt);
-        prop_assert!(new.is_finite(), "state {new}");
-        prop_assert!(new * s >= 0.0 && (s != 0.0 || new == 0.0), "sign: {s} -> {new}");
-        let e: f64 = w.value(x, s);
+        // The state: the value s, or a logarithm far outside the range of values.
+        let l0 = l.unwrap_or(s.abs().ln());
+        let state = if l.is_some() { l0.exp() } else { s.abs() };
+        let e: f64 = w.value(x, state);
         let rate = w.expansion_rate() - w.contraction_rate() * e;
-        if rate > 0.0 {
-            prop_assert!(new.abs() >= s.abs());
-            prop_assert!(new.abs() <= s.abs().max(w.ceiling(x)));
-            let free = s * (rate * dt).exp();
-            if free.abs() < w.ceiling(x) {
-                prop_assert!((new - free).abs() <= 4.0 * f64::EPSILON * free.abs());
-            }
+        let l1 = w.advance_ln(x, l0, e, dt);
+        prop_assert!(!l1.is_nan() && l1 <= LN_MAX_STATE, "ln state {l1}");
+        prop_assert_eq!(l0 == f64::NEG_INFINITY, l1 == f64::NEG_INFINITY);
+        let cap = w.ln_ceiling(x);
+        let free = l0 + rate * dt;
+        if l0 == f64::NEG_INFINITY {
+            // W.zero-equilibrium.
+        } else if rate > 0.0 {
+            prop_assert!(l1 >= l0 && l1 <= l0.max(cap), "{l0} -> {l1}, cap {cap}");
+            if free < cap { prop_assert_eq!(l1, free); }
+        } else if rate < 0.0 {
+            prop_assert!(l1 <= l0 && l1 >= l0.min(cap).max(f64::MIN), "{l0} -> {l1}, cap {cap}");
+            if free > cap && free > f64::MIN { prop_assert_eq!(l1, free); }
         } else {
-            prop_assert!(new.abs() <= s.abs());
-            let exact = s * (rate * dt).exp();
-            prop_assert!((new - exact).abs() <= 4.0 * f64::EPSILON * exact.abs());
+            prop_assert_eq!(l1, l0);
+        }
+        if l.is_none() {
+            let new = w.advance(x, s, dt);
+            prop_assert!(new.is_finite(), "state {new}");
+            prop_assert!(new * s >= 0.0 && (s != 0.0 || new == 0.0), "sign: {s} -> {new}");
+            prop_assert_eq!(new, s.signum() * l1.exp());
+            // Where no limit applies, the exact w·exp((c₃ − c₂E)dt), wherever it is a normal
+            // number: formed as w·e^{h}·e^{h}, h = (c₃ − c₂E)dt/2, so that no factor leaves the
+            // normal range where the result does not (e^{−733} alone is subnormal).
+            let unlimited = (rate > 0.0 && free < cap) || (rate < 0.0 && free > cap);
+            let half = (0.5 * rate * dt).exp();
+            let exact = s * half * half;
+            if s != 0.0 && unlimited && exact.is_normal() && half.is_normal() && (s * half).is_normal() {
+                let tol = 4.0 * f64::EPSILON * (1.0 + l0.abs() + (rate * dt).abs());
+                prop_assert!((new - exact).abs() <= tol * exact.abs(), "{new} vs {exact}");
+            }
         }
     }
 

@@ -17,6 +17,6 @@ mod state;
 
 pub use param::{ParamError, Parameter};
 pub use state::{
-    DofMismatch, Input, StateError, check_dof, check_length, check_square_matrix, check_time_step,
-    check_vector,
+    DofMismatch, Input, StateError, check_dof, check_length, check_limit, check_square_matrix,
+    check_time_step, check_vector,
 };

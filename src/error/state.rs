@@ -104,6 +104,15 @@ pub enum StateError {
         /// The condition it must satisfy, e.g. `"dt > 0 and finite"`.
         condition: &'static str,
     },
+    /// A scalar input (a time step) exceeds the largest value the entry point accepts.
+    ExceedsLimit {
+        /// Which input.
+        input: Input,
+        /// The offending value.
+        value: f64,
+        /// The largest accepted value.
+        limit: f64,
+    },
 }
 
 impl StateError {
@@ -112,7 +121,8 @@ impl StateError {
         match self {
             StateError::WrongLength { input, .. }
             | StateError::NonFinite { input, .. }
-            | StateError::OutOfDomain { input, .. } => *input,
+            | StateError::OutOfDomain { input, .. }
+            | StateError::ExceedsLimit { input, .. } => *input,
         }
     }
 
@@ -120,7 +130,9 @@ impl StateError {
     pub fn joint(&self) -> Option<usize> {
         match self {
             StateError::NonFinite { joint, .. } => Some(*joint),
-            StateError::WrongLength { .. } | StateError::OutOfDomain { .. } => None,
+            StateError::WrongLength { .. }
+            | StateError::OutOfDomain { .. }
+            | StateError::ExceedsLimit { .. } => None,
         }
     }
 }
@@ -151,6 +163,15 @@ impl fmt::Display for StateError {
                 value,
                 condition,
             } => write!(f, "{} = {value} violates {condition}", input.symbol()),
+            StateError::ExceedsLimit {
+                input,
+                value,
+                limit,
+            } => write!(
+                f,
+                "{} = {value} exceeds the largest accepted value {limit}",
+                input.symbol()
+            ),
         }
     }
 }
@@ -264,6 +285,22 @@ pub fn check_time_step(dt: f64) -> Result<(), StateError> {
     }
 }
 
+/// Checks that a scalar input is at most `limit`.
+///
+/// # Errors
+/// [`StateError::ExceedsLimit`] naming `input`.
+pub fn check_limit(input: Input, value: f64, limit: f64) -> Result<(), StateError> {
+    if value <= limit {
+        Ok(())
+    } else {
+        Err(StateError::ExceedsLimit {
+            input,
+            value,
+            limit,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,6 +353,14 @@ mod tests {
     #[test]
     fn time_step_must_be_positive_and_finite() {
         assert!(check_time_step(1e-3).is_ok());
+        assert!(check_limit(Input::TimeStep, 1.0, 1.0).is_ok());
+        let e = check_limit(Input::TimeStep, 1.5, 1.0).unwrap_err();
+        assert_eq!(e.input(), Input::TimeStep);
+        assert_eq!(e.joint(), None);
+        assert_eq!(
+            e.to_string(),
+            "dt = 1.5 exceeds the largest accepted value 1"
+        );
         for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(check_time_step(dt).is_err(), "dt = {dt}");
         }
