@@ -167,6 +167,10 @@ obligations! {
     L1_ERROR_ENVELOPE = "L1.error-envelope";
     /// Theorem 2 (uniform attractivity, made explicit).
     T2_HORIZON = "T2.horizon";
+    /// (17) on the law's output; a check of the code.
+    C_FEEDBACK_SECTOR = "C.feedback-sector";
+    /// The zero-order-hold loop a robot runs.
+    C_SAMPLED_LOOP = "C.sampled-loop";
 }
 
 #[cfg(test)]

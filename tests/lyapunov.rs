@@ -103,9 +103,10 @@ fn run(q0: [f64; 3], trajectory: Trajectory, horizon: f64) {
     )
     .unwrap();
     let mut reports = vec![DownstreamJointReport::default(); 3];
-    // The decrease of U along the motion, as the simulator checks it (the plant is the model
-    // here, so no increment may exceed what (17) allows).
-    let mut decrease = SampledDecrease::new(3, 0.05);
+    // The decrease of U along the motion, as the simulator checks the samples of a continuous
+    // loop (no torque held; the plant is the model here, so no increment may exceed what (17)
+    // allows).
+    let mut decrease = SampledDecrease::continuous(3, 0.05);
     let mut previous_u: Option<f64> = None;
     let u0 = storage(&mass, &out0.s).unwrap();
     let mut sigma_opened = false;

@@ -145,9 +145,9 @@ proptest! {
         }
     }
 
-    /// Global specs are tanh or linear with parameters in range, build for both roles, and
-    /// satisfy the sector condition x·v(x) ≤ 0 on x = 0 and ±10^k, k = −6..=6, with
-    /// x·v(x) < 0 at x = ±1.
+    /// Global specs are tanh or linear with parameters in range, or none, build for both
+    /// roles, and satisfy the sector condition x·v(x) ≤ 0 on x = 0 and ±10^k, k = −6..=6, with
+    /// x·v(x) < 0 at x = ±1 (v ≡ 0 for none).
     #[test]
     fn global_specs_satisfy_the_sector_condition(
         (n, spec) in (1usize..=8).prop_flat_map(|n| (Just(n), global_spec(n)))
@@ -158,7 +158,7 @@ proptest! {
                 prop_assert!(in_range(&values(gain, n), 0.1, 100.0));
             }
             GlobalSpec::Linear { gain } => prop_assert!(in_range(&values(gain, n), 0.1, 10.0)),
-            GlobalSpec::None => prop_assert!(false, "a spec without a global controller"),
+            GlobalSpec::None => {}
         }
         let points: Vec<f64> = std::iter::once(0.0)
             .chain((-6..=6).flat_map(|k| [10f64.powi(k), -(10f64.powi(k))]))
@@ -171,7 +171,11 @@ proptest! {
                 }
                 for x in [1.0, -1.0] {
                     let v: f64 = g.value(joint, x);
-                    prop_assert!(x * v < 0.0, "joint {joint}: v({x}) = {v}");
+                    if spec == GlobalSpec::None {
+                        prop_assert_eq!(v, 0.0);
+                    } else {
+                        prop_assert!(x * v < 0.0, "joint {joint}: v({x}) = {v}");
+                    }
                 }
             }
         }
@@ -270,6 +274,7 @@ fn strategies_cover_their_documented_cases() {
             .iter()
             .any(|g| matches!(g, GlobalSpec::Linear { .. }))
     );
+    assert!(globals.iter().any(|g| matches!(g, GlobalSpec::None)));
 
     let trajectories = draw(&desired_trajectory(3), 100, 0x5757_0005);
     assert!(

@@ -23,20 +23,30 @@ use common::{config, log_uniform};
 use differential_equations::prelude::*;
 use proptest::prelude::*;
 
-/// Every obligation of the case held and every convergence was seen within the budget.
+/// Every obligation of the case held; a convergence not seen is inconclusive only where the
+/// run ended before the derived horizon (the budget ran out, or no finite horizon exists:
+/// `Global::None` with a window closed far away), never because a check could not judge.
 fn assert_case(report: &CaseReport) -> Result<(), TestCaseError> {
     prop_assert_eq!(report.outcomes.len(), CLOSED_LOOP_OBLIGATIONS.len());
     for o in &report.outcomes {
         prop_assert!(
-            o.holds && !o.inconclusive,
+            o.holds && !o.margin.is_nan(),
             "{}: margin {:e} at t = {} s: {}",
             o.id,
             o.margin,
             o.at,
             o.detail
         );
+        prop_assert!(
+            !o.inconclusive || report.simulated < report.horizon,
+            "{} inconclusive at the horizon: {}",
+            o.id,
+            o.detail
+        );
     }
-    prop_assert!(report.convergence_time.is_some_and(|t| t <= report.horizon));
+    if report.conclusive() {
+        prop_assert!(report.convergence_time.is_some_and(|t| t <= report.horizon));
+    }
     Ok(())
 }
 
@@ -54,7 +64,7 @@ proptest! {
     /// gains, global controllers, initial conditions and desired trajectories: `T2.ugas`,
     /// `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`, `L1.error-envelope`,
     /// `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
-    /// `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`.
+    /// `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`, `C.feedback-sector`.
     #[test]
     fn closed_loops_on_constant_inertias_meet_every_obligation(
         case in (1usize..=3).prop_flat_map(|n| constant_inertia_case(n, 1e3))
@@ -67,10 +77,11 @@ proptest! {
     #![proptest_config(config(8, 0x5EED_0B02))]
 
     /// The same obligations on random kinematic trees of 1 to 4 joints, where M and C vary
-    /// along the motion (the eigenvalue range is taken along the path): `T2.ugas`,
-    /// `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`, `L1.error-envelope`,
-    /// `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`, `L3.rho-ceiling`,
-    /// `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`.
+    /// along the motion (the eigenvalue range is taken along the path, widened by the sampling
+    /// term): `T2.ugas`, `T2.upstream-ugas`, `T2.ugb`, `T2.rate-bound`, `T2.horizon`,
+    /// `L1.error-envelope`, `L1.error-bound`, `L1.sigma-ceiling`, `L2.zero-gas`,
+    /// `L3.rho-ceiling`, `L3.converging-input`, `L4.decrease`, `L4.uniform-c`, `T3.cascade`,
+    /// `C.feedback-sector`.
     #[test]
     fn closed_loops_on_random_trees_meet_every_obligation(case in tree_case(1..=4)) {
         assert_case(&case.check(&options()).unwrap())?;
@@ -321,4 +332,58 @@ fn unforced_downstream_survives_a_subnormal_state() {
     .unwrap();
     assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
     assert!(since.is_some());
+}
+
+/// `T2.horizon`, `T2.ugas`: with no global controllers (β = 0) and closed windows far from the
+/// target (|ξ̃(0)| = 10 = 1000σ̄, σ(0) = ρ(0) = 0), E_σ K1 underflows to 0 and no finite horizon
+/// can be derived. That is inconclusive, not failed: before, the tail of the error envelope was
+/// NaN there, the derived horizon came out as 6e-61 s and a correct controller was reported
+/// failing `T2.horizon` and `T2.ugas`. Every bound that is checked still holds.
+#[test]
+fn no_global_controller_far_away_is_inconclusive_not_failed() {
+    let n = 1;
+    let model =
+        ava_control::ConstantInertia::new(nalgebra::DMatrix::from_element(1, 1, 1.0), vec![0.0])
+            .unwrap();
+    let gains = ava_control::GainSpec {
+        k1: 2.0.into(),
+        k2: 10.0.into(),
+        k3: 2.0.into(),
+        h1: 3.0.into(),
+        h2: 8.0.into(),
+        h3: 2.0.into(),
+        sigma_bar: 0.01.into(),
+        rho_bar: 0.5.into(),
+    }
+    .validate(n)
+    .unwrap();
+    let none = GlobalSpec::None.build(GlobalRole::Downstream, n).unwrap();
+    let initial = ava_control::verification::InitialCondition {
+        error: vec![10.0],
+        velocity: vec![0.0],
+        sigma: vec![0.0],
+        rho: vec![0.0],
+    };
+    let report = ava_control::verification::check_closed_loop(
+        model,
+        &gains,
+        &none,
+        &none,
+        &initial,
+        &ava_control::desired::Trajectory::Hold {
+            position: vec![0.0],
+        },
+        &CheckOptions {
+            max_time: 5.0,
+            ..CheckOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(report.horizon, f64::INFINITY);
+    for o in &report.outcomes {
+        assert!(o.holds && !o.margin.is_nan(), "{o:?}");
+    }
+    let ugas = report.outcome("T2.ugas").unwrap();
+    assert!(ugas.inconclusive, "{ugas:?}");
+    assert!(!report.conclusive());
 }

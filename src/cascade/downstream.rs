@@ -55,6 +55,11 @@ pub struct DownstreamTerms {
     pub sigma_rate: f64,
 }
 
+/// ∂w/∂σ = −∂E/∂σ · (K1 ξ̃ + v_g1), from ∂E/∂σ: the one place of this partial.
+fn drift_sigma_slope(d_window_d_sigma: f64, k1: f64, error: f64, global: f64) -> f64 {
+    -d_window_d_sigma * (k1 * error + global)
+}
+
 impl<G1: GlobalController> Downstream<G1> {
     /// The downstream law of validated `gains` with the global controller `global`.
     ///
@@ -162,7 +167,7 @@ impl<G1: GlobalController> Downstream<G1> {
         let sigma_rate = window.rate(ev.value, sigma);
         let d_drift_d_error = -k1 * (ev.value + error * ev.d_error) - ev.d_error * global
             + (1.0 - ev.value) * global_slope;
-        let d_drift_d_sigma = -ev.d_state * (k1 * error + global);
+        let d_drift_d_sigma = drift_sigma_slope(ev.d_state, k1, error, global);
         DownstreamTerms {
             window: ev.value,
             global,
@@ -173,6 +178,15 @@ impl<G1: GlobalController> Downstream<G1> {
                 + d_drift_d_sigma * sigma_rate,
             sigma_rate,
         }
+    }
+
+    /// ∂w/∂σ = −∂E/∂σ · (K1 ξ̃ + v_g1) at one joint, the coefficient of σ̇ in ξ̈_r (as
+    /// [`Downstream::terms`] uses it): what a frozen σ̇ over a sampled period costs the
+    /// reference acceleration (`lyapunov::SampledDecrease`).
+    pub fn drift_sigma_slope(&self, joint: usize, error: f64, sigma: f64) -> f64 {
+        let ev = self.windows[joint].evaluate(error, sigma);
+        let global = self.global.value(joint, error);
+        drift_sigma_slope(ev.d_state, self.local_gain[joint], error, global)
     }
 
     /// The vector field (10c)–(10d): ξ̃̇ = −E_σ K1 ξ̃ + (I − E_σ) v_g1(ξ̃) + s, σ̇ = (K3 − K2 E_σ)σ.

@@ -108,6 +108,11 @@ pub struct UpstreamMonitor<R: RobotModel> {
 }
 
 impl<R: RobotModel> UpstreamMonitor<R> {
+    /// M(q) at the last [`UpstreamMonitor::check`].
+    pub fn mass(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
     /// A monitor for `model` with relative tolerance `rel_tol` on (17). Allocates once.
     pub fn new(model: &R, rel_tol: f64) -> Self {
         let n = model.dof();

@@ -171,7 +171,14 @@ impl Recorder {
             last: None,
             lyap: LyapunovSummary::default(),
             worst: f64::INFINITY,
-            decrease: SampledDecrease::new(n, options.lyapunov_rel_tol),
+            decrease: match options.mode {
+                super::options::Mode::Sampled { .. } => {
+                    SampledDecrease::new(n, options.lyapunov_rel_tol)
+                }
+                super::options::Mode::Continuous { .. } => {
+                    SampledDecrease::continuous(n, options.lyapunov_rel_tol)
+                }
+            },
             held_any: false,
             held_clipped: vec![false; n],
         }
@@ -203,7 +210,10 @@ impl Recorder {
         self.worst = self.worst.min(now.downstream_margin);
         // Sizes agree by construction (the recorder's n is the plant's): an error here would
         // be a non-finite s or torque, which the loop reports as divergence before this.
-        if let Ok(Some(r)) = self.decrease.check(&up, s, commanded, clipped, dt) {
+        if let Ok(Some(r)) =
+            self.decrease
+                .check_with_window(&up, s, commanded, clipped, now.window_hold, dt)
+        {
             self.worst = self.worst.min(r.margin);
         }
         self.lyap.decrease_violations = self.decrease.violations;

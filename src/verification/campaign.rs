@@ -4,6 +4,7 @@
 
 use super::case::{Case, CaseModel};
 use super::check::CLOSED_LOOP_OBLIGATIONS;
+use super::faults::Fault;
 use super::report::{CheckOptions, InitialCondition, Outcome};
 use super::strategies::{case_on, constant_inertia_case, tree_case};
 use crate::desired::Trajectory;
@@ -234,6 +235,9 @@ pub struct ObligationSummary {
 pub struct CampaignReport {
     /// The family, described.
     pub family: String,
+    /// The wrong loop of the catalogue the cases ran, if any (`super::faults`): then a failing
+    /// case is the evidence that the checks flag it.
+    pub fault: Option<&'static str>,
     /// The seed.
     pub seed: u64,
     /// The first case's index (cases `first..first + cases` ran).
@@ -261,13 +265,15 @@ pub struct CampaignReport {
 }
 
 /// Runs the cases `first..first + cases` of `sampler` with `seed` on rayon's pool, calling
-/// `progress(done, failed)` now and then. Shards of one campaign (consecutive ranges of the
-/// same seed) together are exactly the whole campaign.
+/// `progress(done, failed)` now and then; with `fault`, each case's plant is driven by that
+/// wrong law of the catalogue instead of the claimed controller. Shards of one campaign
+/// (consecutive ranges of the same seed) together are exactly the whole campaign.
 pub fn run(
     sampler: &Sampler,
     seed: u64,
     first: u64,
     cases: u64,
+    fault: Option<Fault>,
     options: &CheckOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> CampaignReport {
@@ -277,7 +283,7 @@ pub fn run(
     let records: Vec<CaseRecord> = (first..first + cases)
         .into_par_iter()
         .map(|index| {
-            let record = run_case(sampler, seed, index, options);
+            let record = run_case(sampler, seed, index, fault, options);
             if !record.holds {
                 failed.fetch_add(1, Ordering::Relaxed);
             }
@@ -288,20 +294,32 @@ pub fn run(
             record
         })
         .collect();
-    summarize(
+    let mut report = summarize(
         sampler,
         seed,
         first,
         records,
         options,
         start.elapsed().as_secs_f64(),
-    )
+    );
+    report.fault = fault.map(|f| f.name());
+    report
 }
 
-/// Checks one case of the campaign.
-pub fn run_case(sampler: &Sampler, seed: u64, index: u64, options: &CheckOptions) -> CaseRecord {
+/// Checks one case of the campaign (on `fault`'s wrong law, if given).
+pub fn run_case(
+    sampler: &Sampler,
+    seed: u64,
+    index: u64,
+    fault: Option<Fault>,
+    options: &CheckOptions,
+) -> CaseRecord {
     let case = sampler.case(seed, index);
-    match case.check(options) {
+    let checked = match fault {
+        None => case.check(options),
+        Some(f) => case.check_fault(f, options),
+    };
+    match checked {
         Ok(r) => CaseRecord {
             index,
             dof: case.dof(),
@@ -377,6 +395,7 @@ fn summarize(
     }
     CampaignReport {
         family: sampler.family().describe(),
+        fault: None,
         seed,
         first,
         cases: passed + failed + inconclusive,
@@ -501,7 +520,15 @@ mod tests {
 
     #[test]
     fn a_small_campaign_passes_and_counts_every_case() {
-        let report = run(&sampler(), 1, 0, 6, &CheckOptions::default(), &|_, _| {});
+        let report = run(
+            &sampler(),
+            1,
+            0,
+            6,
+            None,
+            &CheckOptions::default(),
+            &|_, _| {},
+        );
         assert_eq!(report.cases, 6);
         assert_eq!(report.failed, 0, "{:?}", report.flagged);
         assert_eq!(report.obligations.len(), CLOSED_LOOP_OBLIGATIONS.len());

@@ -1,7 +1,8 @@
 //! One closed-loop case: a model, gains, global controllers, an initial condition and a
 //! desired trajectory; what the property tests and campaigns draw and check.
 
-use super::check::check_closed_loop;
+use super::check::{check_closed_loop, check_fault};
+use super::faults::Fault;
 use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition};
 use crate::desired::Trajectory;
 use crate::dynamics::TreeModel;
@@ -57,6 +58,27 @@ impl Case {
     /// [`CheckError::Param`] if the gains or global controllers are invalid for the model, or
     /// as [`check_closed_loop`].
     pub fn check(&self, options: &CheckOptions) -> Result<CaseReport, CheckError> {
+        self.check_with(None, options)
+    }
+
+    /// Runs [`check_fault`] on the case: the plant driven by `fault`'s wrong law, judged as the
+    /// case's claimed controller.
+    ///
+    /// # Errors
+    /// As [`Case::check`], and [`CheckError::Fault`] (see [`check_fault`]).
+    pub fn check_fault(
+        &self,
+        fault: Fault,
+        options: &CheckOptions,
+    ) -> Result<CaseReport, CheckError> {
+        self.check_with(Some(fault), options)
+    }
+
+    fn check_with(
+        &self,
+        fault: Option<Fault>,
+        options: &CheckOptions,
+    ) -> Result<CaseReport, CheckError> {
         let n = self.dof();
         let setup = CheckError::Param;
         let gains = self.gains.validate(n).map_err(setup)?;
@@ -68,25 +90,20 @@ impl Case {
             .upstream_global
             .build(GlobalRole::Upstream, n)
             .map_err(setup)?;
-        match &self.model {
-            CaseModel::Constant(m) => check_closed_loop(
-                m.clone(),
-                &gains,
-                &g1,
-                &g2,
-                &self.initial,
-                &self.trajectory,
-                options,
-            ),
-            CaseModel::Tree(m) => check_closed_loop(
-                m.clone(),
-                &gains,
-                &g1,
-                &g2,
-                &self.initial,
-                &self.trajectory,
-                options,
-            ),
+        let (initial, trajectory) = (&self.initial, &self.trajectory);
+        match (&self.model, fault) {
+            (CaseModel::Constant(m), None) => {
+                check_closed_loop(m.clone(), &gains, &g1, &g2, initial, trajectory, options)
+            }
+            (CaseModel::Tree(m), None) => {
+                check_closed_loop(m.clone(), &gains, &g1, &g2, initial, trajectory, options)
+            }
+            (CaseModel::Constant(m), Some(f)) => {
+                check_fault(f, m.clone(), &gains, &g1, &g2, initial, trajectory, options)
+            }
+            (CaseModel::Tree(m), Some(f)) => {
+                check_fault(f, m.clone(), &gains, &g1, &g2, initial, trajectory, options)
+            }
         }
     }
 }

@@ -1,8 +1,9 @@
 //! The property checks of one closed-loop case, each reported under its obligation ID with a
 //! margin, so that a test asserts them and a campaign collects the worst margins.
 
-use super::closed_loop::{ClosedLoop, UnforcedDownstream};
-use super::envelope::{CascadeStart, Envelope, InertiaRange};
+use super::closed_loop::{ClosedLoop, Law, UnforcedDownstream, UnforcedLaw};
+use super::envelope::{CascadeStart, Confinement, Envelope, InertiaRange, sector_slope};
+use super::faults::Fault;
 use super::judge::{Inside, Since, Tracker, Trackers, convergence};
 use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};
 use crate::cascade::Downstream;
@@ -13,9 +14,9 @@ use crate::global::{Global, NoGlobal};
 use crate::lyapunov::{lemma4_window_floor, storage, upstream_report};
 use crate::model::RobotModel;
 use crate::obligation::{
-    L1_ERROR_BOUND, L1_ERROR_ENVELOPE, L1_SIGMA_CEILING, L2_ZERO_GAS, L3_CONVERGING_INPUT,
-    L3_RHO_CEILING, L4_DECREASE, L4_UNIFORM_C, ObligationId, T2_HORIZON, T2_RATE_BOUND, T2_UGAS,
-    T2_UGB, T2_UPSTREAM_UGAS, T3_CASCADE,
+    C_FEEDBACK_SECTOR, L1_ERROR_BOUND, L1_ERROR_ENVELOPE, L1_SIGMA_CEILING, L2_ZERO_GAS,
+    L3_CONVERGING_INPUT, L3_RHO_CEILING, L4_DECREASE, L4_UNIFORM_C, ObligationId, T2_HORIZON,
+    T2_RATE_BOUND, T2_UGAS, T2_UGB, T2_UPSTREAM_UGAS, T3_CASCADE,
 };
 use crate::params::UnitingGains;
 use differential_equations::ode::ODE;
@@ -39,6 +40,10 @@ macro_rules! dop853 {
 
 /// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
 const CHUNK: f64 = 1.0;
+
+/// A margin below this (a value a million times its derived bound) stops the run: the case has
+/// failed beyond doubt, and a diverging wrong loop would otherwise be integrated to the budget.
+const DIVERGED: f64 = -1e6;
 
 /// The state the integrator restarts from at the end of a chunk: `y` with entries below 1e-100
 /// in magnitude set to 0. A converged state decays towards the origin's subnormal range, where
@@ -105,16 +110,16 @@ fn integrate_in_chunks<S: ODE<f64, Vec<f64>>>(
     }
 }
 
-/// Whether a run that has been inside its tolerance ball since `since` has stayed long enough
-/// at `t`: max(`dwell`, a quarter of the time it took).
-fn dwelt(since: &Since, t: f64, options: &CheckOptions) -> bool {
-    since
-        .0
-        .is_some_and(|s| t >= s + options.dwell.max(0.25 * s))
+/// `value ≤ level` up to the options' slack.
+fn within(options: &CheckOptions) -> impl Fn(f64, f64) -> bool + Copy {
+    let (rel, abs) = (options.rel_slack, options.abs_slack);
+    move |x: f64, level: f64| x <= level * (1.0 + rel) + abs
 }
 
 /// Checks Lemma 2 (`L2.zero-gas`) on the downstream (12b) with s ≡ 0 from (ξ̃(0), σ(0)): it
-/// stays below the derived envelope (A = 0) and enters the tolerances by the derived horizon.
+/// stays below the derived envelope (A = 0) and enters the tolerances by the derived horizon,
+/// for good (inside the ball with s ≡ 0 is inside for good: |ξ̃| does not grow, and σ grows only
+/// below σ*(|ξ̃|), which is 0 in the ball).
 ///
 /// Returns the outcome and the time from which it stayed inside.
 ///
@@ -129,8 +134,28 @@ pub fn check_unforced_downstream(
     sigma: &[f64],
     options: &CheckOptions,
 ) -> Result<(Outcome, Option<f64>), CheckError> {
-    let n = gains.dof();
     let down = Downstream::new(gains, g1.clone()).map_err(CheckError::Dof)?;
+    Ok(unforced(
+        &UnforcedDownstream::new(&down),
+        gains,
+        g1,
+        xi_tilde,
+        sigma,
+        options,
+    ))
+}
+
+/// Lemma 2's check on the unforced field `system` (the claimed downstream's, or a wrong
+/// law's), judged against the claimed gains' envelope.
+fn unforced<S: ODE<f64, Vec<f64>>>(
+    system: &S,
+    gains: &UnitingGains,
+    g1: &Global,
+    xi_tilde: &[f64],
+    sigma: &[f64],
+    options: &CheckOptions,
+) -> (Outcome, Option<f64>) {
+    let n = gains.dof();
     let start = CascadeStart {
         s: vec![0.0; n],
         rho: vec![0.0; n],
@@ -145,11 +170,15 @@ pub fn check_unforced_downstream(
     let mut tracker = Tracker::new(L2_ZERO_GAS, options);
     let y: Vec<f64> = xi_tilde.iter().chain(sigma).copied().collect();
     let tol = options.tolerances;
-    let within = |x: f64, level: f64| x <= level * (1.0 + options.rel_slack) + options.abs_slack;
+    let within = within(options);
+    let down = gains.downstream_windows();
+    // Inside, and confined there by the bounds from this state (A = 0): |ξ̃_i| ≤ tol and
+    // max(σ_i, σ*(|ξ̃_i|)) ≤ tol·σ̄_i.
     let inside = |y: &[f64]| {
         (0..n).all(|i| {
+            let level = tol.window * down[i].width();
             within(y[i].abs(), tol.error)
-                && within(y[n + i], tol.window * gains.downstream_windows()[i].width())
+                && within(y[n + i].max(down[i].ceiling(y[i].abs())), level)
         })
     };
     let mut since = Since::default();
@@ -157,10 +186,10 @@ pub fn check_unforced_downstream(
     let since = std::cell::RefCell::new(since);
     let end = horizon.min(options.max_time);
     let run = integrate_in_chunks(
-        &UnforcedDownstream::new(&down),
+        system,
         y,
         options,
-        |t| (t < end && !dwelt(&since.borrow(), t, options)).then_some(end),
+        |t| (t < end && since.borrow().0.is_none()).then_some(end),
         |tk, yk| {
             for i in 0..n {
                 let (e, s) = (yk[i], yk[n + i]);
@@ -182,18 +211,21 @@ pub fn check_unforced_downstream(
         tracker.fail(t, what);
     }
     let since = since.into_inner();
+    // Inside the ball is inside for good here (see above).
+    let certified = since.0.is_some();
     convergence(
         &mut tracker,
         &since,
         horizon,
         run.reached,
+        certified,
         "the unforced downstream",
     );
-    Ok((tracker.finish(), since.0))
+    (tracker.finish(), since.0)
 }
 
 /// The obligations [`check_closed_loop`] reports, in its order.
-pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
+pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 15] = [
     T2_UGAS,
     T2_UPSTREAM_UGAS,
     T2_UGB,
@@ -208,6 +240,7 @@ pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
     L4_DECREASE,
     L4_UNIFORM_C,
     T3_CASCADE,
+    C_FEEDBACK_SECTOR,
 ];
 
 /// Integrates the closed loop of Theorem 2 (robot `model` with the uniting controller of
@@ -219,15 +252,21 @@ pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
 /// - `T2.rate-bound`: U(t) ≤ U(0)e^{−2ht/λ_M}, |s(t)| ≤ A e^{−μt};
 /// - `L1.error-envelope`, `T2.horizon`: ξ̃, σ, ρ below their decaying envelopes;
 /// - `L1.error-bound`, `L1.sigma-ceiling`: the bounds with the ∫|s| of the trajectory;
-/// - `L3.rho-ceiling`: ρ_i ≤ max(ρ_i(0), ρ*(sup|s_i| so far));
-/// - `L4.decrease`: (17) at every sample; `L4.uniform-c`: E_ρ ≥ c of (18);
+/// - `L3.rho-ceiling`: ρ_i ≤ max(ρ_i(0), ρ*(sup|s_i|)), the sup over the continuous path
+///   bounded from the samples by a derived sampling term;
+/// - `L4.decrease`: along the integrated state, U(t_k) − U(t_{k−1}) ≤ −∫ sᵀE_ρH1 s (the
+///   integral integrated with the state): (17) on the plant; `L4.uniform-c`: E_ρ ≥ c of (18);
 /// - `T2.ugas`, `T2.upstream-ugas`, `L3.converging-input`: inside the tolerances by the derived
-///   horizon, and staying there; no non-finite value;
+///   horizon, and for good (certified by the bounds derived from the state at the end, or the
+///   horizon reached); no non-finite value;
 /// - `L2.zero-gas`: [`check_unforced_downstream`] from the same (ξ̃(0), σ(0));
 /// - `T3.cascade`: the three hypotheses of Theorem 3 on this case (`T2.upstream-ugas`,
-///   `L2.zero-gas`, `T2.ugb`).
+///   `L2.zero-gas`, `T2.ugb`);
+/// - `C.feedback-sector`: the pointwise (17) on the law's own output, sᵀv ≤ −sᵀE_ρH1 s: a check
+///   of the code (the sector condition of v_g2 through (9)), not of the plant.
 ///
-/// M's eigenvalue range is taken along the samples (for a constant M, exact from the start).
+/// M's eigenvalue range is taken along the samples and widened by the sampling term of
+/// `proofs/verification.md` (for a constant M, exact from the start).
 ///
 /// # Errors
 /// [`CheckError`] if the initial condition or the trajectory does not fit the model, the
@@ -238,6 +277,56 @@ pub const CLOSED_LOOP_OBLIGATIONS: [ObligationId; 14] = [
 // obligation: T2.horizon
 pub fn check_closed_loop<R: RobotModel>(
     model: R,
+    gains: &UnitingGains,
+    g1: &Global,
+    g2: &Global,
+    initial: &InitialCondition,
+    trajectory: &Trajectory,
+    options: &CheckOptions,
+) -> Result<CaseReport, CheckError> {
+    check_law(model, None, gains, g1, g2, initial, trajectory, options)
+}
+
+/// [`check_closed_loop`] on a wrong closed loop of the catalogue: the plant `model` driven by
+/// `fault`'s law, judged as the claimed `gains`, `g1`, `g2` (the checks that flag it are the
+/// discrimination table of `docs/verification.md`).
+///
+/// # Errors
+/// As [`check_closed_loop`], and [`CheckError::Fault`] for a fault without a continuous-time
+/// law ([`Fault::LateTorque`]) or whose law cannot be built.
+#[allow(clippy::too_many_arguments)]
+pub fn check_fault<R: RobotModel + Clone + 'static>(
+    fault: Fault,
+    model: R,
+    gains: &UnitingGains,
+    g1: &Global,
+    g2: &Global,
+    initial: &InitialCondition,
+    trajectory: &Trajectory,
+    options: &CheckOptions,
+) -> Result<CaseReport, CheckError> {
+    let law = fault
+        .law(&model, gains, g1, g2)
+        .map_err(|e| CheckError::Fault(e.to_string()))?
+        .ok_or_else(|| CheckError::Fault(format!("{} has no continuous-time law", fault.name())))?;
+    check_law(
+        model,
+        Some(law),
+        gains,
+        g1,
+        g2,
+        initial,
+        trajectory,
+        options,
+    )
+}
+
+/// The checks of [`check_closed_loop`] on the plant `model` driven by `law` (the claimed
+/// controller if `None`).
+#[allow(clippy::too_many_arguments)]
+fn check_law<R: RobotModel>(
+    model: R,
+    law: Option<Box<dyn Law>>,
     gains: &UnitingGains,
     g1: &Global,
     g2: &Global,
@@ -260,7 +349,18 @@ pub fn check_closed_loop<R: RobotModel>(
     controller
         .set_state(&initial.sigma, &initial.rho)
         .map_err(CheckError::Control)?;
-    let closed = ClosedLoop::new(controller, trajectory.clone());
+    let closed = match law {
+        None => ClosedLoop::new(controller, trajectory.clone()),
+        Some(law) => {
+            if law.dof() != n {
+                return Err(CheckError::Fault(format!(
+                    "the law has {} joints, the model {n}",
+                    law.dof()
+                )));
+            }
+            ClosedLoop::with_law(controller, law, trajectory.clone())
+        }
+    };
     let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     trajectory.sample(0.0, &mut qd, &mut vd, &mut ad);
     let y: Vec<f64> = (0..n)
@@ -268,7 +368,7 @@ pub fn check_closed_loop<R: RobotModel>(
         .chain(initial.velocity.iter().copied())
         .chain(initial.sigma.iter().copied())
         .chain(initial.rho.iter().copied())
-        .chain(std::iter::repeat_n(0.0, n))
+        .chain(std::iter::repeat_n(0.0, n + 1))
         .collect();
     let out0 = closed.try_evaluate(0.0, &y).map_err(CheckError::Control)?;
     let mut mass = DMatrix::zeros(n, n);
@@ -299,9 +399,13 @@ pub fn check_closed_loop<R: RobotModel>(
         env: Envelope::new(gains, g1, g2, range, &start),
         range,
         mass,
+        coriolis: DMatrix::zeros(n, n),
         trackers: Trackers::new(&CLOSED_LOOP_OBLIGATIONS, options),
         sup_s: vec![0.0; n],
         since: [Since::default(), Since::default(), Since::default()],
+        previous: None,
+        last: None,
+        confined: Confinement::default(),
         samples: 0,
     };
     let tol = options.tolerances;
@@ -317,31 +421,53 @@ pub fn check_closed_loop<R: RobotModel>(
                 y,
                 options,
                 |t| {
-                    let s = sampler.borrow();
+                    let mut s = sampler.borrow_mut();
                     let stop = s.env.horizons(&tol, gains).all().min(options.max_time);
-                    (t < stop && !dwelt(&s.since[0], t, options)).then_some(stop)
+                    s.confine();
+                    let diverged = s.trackers.worst_margin() < DIVERGED;
+                    (t < stop && !s.confined.all && !diverged).then_some(stop)
                 },
                 |tk, yk| sampler.borrow_mut().check(&closed, tk, yk),
             )
         }
     };
+    sampler.confine();
     let horizons = sampler.env.horizons(&tol, gains);
     let (horizon, upstream_horizon) = (horizons.all(), horizons.upstream());
     let rho_horizon = horizons.rho.iter().copied().fold(0.0, f64::max);
+    let confined = sampler.confined;
+    let diverged = sampler.trackers.worst_margin() < DIVERGED;
     let trackers = &mut sampler.trackers;
     let [all_in, up_in, rho_in] = &sampler.since;
     if let Some((at, what)) = run.failure {
         for id in [T2_UGAS, T2_UPSTREAM_UGAS, L3_CONVERGING_INPUT] {
             trackers.get(id).fail(at, what.clone());
         }
+    } else if diverged {
+        // Not UGB, so not UGAS: the state left a derived bound by a factor of a million.
+        trackers.get(T2_UGAS).fail(
+            run.reached,
+            format!(
+                "diverged: a quantity a million times beyond its derived bound by t = {} s",
+                run.reached
+            ),
+        );
     } else {
         let t = run.reached;
-        convergence(trackers.get(T2_UGAS), all_in, horizon, t, "the closed loop");
+        convergence(
+            trackers.get(T2_UGAS),
+            all_in,
+            horizon,
+            t,
+            confined.all,
+            "the closed loop",
+        );
         convergence(
             trackers.get(T2_UPSTREAM_UGAS),
             up_in,
             upstream_horizon,
             t,
+            confined.upstream,
             "the upstream (s, rho)",
         );
         convergence(
@@ -349,11 +475,16 @@ pub fn check_closed_loop<R: RobotModel>(
             rho_in,
             rho_horizon,
             t,
+            confined.rho,
             "rho",
         );
     }
-    let (zero_gas, _) =
-        check_unforced_downstream(gains, g1, &start.xi_tilde, &initial.sigma, options)?;
+    let (zero_gas, _) = match closed.unforced_law() {
+        None => check_unforced_downstream(gains, g1, &start.xi_tilde, &initial.sigma, options)?,
+        Some(field) => {
+            unforced::<UnforcedLaw<'_>>(&field, gains, g1, &start.xi_tilde, &initial.sigma, options)
+        }
+    };
     let mut outcomes = std::mem::replace(trackers, Trackers::new(&[], options)).finish();
     let find = |outcomes: &[Outcome], id: ObligationId| {
         outcomes
@@ -399,9 +530,22 @@ fn cascade_outcome(parts: [&Outcome; 3]) -> Outcome {
     }
 }
 
+/// What a sample leaves for the next: its time, U, the dissipation integral D, s, |Ṁ| =
+/// |C + Cᵀ|₂ and |C|_F at it, and M's eigenvalue range there.
+#[derive(Clone, Debug)]
+struct Previous {
+    t: f64,
+    storage: f64,
+    dissipation: f64,
+    s: Vec<f64>,
+    mdot: f64,
+    coriolis: f64,
+    range: InertiaRange,
+}
+
 /// The checks of [`check_closed_loop`] at one sample, with what they carry from sample to
 /// sample: the envelope (re-derived when the eigenvalue range of M grows), sup|s_i|, since when
-/// each ball holds, and the trackers.
+/// each ball holds, the previous sample, and the trackers.
 struct SampleChecks<'a> {
     n: usize,
     gains: &'a UnitingGains,
@@ -413,10 +557,17 @@ struct SampleChecks<'a> {
     env: Envelope,
     range: InertiaRange,
     mass: DMatrix<f64>,
+    coriolis: DMatrix<f64>,
     trackers: Trackers,
+    /// sup |s_i| over the continuous path so far (the samples and the sampling term).
     sup_s: Vec<f64>,
     /// Since when the whole state, the upstream (s, ρ), and ρ alone are inside their balls.
     since: [Since; 3],
+    previous: Option<Previous>,
+    /// The cascade state at the last sample, for the bounds derived from it.
+    last: Option<CascadeStart>,
+    /// Which balls the bounds from the last sample confine the state to for good.
+    confined: Confinement,
     samples: usize,
 }
 
@@ -438,6 +589,26 @@ impl SampleChecks<'_> {
         Ok(())
     }
 
+    /// Whether the bounds derived from the last sample's state confine it to the tolerance
+    /// balls for good (only tried where it is inside them).
+    fn confine(&mut self) {
+        let Some(last) = &self.last else { return };
+        if self.since[1].0.is_none() && self.since[2].0.is_none() {
+            self.confined = Confinement::default();
+            return;
+        }
+        let env = Envelope::new(self.gains, self.g1, self.g2, self.range, last);
+        let c = env.confines(&self.options.tolerances, self.gains, within(self.options));
+        self.confined = Confinement {
+            all: c.all && self.since[0].0.is_some(),
+            upstream: c.upstream && self.since[1].0.is_some(),
+            rho: c.rho && self.since[2].0.is_some(),
+        };
+    }
+
+    // obligation: L4.decrease
+    // obligation: C.feedback-sector
+    // obligation: L3.rho-ceiling
     fn bounds<R: RobotModel>(
         &mut self,
         closed: &ClosedLoop<R, Global, Global>,
@@ -451,19 +622,51 @@ impl SampleChecks<'_> {
         let Some(out) = closed.evaluate(tk, yk) else {
             return Err("the controller refused the state".into());
         };
-        if !out.torque.iter().all(|v| v.is_finite()) {
+        let law = if closed.has_law() {
+            closed
+                .law_output(tk, yk)
+                .map_err(|e| format!("the law refused the state: {e}"))?
+        } else {
+            out.clone()
+        };
+        if !law.torque.iter().all(|v| v.is_finite()) {
             return Err("non-finite torque".into());
         }
         closed.mass(yk, &mut self.mass);
+        closed.coriolis(yk, &mut self.coriolis);
         let here = InertiaRange::of(&self.mass);
-        if here.min < self.range.min || here.max > self.range.max {
-            self.range = self.range.union(here);
+        let mdot = {
+            let sym = &self.coriolis + self.coriolis.transpose();
+            sym.symmetric_eigenvalues().amax()
+        };
+        // The range over the continuous path since the previous sample: |dλ/dt| ≤ |Ṁ| =
+        // |C + Cᵀ| (Weyl), so over a step of length τ the eigenvalues stay within
+        // ½τ·max|Ṁ| of the mean of their end values (the sampling term; |Ṁ| at the ends).
+        let path = match &self.previous {
+            None => here,
+            Some(p) => {
+                let widen = 0.5 * (tk - p.t) * mdot.max(p.mdot);
+                let min = 0.5 * (here.min + p.range.min) - widen;
+                InertiaRange {
+                    min: if min > 0.0 {
+                        min
+                    } else {
+                        0.5 * here.min.min(p.range.min)
+                    },
+                    max: 0.5 * (here.max + p.range.max) + widen,
+                }
+            }
+        };
+        let path = path.union(here);
+        if path.min < self.range.min || path.max > self.range.max {
+            self.range = self.range.union(path);
             self.env = Envelope::new(gains, self.g1, self.g2, self.range, self.start);
         }
         let (env, t) = (&self.env, &mut self.trackers);
         let up = gains.upstream_windows();
         let down = gains.downstream_windows();
-        let (sigma, rho, integral) = (&yk[2 * n..3 * n], &yk[3 * n..4 * n], &yk[4 * n..]);
+        let (sigma, rho) = (&yk[2 * n..3 * n], &yk[3 * n..4 * n]);
+        let (integral, dissipation) = (&yk[4 * n..5 * n], yk[5 * n]);
         let u = storage(&self.mass, &out.s).unwrap_or(f64::NAN);
         let s_norm = out.s.iter().map(|x| x * x).sum::<f64>().sqrt();
         // T2.ugb: the explicit bounds of proofs/theorem-2.md step 3.
@@ -477,7 +680,27 @@ impl SampleChecks<'_> {
         t.get(T2_RATE_BOUND).bound(tk, s_norm, env.sliding(tk), || {
             "|s| against A exp(-mu t)".into()
         });
+        // L4.decrease on the plant: U(t_k) + (D(t_k) − D(t_{k−1})) ≤ U(t_{k−1}), D = ∫sᵀE_ρH1 s.
+        // sup|s_i| over the step: |ṡ| ≤ (|C| + max_i max(H1_i, κ2_i))|s|/λ_m by (10a), and
+        // |s| ≤ √(2U(t_{k−1})/λ_m) on the step (U does not grow), so |s_i| exceeds the mean of
+        // its end values by at most half the step times that (the sampling term).
+        let slope = (0..n)
+            .map(|i| gains.damping()[i].max(sector_slope(self.g2, i)))
+            .fold(0.0, f64::max);
+        if let Some(p) = &self.previous {
+            t.get(L4_DECREASE)
+                .bound(tk, u + (dissipation - p.dissipation), p.storage, || {
+                    "U + the dissipation of the step against U at the step's start".into()
+                });
+            let reach = (2.0 * p.storage / self.range.min).sqrt();
+            let rate = (self.coriolis.norm().max(p.coriolis) + slope) * reach / self.range.min;
+            for i in 0..n {
+                let excursion = 0.5 * (out.s[i].abs() + p.s[i].abs() + (tk - p.t) * rate);
+                self.sup_s[i] = self.sup_s[i].max(excursion.min(reach));
+            }
+        }
         for i in 0..n {
+            self.sup_s[i] = self.sup_s[i].max(out.s[i].abs());
             let e = out.xi_tilde[i].abs();
             t.get(T2_UGB).bound(tk, e, env.error_radius[i], || {
                 format!("|xi_tilde[{i}]| against X")
@@ -497,29 +720,22 @@ impl SampleChecks<'_> {
             t.get(T2_HORIZON).bound(tk, rho[i], env.rho(i, tk), || {
                 format!("rho[{i}] against its envelope")
             });
-            self.sup_s[i] = self.sup_s[i].max(out.s[i].abs());
             let gain = self.initial.rho[i].max(up[i].ceiling(self.sup_s[i]));
             t.get(L3_RHO_CEILING).bound(tk, rho[i], gain, || {
                 format!("rho[{i}] against max(rho0, rho*(sup|s|))")
             });
         }
-        // L4.decrease: (17) on this sample, U̇ ≤ −sᵀE_ρH1 s within the monitor's rounding
-        // tolerance, and with (18)'s c, U̇ ≤ −c sᵀH1 s.
-        let c = lemma4_window_floor(up, &self.start.s, self.range.min, self.range.max);
-        if let Ok(r) = upstream_report(&self.mass, &out, gains.damping(), options.rel_slack) {
+        // C.feedback-sector: (17) pointwise on the law's own output, sᵀv ≤ −sᵀE_ρH1 s within
+        // the monitor's rounding tolerance: a check of the code, which any plant passes.
+        if let Ok(r) = upstream_report(&self.mass, &law, gains.damping(), options.rel_slack) {
             let scale = r.bound.abs() + r.rate.abs() + options.abs_slack;
-            t.get(L4_DECREASE)
+            t.get(C_FEEDBACK_SECTOR)
                 .record(tk, (r.margin + r.tolerance) / scale, || {
-                    "(17): dU/dt against -s'E_rho H1 s".into()
+                    "(17) on the law's output: s'v against -s'E_rho H1 s".into()
                 });
-            let damped: f64 = (0..n)
-                .map(|i| gains.damping()[i] * out.s[i] * out.s[i])
-                .sum();
-            t.get(L4_DECREASE).bound(tk, r.rate, -c * damped, || {
-                "(18): dU/dt against -c s'H1 s".into()
-            });
         }
         // L4.uniform-c: E_ρ ≥ c of (18), c from s(0) and the eigenvalue range.
+        let c = lemma4_window_floor(up, &self.start.s, self.range.min, self.range.max);
         for i in 0..n {
             t.get(L4_UNIFORM_C).bound(tk, c, out.e_rho[i], || {
                 format!("c of (18) against E_rho[{i}]")
@@ -538,8 +754,7 @@ impl SampleChecks<'_> {
             });
         }
         let tol = options.tolerances;
-        let within =
-            |x: f64, level: f64| x <= level * (1.0 + options.rel_slack) + options.abs_slack;
+        let within = within(options);
         let rho_inside = (0..n).all(|i| within(rho[i], tol.window * up[i].width()));
         let up_inside = within(s_norm, tol.sliding) && rho_inside;
         let inside = up_inside
@@ -547,6 +762,22 @@ impl SampleChecks<'_> {
                 within(out.xi_tilde[i].abs(), tol.error)
                     && within(sigma[i], tol.window * down[i].width())
             });
+        self.previous = Some(Previous {
+            t: tk,
+            storage: u,
+            dissipation,
+            s: out.s.clone(),
+            mdot,
+            coriolis: self.coriolis.norm(),
+            range: here,
+        });
+        self.last = Some(CascadeStart {
+            s: out.s.clone(),
+            rho: rho.iter().map(|x| x.max(0.0)).collect(),
+            xi_tilde: out.xi_tilde.clone(),
+            sigma: sigma.iter().map(|x| x.max(0.0)).collect(),
+            storage: u,
+        });
         Ok(Inside {
             all: inside,
             upstream: up_inside,

@@ -36,6 +36,17 @@ pub fn sector_floor(global: &Global, joint: usize, radius: f64) -> f64 {
     }
 }
 
+/// The sector slope of a built-in global controller: the smallest κ with |v(x)| ≤ κ|x| for
+/// every x (its slope at 0 for the tanh saturation and the linear gain; 0 for none). It bounds
+/// |ṡ| between two samples (the sampling term of `proofs/verification.md`).
+pub fn sector_slope(global: &Global, joint: usize) -> f64 {
+    match global {
+        Global::Tanh(g) => g.gain()[joint],
+        Global::Linear(g) => g.gain()[joint],
+        Global::None(_) => 0.0,
+    }
+}
+
 /// The smallest value of E·a + (1 − E)·β over E ∈ [floor, 1]: the guaranteed decay coefficient
 /// of a joint whose window value is at least `floor`, with local gain `a` and sector floor `β`.
 fn blended_rate(a: f64, beta: f64, floor: f64) -> f64 {
@@ -293,10 +304,15 @@ impl Envelope {
     }
 
     /// A bound on |ξ̃_i(τ)| for every τ ≥ t, nonincreasing in t: (|ξ̃_i(0)| + A t) e^{−a t},
-    /// a = min(λ_i, μ), past its maximum (it dominates [`Envelope::error`]).
+    /// a = min(λ_i, μ), past its maximum (it dominates [`Envelope::error`]). With a = 0 (a rate
+    /// that underflowed: e or c below the smallest f64 with a zero sector floor) there is no
+    /// decay to bound by: the tail is |ξ̃_i(0)| if A = 0 and +∞ otherwise, never NaN.
     fn error_tail(&self, joint: usize, t: f64) -> f64 {
         let a = self.error_rate[joint].min(self.sliding_rate);
         let (x0, amp) = (self.error0[joint], self.sliding_radius);
+        if a <= 0.0 {
+            return if amp > 0.0 { f64::INFINITY } else { x0 };
+        }
         let peak = if amp > 0.0 {
             (1.0 / a - x0 / amp).max(0.0)
         } else {
@@ -307,10 +323,13 @@ impl Envelope {
     }
 
     /// The time from which [`Envelope::error_tail`] ≤ `level` (bisection on the decreasing
-    /// part).
+    /// part); +∞ where the tail does not decay (a = 0: no finite horizon).
     fn error_time(&self, joint: usize, level: f64) -> f64 {
         if self.error_tail(joint, 0.0) <= level {
             return 0.0;
+        }
+        if self.error_rate[joint].min(self.sliding_rate) <= 0.0 {
+            return f64::INFINITY;
         }
         let mut hi = 1.0;
         while self.error_tail(joint, hi) > level {
@@ -388,6 +407,51 @@ impl Envelope {
     }
 }
 
+/// Which tolerance balls a state is confined to for good, by the bounds derived from it
+/// ([`Envelope::confines`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Confinement {
+    /// Every quantity: |s|, |ξ̃_i|, σ_i, ρ_i.
+    pub all: bool,
+    /// The upstream: |s| and ρ_i.
+    pub upstream: bool,
+    /// ρ_i alone.
+    pub rho: bool,
+}
+
+impl Envelope {
+    /// Whether the bounds of this envelope, made from the state at some time t, keep the state
+    /// inside the tolerance balls for every time after t: A ≤ tol (|s| ≤ A for good),
+    /// X_i ≤ tol (|ξ̃_i| ≤ X_i), max(σ_i(t), σ*(X_i)) and max(ρ_i(t), ρ*(A)) below theirs, each
+    /// judged by `within(value, level)`. The bounds are uniform in the initial time, so an
+    /// envelope made from the state at t bounds the motion from t on (`proofs/verification.md`,
+    /// "Inside for good").
+    pub fn confines(
+        &self,
+        tol: &Tolerances,
+        gains: &UnitingGains,
+        within: impl Fn(f64, f64) -> bool,
+    ) -> Confinement {
+        let n = self.error0.len();
+        let rho = (0..n).all(|i| {
+            within(
+                self.rho_bound[i],
+                tol.window * gains.upstream_windows()[i].width(),
+            )
+        });
+        let upstream = rho && within(self.sliding_radius, tol.sliding);
+        let all = upstream
+            && (0..n).all(|i| {
+                within(self.error_radius[i], tol.error)
+                    && within(
+                        self.sigma_bound[i],
+                        tol.window * gains.downstream_windows()[i].width(),
+                    )
+            });
+        Confinement { all, upstream, rho }
+    }
+}
+
 /// `bound` until `elapsed` ≥ 0, then `bound`·e^{−rate·elapsed}.
 fn decayed(bound: f64, rate: f64, elapsed: f64) -> f64 {
     if elapsed <= 0.0 {
@@ -441,6 +505,53 @@ mod tests {
             if r > 0.0 {
                 let v: f64 = crate::global::GlobalController::value(&tanh, 0, r);
                 assert!((v.abs() - beta * r).abs() <= 1e-12 * v.abs().max(1e-300));
+            }
+        }
+    }
+
+    /// `T2.horizon`: with no global controller (β = 0) and a window whose floor e underflows
+    /// (|ξ̃(0)| = 10, σ̄ = 0.01: e = exp(−5·10⁵) = 0), the error rate λ is 0: no finite horizon.
+    /// Before, the tail (x₀ + A·∞)·exp(−0·∞) was NaN and the bisection returned 6e-61 s, so a
+    /// correct controller was reported failing its horizon. Now the horizon is +∞, every bound
+    /// is finite, and none is NaN.
+    #[test]
+    fn no_decay_means_no_finite_horizon_not_nan() {
+        let gains = GainSpec {
+            k1: 2.0.into(),
+            k2: 10.0.into(),
+            k3: 2.0.into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.01.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(1)
+        .unwrap();
+        let none = Global::None(crate::global::NoGlobal);
+        for s in [0.0, 1.0] {
+            let start = CascadeStart {
+                s: vec![s],
+                rho: vec![0.0],
+                xi_tilde: vec![10.0],
+                sigma: vec![0.0],
+                storage: 0.5 * s * s,
+            };
+            let env = Envelope::new(
+                &gains,
+                &none,
+                &none,
+                InertiaRange { min: 1.0, max: 1.0 },
+                &start,
+            );
+            assert_eq!(env.error_rate[0], 0.0);
+            let h = env.horizons(&Tolerances::default(), &gains);
+            assert_eq!(h.error[0], f64::INFINITY, "{h:?}");
+            assert_eq!(h.all(), f64::INFINITY);
+            for t in [0.0, 1.0, 1e3, 1e300] {
+                let e = env.error(0, t);
+                assert!(e.is_finite() && e >= 10.0 * (1.0 - 1e-15), "{t}: {e}");
+                assert!(!env.sigma(0, t).is_nan() && !env.rho(0, t).is_nan());
             }
         }
     }

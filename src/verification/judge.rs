@@ -30,8 +30,16 @@ impl Tracker {
 
     /// Records `value ≤ bound` at time t.
     pub(super) fn bound(&mut self, t: f64, value: f64, bound: f64, what: impl FnOnce() -> String) {
+        // A bound of +∞ (derived where a rate underflowed: no decay, no finite reach) holds
+        // for every finite value; ∞/∞ must not make a NaN margin.
         let margin = if value.is_nan() || bound.is_nan() {
             f64::NEG_INFINITY
+        } else if bound == f64::INFINITY {
+            if value < f64::INFINITY {
+                1.0
+            } else {
+                f64::NEG_INFINITY
+            }
         } else {
             (bound - value + self.abs) / (bound.abs() + self.abs)
         };
@@ -87,6 +95,14 @@ impl Trackers {
             .unwrap_or_else(|| panic!("{id} is not tracked here"))
     }
 
+    /// The smallest margin recorded so far, over every obligation.
+    pub(super) fn worst_margin(&self) -> f64 {
+        self.0
+            .iter()
+            .map(|t| t.outcome.margin)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The outcomes, in the list's order.
     pub(super) fn finish(self) -> Vec<Outcome> {
         self.0.into_iter().map(Tracker::finish).collect()
@@ -131,19 +147,39 @@ impl Since {
     }
 }
 
-/// Records a convergence: inside from the first sample at or after `horizon` on, and still
-/// inside at the end (`end`, where the run stopped); inconclusive if not inside at an end
-/// before the horizon (the budget ran out).
+/// Records a convergence: inside from the first sample at or after `horizon` on, still inside
+/// at the end (`end`, where the run stopped), and inside *for good*: either `certified` (the
+/// bounds derived from the state at the end keep it inside, [`super::envelope::Envelope::confines`])
+/// or the run reached the horizon (from where the envelopes of t = 0 are inside for good).
+/// Inconclusive if not inside at an end before the horizon (the budget ran out), or inside but
+/// neither certified nor at the horizon. A horizon of +∞ (none derived: a rate underflowed)
+/// is never a failure: the case is inconclusive unless certified.
 pub(super) fn convergence(
     tracker: &mut Tracker,
     since: &Since,
     horizon: f64,
     end: f64,
+    certified: bool,
     what: &str,
 ) {
+    let inconclusive = |tracker: &mut Tracker, detail: String| {
+        tracker.outcome.inconclusive = true;
+        tracker.outcome.at = end;
+        tracker.outcome.detail = detail;
+    };
     match since.0 {
         Some(t) if since.by(horizon) => {
-            let slack = if horizon > 0.0 {
+            if !(certified || end >= horizon) {
+                return inconclusive(
+                    tracker,
+                    format!(
+                        "{what} inside the tolerance from t = {t} s, not yet certified to stay when the run ended at t = {end} s (derived horizon {horizon} s)"
+                    ),
+                );
+            }
+            let slack = if horizon.is_infinite() {
+                1.0
+            } else if horizon > 0.0 {
                 ((horizon - t) / horizon).max(0.0)
             } else {
                 1.0
@@ -158,16 +194,69 @@ pub(super) fn convergence(
                 "{what} entered the tolerance at t = {t} s, after the derived horizon {horizon} s"
             ),
         ),
-        None if end < horizon => {
-            tracker.outcome.inconclusive = true;
-            tracker.outcome.at = end;
-            tracker.outcome.detail = format!(
+        None if end < horizon => inconclusive(
+            tracker,
+            format!(
                 "{what} not yet inside the tolerance when the budget ended at t = {end} s (derived horizon {horizon} s)"
-            );
-        }
+            ),
+        ),
         None => tracker.fail(
             end,
             format!("{what} not inside the tolerance at the derived horizon {horizon} s"),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::obligation::{T2_UGAS, T2_UGB};
+
+    /// `T2.ugb`: a bound of +∞ (no finite reach derived) holds for every finite value and is
+    /// never a NaN margin; a NaN or infinite value fails it; a finite bound judges as before.
+    #[test]
+    fn an_infinite_bound_holds_for_finite_values() {
+        let options = CheckOptions::default();
+        let mut t = Tracker::new(T2_UGB, &options);
+        t.bound(0.0, 1e300, f64::INFINITY, || "finite".into());
+        assert!(t.outcome.holds && t.outcome.margin == 1.0);
+        t.bound(0.0, 1.0, 2.0, || "finite bound".into());
+        assert!(t.outcome.holds && t.outcome.margin < 1.0);
+        for bad in [f64::INFINITY, f64::NAN] {
+            let mut t = Tracker::new(T2_UGB, &options);
+            t.bound(0.0, bad, f64::INFINITY, || "bad".into());
+            assert!(!t.outcome.holds && t.outcome.margin == f64::NEG_INFINITY);
+        }
+    }
+
+    /// `T2.ugas`: a convergence with no finite horizon is inconclusive unless certified, and
+    /// never a NaN margin.
+    #[test]
+    fn an_infinite_horizon_is_inconclusive_unless_certified() {
+        let options = CheckOptions::default();
+        let mut since = Since::default();
+        since.update(0.0, false);
+        since.update(1.0, true);
+        for (certified, inconclusive) in [(false, true), (true, false)] {
+            let mut t = Tracker::new(T2_UGAS, &options);
+            convergence(&mut t, &since, f64::INFINITY, 5.0, certified, "x");
+            let o = t.finish();
+            assert!(
+                o.holds && o.inconclusive == inconclusive && !o.margin.is_nan(),
+                "{o:?}"
+            );
+        }
+        let mut t = Tracker::new(T2_UGAS, &options);
+        convergence(&mut t, &Since::default(), f64::INFINITY, 5.0, false, "x");
+        let o = t.finish();
+        assert!(o.holds && o.inconclusive, "{o:?}");
+        // Inside before a finite horizon but stopped before it uncertified: inconclusive; at
+        // or after the horizon: held.
+        for (end, inconclusive) in [(2.0, true), (3.0, false)] {
+            let mut t = Tracker::new(T2_UGAS, &options);
+            convergence(&mut t, &since, 3.0, end, false, "x");
+            let o = t.finish();
+            assert!(o.holds && o.inconclusive == inconclusive, "{o:?}");
+        }
     }
 }

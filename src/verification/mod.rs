@@ -3,11 +3,15 @@
 //! its obligation ID with a margin; the strategies that draw the cases, and campaigns of many.
 //!
 //! - [`envelope`]: the derived bounds and horizons ([`Envelope`]);
-//! - [`closed_loop`]: the closed loop robot + controller as an ODE;
+//! - [`closed_loop`]: the closed loop robot + controller as an ODE, the controller the claimed
+//!   one or any [`Law`];
+//! - [`faults`]: a catalogue of wrong closed loops ([`Fault`]), to show that the checks flag
+//!   them;
 //! - [`report`]: what a check reports ([`Outcome`], [`CaseReport`]) and how it is configured
 //!   ([`CheckOptions`], [`InitialCondition`]);
 //! - [`check`]: [`check_closed_loop`] (every obligation of [`CLOSED_LOOP_OBLIGATIONS`] on one
-//!   case) and [`check_unforced_downstream`] (Lemma 2);
+//!   case), [`check_fault`] (the same on a wrong loop) and [`check_unforced_downstream`]
+//!   (Lemma 2);
 //! - [`case`]: one case (model, gains, globals, initial condition, trajectory);
 //! - `strategies` (cargo feature `strategies`): proptest strategies that draw cases and their
 //!   parts, for property tests of one's own;
@@ -26,6 +30,7 @@ pub mod case;
 pub mod check;
 pub mod closed_loop;
 pub mod envelope;
+pub mod faults;
 mod judge;
 #[cfg(feature = "register")]
 pub mod register;
@@ -34,7 +39,13 @@ pub mod report;
 pub mod strategies;
 
 pub use case::{Case, CaseModel};
-pub use check::{CLOSED_LOOP_OBLIGATIONS, check_closed_loop, check_unforced_downstream};
-pub use closed_loop::{ClosedLoop, UnforcedDownstream};
-pub use envelope::{CascadeStart, Envelope, Horizons, InertiaRange, Tolerances, sector_floor};
+pub use check::{
+    CLOSED_LOOP_OBLIGATIONS, check_closed_loop, check_fault, check_unforced_downstream,
+};
+pub use closed_loop::{ClosedLoop, Law, UnforcedDownstream, UnforcedLaw};
+pub use envelope::{
+    CascadeStart, Confinement, Envelope, Horizons, InertiaRange, Tolerances, sector_floor,
+    sector_slope,
+};
+pub use faults::Fault;
 pub use report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};

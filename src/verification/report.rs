@@ -36,9 +36,6 @@ pub struct CheckOptions {
     /// The largest step of the integrator (s). The checks run at every accepted step, where
     /// the solution has the solver's accuracy (its interpolant between steps has less).
     pub max_step: f64,
-    /// Once inside the ball, the run goes on for max(`dwell`, a quarter of the time it took)
-    /// to show that it stays (and stops at the derived horizon at the latest) (s).
-    pub dwell: f64,
     /// The simulation budget (s): a case not converged by then, with a derived horizon beyond
     /// it, is reported as not converged.
     pub max_time: f64,
@@ -56,7 +53,6 @@ impl Default for CheckOptions {
             rtol: 1e-10,
             atol: 1e-13,
             max_step: 0.1,
-            dwell: 1.0,
             max_time: 100.0,
             rel_slack: 1e-6,
             abs_slack: 1e-8,
@@ -133,6 +129,8 @@ pub enum CheckError {
     InitialCondition(StateError),
     /// The desired trajectory does not fit the model.
     Trajectory(TrajectoryError),
+    /// A wrong law of the catalogue could not be run (`super::faults`).
+    Fault(String),
     /// M(ξ(0)) is not positive definite: its eigenvalues span [min, max].
     NotPositiveDefinite {
         /// The smallest eigenvalue.
@@ -150,6 +148,7 @@ impl fmt::Display for CheckError {
             CheckError::Control(e) => write!(f, "case setup: {e}"),
             CheckError::InitialCondition(e) => write!(f, "case setup: initial condition: {e}"),
             CheckError::Trajectory(e) => write!(f, "case setup: {e}"),
+            CheckError::Fault(what) => write!(f, "case setup: {what}"),
             CheckError::NotPositiveDefinite { min, max } => write!(
                 f,
                 "case setup: M(q0) is not positive definite: eigenvalues in [{min}, {max}]"
@@ -166,7 +165,7 @@ impl std::error::Error for CheckError {
             CheckError::Control(e) => Some(e),
             CheckError::InitialCondition(e) => Some(e),
             CheckError::Trajectory(e) => Some(e),
-            CheckError::NotPositiveDefinite { .. } => None,
+            CheckError::Fault(_) | CheckError::NotPositiveDefinite { .. } => None,
         }
     }
 }

@@ -277,17 +277,21 @@ pub fn initial_condition(n: usize) -> impl Strategy<Value = InitialCondition> {
 
 /// Random global-controller specs for `n` joints: a smooth saturation
 /// ([`GlobalSpec::Tanh`], bound b and slope k each log-uniform in [0.1, 100], three decades,
-/// per joint) or a linear low gain ([`GlobalSpec::Linear`], k log-uniform in [0.1, 10]),
-/// each with probability 1/2. All satisfy the sector condition x·v(x) ≤ 0.
+/// per joint) or a linear low gain ([`GlobalSpec::Linear`], k log-uniform in [0.1, 10]), each
+/// with probability 2/5, or none ([`GlobalSpec::None`], v ≡ 0, sector floor β = 0) with
+/// probability 1/5. All satisfy the sector condition x·v(x) ≤ 0. With none, a closed window
+/// (σ(0) = 0, or a rate that underflows far away) leaves no finite derived horizon: such cases
+/// are inconclusive, never failed.
 pub fn global_spec(n: usize) -> impl Strategy<Value = GlobalSpec> {
     prop_oneof![
-        (log_uniform(n, 0.1, 100.0), log_uniform(n, 0.1, 100.0)).prop_map(|(b, k)| {
+        2 => (log_uniform(n, 0.1, 100.0), log_uniform(n, 0.1, 100.0)).prop_map(|(b, k)| {
             GlobalSpec::Tanh {
                 bound: b.into(),
                 gain: k.into(),
             }
         }),
-        log_uniform(n, 0.1, 10.0).prop_map(|k| GlobalSpec::Linear { gain: k.into() }),
+        2 => log_uniform(n, 0.1, 10.0).prop_map(|k| GlobalSpec::Linear { gain: k.into() }),
+        1 => Just(GlobalSpec::None),
     ]
 }
 

@@ -3,8 +3,8 @@
 use crate::error::CliError;
 use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
-use ava_control::verification::CheckOptions;
 use ava_control::verification::campaign::{self, CampaignReport, CaseFile, Family, Sampler};
+use ava_control::verification::{CheckOptions, Fault};
 use clap::Args as ClapArgs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,7 +16,9 @@ trajectories on constant SPD inertias (default), random kinematic trees (--trees
 (--robot NAME or --urdf PATH). Cases run in parallel; each is reproducible from --seed and its \
 index. Writes into --out: report.json (everything), report.md (summary), convergence.svg \
 (histogram of convergence times) and cases/case-INDEX.toml for each failed or inconclusive \
-case (replay with --replay FILE). Exit code 1 if a case failed.";
+case (replay with --replay FILE). Exit code 1 if a case failed. With --fault NAME the plants are \
+driven by that wrong controller of the catalogue (src/verification/faults.rs) and judged as the \
+claimed one: the failures are then the evidence that the checks flag it (exit code 0).";
 
 /// Arguments of `ava campaign`.
 #[derive(Debug, ClapArgs)]
@@ -65,6 +67,31 @@ pub struct Args {
     /// No progress bar on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Drive the plants with a wrong controller of the catalogue, judged as the claimed one:
+    /// printed-7, e-sigma-one, e-rho-one, rho-bar-not-squared, flipped-v-g1, flipped-v-g2,
+    /// k3-above-k2, c-plus-alpha-i, c-non-skew, m-low, m-high, no-gravity.
+    #[arg(long)]
+    pub fault: Option<String>,
+}
+
+fn fault(args: &Args) -> Result<Option<Fault>, CliError> {
+    let Some(name) = &args.fault else {
+        return Ok(None);
+    };
+    match Fault::from_name(name) {
+        Some(Fault::LateTorque) | None => {
+            let names: Vec<_> = Fault::CATALOGUE
+                .iter()
+                .filter(|f| **f != Fault::LateTorque)
+                .map(|f| f.name())
+                .collect();
+            Err(CliError::Input(format!(
+                "--fault {name}: not a wrong loop with a continuous-time law (one of {})",
+                names.join(", ")
+            )))
+        }
+        Some(f) => Ok(Some(f)),
+    }
 }
 
 fn load_robot(source: &str) -> Result<TreeModel, CliError> {
@@ -136,8 +163,9 @@ fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
 /// Runs `ava campaign`.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let options = options(args)?;
+    let fault = fault(args)?;
     if let Some(file) = &args.replay {
-        return replay(file, &options, out);
+        return replay(file, fault, &options, out);
     }
     if args.cases == 0 {
         return Err(CliError::Argument {
@@ -180,13 +208,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             args.seed,
             args.first_index,
             args.cases,
+            fault,
             &options,
             &progress,
         )
     });
     write_outputs(&args.out, &sampler, &report)?;
     print_summary(out, &report, &args.out)?;
-    if report.failed > 0 {
+    if report.failed > 0 && fault.is_none() {
         return Err(CliError::Computation(format!(
             "{} of {} cases failed; see {}",
             report.failed,
@@ -197,7 +226,12 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn replay(file: &Path, options: &CheckOptions, out: &mut dyn Write) -> Result<(), CliError> {
+fn replay(
+    file: &Path,
+    fault: Option<Fault>,
+    options: &CheckOptions,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     let text = std::fs::read_to_string(file)
         .map_err(|e| CliError::Input(format!("{}: {e}", file.display())))?;
     let case_file: CaseFile =
@@ -212,7 +246,7 @@ fn replay(file: &Path, options: &CheckOptions, out: &mut dyn Write) -> Result<()
             case_file.index
         )));
     }
-    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, options);
+    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, fault, options);
     writeln!(
         out,
         "case {} of seed {} ({}), {} joints",
@@ -255,6 +289,9 @@ fn print_summary(out: &mut dyn Write, r: &CampaignReport, dir: &Path) -> Result<
         r.seed,
         r.elapsed
     )?;
+    if let Some(f) = r.fault {
+        writeln!(out, "wrong loop: {f} (a failure is the checks flagging it)")?;
+    }
     writeln!(
         out,
         "passed {}, failed {}, inconclusive {} (not converged within the {} s budget, derived horizon beyond it)",
@@ -325,6 +362,12 @@ fn write_outputs(dir: &Path, sampler: &Sampler, r: &CampaignReport) -> Result<()
         "- family: {}\n- seed: {}\n- cases: {} (indices from {})\n- passed: {}\n- failed: {}\n- inconclusive: {} (budget {} s)\n- wall time: {:.1} s\n",
         r.family, r.seed, r.cases, r.first, r.passed, r.failed, r.inconclusive, r.budget, r.elapsed
     )?;
+    if let Some(f) = r.fault {
+        writeln!(
+            text,
+            "- wrong loop: `{f}` (a failure is the checks flagging it)\n"
+        )?;
+    }
     writeln!(
         text,
         "| obligation | failures | inconclusive | worst margin | worst case | about |\n|---|---|---|---|---|---|"

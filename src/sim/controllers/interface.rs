@@ -31,6 +31,11 @@ pub struct LyapunovSample {
     pub downstream_margin: f64,
     /// Whether every downstream bound held at this sample.
     pub downstream_holds: bool,
+    /// The frozen window's part of the zero-order hold at this sample (0 without windows, and
+    /// at the first sample): s_kᵀ M_k ((∂w/∂σ)·K2·(E_σ,k−1 − E_σ,k)·σ_k), per joint in the
+    /// brackets, the torque by which a σ̇ frozen at the previous sample's E_σ misses the law's
+    /// at this one (`lyapunov::SampledDecrease::check_with_window`).
+    pub window_hold: f64,
 }
 
 /// A controller in the loop: evaluates a torque at a measured state and a desired sample,

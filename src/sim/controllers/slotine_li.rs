@@ -146,6 +146,7 @@ impl<R: RobotModel> Controller for SlotineLi<R> {
             upstream: up,
             downstream_margin: f64::INFINITY,
             downstream_holds: true,
+            window_hold: 0.0,
         })
     }
 }

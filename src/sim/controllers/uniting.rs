@@ -20,6 +20,12 @@ pub struct UnitingWithMonitors<R: RobotModel> {
     reports: Vec<DownstreamJointReport>,
     sigma: Vec<f64>,
     rho: Vec<f64>,
+    /// E_σ at the previous monitored sample (for the frozen window's part of the hold), and
+    /// whether there is one.
+    previous_e_sigma: Vec<f64>,
+    has_previous: bool,
+    /// Scratch: (∂w/∂σ)·K2·ΔE_σ·σ per joint.
+    window_rate: Vec<f64>,
 }
 
 impl<R: RobotModel> UnitingWithMonitors<R> {
@@ -31,6 +37,9 @@ impl<R: RobotModel> UnitingWithMonitors<R> {
             upstream: UpstreamMonitor::new(controller.model(), POINTWISE_REL_TOL),
             downstream: None,
             reports: vec![DownstreamJointReport::default(); n],
+            previous_e_sigma: vec![0.0; n],
+            has_previous: false,
+            window_rate: vec![0.0; n],
             sigma: controller.sigma().to_vec(),
             rho: controller.rho().to_vec(),
             controller,
@@ -148,15 +157,39 @@ impl<R: RobotModel> Controller for UnitingWithMonitors<R> {
                 }
             }
         }
+        // The frozen window's part of the hold: over the period that ends here σ followed the
+        // previous sample's E_σ, the law's σ̇ at this sample the present one.
+        let mut window_hold = 0.0;
+        let down = self.controller.downstream();
+        if self.has_previous {
+            for j in 0..out.s.len() {
+                let k2 = down.windows()[j].contraction_rate();
+                self.window_rate[j] = down.drift_sigma_slope(j, out.xi_tilde[j], self.sigma[j])
+                    * k2
+                    * (self.previous_e_sigma[j] - out.e_sigma[j])
+                    * self.sigma[j];
+            }
+            let mass = self.upstream.mass();
+            for i in 0..out.s.len() {
+                let row: f64 = (0..out.s.len())
+                    .map(|j| mass[(i, j)] * self.window_rate[j])
+                    .sum();
+                window_hold += out.s[i] * row;
+            }
+        }
+        self.previous_e_sigma.copy_from_slice(&out.e_sigma);
+        self.has_previous = true;
         Some(LyapunovSample {
             upstream: up,
             downstream_margin: margin,
             downstream_holds: holds,
+            window_hold,
         })
     }
 
     fn restart_monitors(&mut self) {
         self.upstream = UpstreamMonitor::new(self.controller.model(), POINTWISE_REL_TOL);
         self.downstream = None;
+        self.has_previous = false;
     }
 }

@@ -1,0 +1,718 @@
+//! A catalogue of wrong closed loops, so that the checks can be shown to tell a right
+//! controller from a wrong one (`docs/verification.md`, "Discrimination"). Each is a small
+//! wrapper in this harness, never a flag of the shipped controller: the claimed controller with
+//! wrong parameters (an erratum reverted, a window pinned at 1, a global controller of the
+//! wrong sign), the claimed controller on a wrong model of the plant (M off by a factor, a C that
+//! is not the Christoffel matrix, gravity missing), or a law composed here from the cascade's
+//! parts (the printed (7), K3 ≥ K2 on the unchecked window dynamics). The loop runs the wrong law
+//! on the true plant ([`super::ClosedLoop::with_law`]); the checks judge the claimed
+//! quantities on the integrated state ([`super::check::check_law`]).
+//!
+//! One fault of the catalogue, [`Fault::LateTorque`] (the torque applied one sample late), is a
+//! fault of the sampled loop only; it has no continuous-time law.
+
+use super::closed_loop::Law;
+use crate::cascade::{Downstream, Upstream};
+use crate::controller::{ControlError, ControlOutput, UnitingController};
+use crate::desired::Desired;
+use crate::error::{DofMismatch, ParamError};
+use crate::global::{Global, GlobalController};
+use crate::model::RobotModel;
+use crate::params::{GainSpec, UnitingGains};
+use crate::window::{AdaptiveWindow, WindowRole};
+use nalgebra::DMatrix;
+use num_dual::DualNum;
+
+/// A wrong closed loop of the catalogue.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// The printed (7): ξ̇_r = ξ̃̇ − s, and ξ̈_r = ξ̃̈ − ṡ as printed after it (errata `E3`, `E4`
+    /// reverted): the torque lacks M ξ̈_d + C ξ̇_d. Only a moving target shows it.
+    PrintedReferenceVelocity,
+    /// E_σ ≡ 1: the downstream of plain Slotine–Li (the claimed controller with σ̄ = 1e150).
+    SigmaWindowOne,
+    /// E_ρ ≡ 1: the upstream of plain Slotine–Li, v = −H1 s (ρ̄ = 1e150).
+    RhoWindowOne,
+    /// V_ρ = s²/(2(ρ̄ + ρ²)), the printed (5) (errata `E1` reverted): the claimed controller with
+    /// √ρ̄ for ρ̄.
+    RhoBarNotSquared,
+    /// v_g1 of the wrong sign (ξ̃ v_g1(ξ̃) ≥ 0).
+    FlippedDownstreamGlobal,
+    /// v_g2 of the wrong sign (s v_g2(s) ≥ 0).
+    FlippedUpstreamGlobal,
+    /// σ̇ = (K3′ − K2 E_σ)σ with K3′ = `ratio`·K2 ≥ K2, on the unchecked window dynamics
+    /// ([`AdaptiveWindow::with_unchecked_rates`]): the window never contracts.
+    ExpansionAboveContraction {
+        /// K3′/K2 ≥ 1.
+        ratio: f64,
+    },
+    /// The controller's model has C + αI (not the Christoffel matrix; Ṁ ≠ C + Cᵀ).
+    CoriolisPlusIdentity {
+        /// α (N·m·s/rad).
+        alpha: f64,
+    },
+    /// The controller's model has C − β(|ξ̇|²I − ξ̇ξ̇ᵀ): the same C(q, ξ̇)ξ̇ (so the same inverse
+    /// dynamics), but not the Christoffel matrix, and sᵀ(C′ − C)s ≤ 0 is not skew.
+    CoriolisNonSkew {
+        /// β (N·m·s³/rad³).
+        beta: f64,
+    },
+    /// The controller's model has `factor`·M (and `factor`·C, its Christoffel matrix).
+    InertiaScaled {
+        /// The factor (0.8 or 1.2 in the catalogue).
+        factor: f64,
+    },
+    /// The controller's model has no gravity.
+    GravityMissing,
+    /// The torque computed at a sample is applied over the next period, not this one (the
+    /// sampled loop only).
+    LateTorque,
+}
+
+impl Fault {
+    /// The catalogue, in the order of the discrimination table of `docs/verification.md`.
+    pub const CATALOGUE: [Fault; 13] = [
+        Fault::PrintedReferenceVelocity,
+        Fault::SigmaWindowOne,
+        Fault::RhoWindowOne,
+        Fault::RhoBarNotSquared,
+        Fault::FlippedDownstreamGlobal,
+        Fault::FlippedUpstreamGlobal,
+        Fault::ExpansionAboveContraction { ratio: 1.5 },
+        Fault::CoriolisPlusIdentity { alpha: 1.0 },
+        Fault::CoriolisNonSkew { beta: 1.0 },
+        Fault::InertiaScaled { factor: 0.8 },
+        Fault::InertiaScaled { factor: 1.2 },
+        Fault::GravityMissing,
+        Fault::LateTorque,
+    ];
+
+    /// A short name (`printed-7`, `e-sigma-one`, ...).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Fault::PrintedReferenceVelocity => "printed-7",
+            Fault::SigmaWindowOne => "e-sigma-one",
+            Fault::RhoWindowOne => "e-rho-one",
+            Fault::RhoBarNotSquared => "rho-bar-not-squared",
+            Fault::FlippedDownstreamGlobal => "flipped-v-g1",
+            Fault::FlippedUpstreamGlobal => "flipped-v-g2",
+            Fault::ExpansionAboveContraction { .. } => "k3-above-k2",
+            Fault::CoriolisPlusIdentity { .. } => "c-plus-alpha-i",
+            Fault::CoriolisNonSkew { .. } => "c-non-skew",
+            Fault::InertiaScaled { factor } if *factor < 1.0 => "m-low",
+            Fault::InertiaScaled { .. } => "m-high",
+            Fault::GravityMissing => "no-gravity",
+            Fault::LateTorque => "late-torque",
+        }
+    }
+
+    /// The fault of a name of [`Fault::name`], with the catalogue's parameters.
+    pub fn from_name(name: &str) -> Option<Fault> {
+        Self::CATALOGUE.into_iter().find(|f| f.name() == name)
+    }
+
+    /// The wrong law on `model` (the plant's own model, which the faults of the model wrap)
+    /// for the claimed `gains`, `g1`, `g2`; `None` for [`Fault::LateTorque`], which has no
+    /// continuous-time law (`super::sampled` runs it).
+    ///
+    /// The parameters of the model faults (α, β) are in units of the case: multiplied by the
+    /// largest eigenvalue of M at q = 0 and by the largest H1, so that the fault is of the size
+    /// of the terms it perturbs.
+    ///
+    /// # Errors
+    /// [`FaultError`] if the altered parameters are refused (they are not, for valid claims).
+    pub fn law<R: RobotModel + Clone + 'static>(
+        &self,
+        model: &R,
+        gains: &UnitingGains,
+        g1: &Global,
+        g2: &Global,
+    ) -> Result<Option<Box<dyn Law>>, FaultError> {
+        let spec = spec_of(gains);
+        let n = gains.dof();
+        let with = |spec: GainSpec| spec.validate(n).map_err(FaultError::Param);
+        let law: Box<dyn Law> = match *self {
+            Fault::PrintedReferenceVelocity => Box::new(PrintedReference::new(
+                UnitingController::new(model.clone(), gains, g1.clone(), g2.clone())?,
+            )),
+            Fault::SigmaWindowOne => {
+                let wide = GainSpec {
+                    sigma_bar: 1e150.into(),
+                    ..spec
+                };
+                Box::new(UnitingController::new(
+                    model.clone(),
+                    &with(wide)?,
+                    g1.clone(),
+                    g2.clone(),
+                )?)
+            }
+            Fault::RhoWindowOne => {
+                let wide = GainSpec {
+                    rho_bar: 1e150.into(),
+                    ..spec
+                };
+                Box::new(UnitingController::new(
+                    model.clone(),
+                    &with(wide)?,
+                    g1.clone(),
+                    g2.clone(),
+                )?)
+            }
+            Fault::RhoBarNotSquared => {
+                let printed = GainSpec {
+                    rho_bar: spec.rho_bar.map(f64::sqrt),
+                    ..spec
+                };
+                Box::new(UnitingController::new(
+                    model.clone(),
+                    &with(printed)?,
+                    g1.clone(),
+                    g2.clone(),
+                )?)
+            }
+            Fault::FlippedDownstreamGlobal => Box::new(UnitingController::new(
+                model.clone(),
+                gains,
+                Flipped(g1.clone()),
+                g2.clone(),
+            )?),
+            Fault::FlippedUpstreamGlobal => Box::new(UnitingController::new(
+                model.clone(),
+                gains,
+                g1.clone(),
+                Flipped(g2.clone()),
+            )?),
+            Fault::ExpansionAboveContraction { ratio } => Box::new(ComposedLaw::unchecked(
+                model.clone(),
+                gains,
+                g1.clone(),
+                g2.clone(),
+                ratio,
+            )?),
+            Fault::CoriolisPlusIdentity { alpha } => {
+                let scale = gains.damping().iter().copied().fold(0.0, f64::max);
+                Box::new(UnitingController::new(
+                    FaultyModel::new(
+                        model.clone(),
+                        ModelFault::CoriolisPlusIdentity(alpha * scale),
+                    ),
+                    gains,
+                    g1.clone(),
+                    g2.clone(),
+                )?)
+            }
+            Fault::CoriolisNonSkew { beta } => {
+                let scale = largest_inertia(model);
+                Box::new(UnitingController::new(
+                    FaultyModel::new(model.clone(), ModelFault::CoriolisNonSkew(beta * scale)),
+                    gains,
+                    g1.clone(),
+                    g2.clone(),
+                )?)
+            }
+            Fault::InertiaScaled { factor } => Box::new(UnitingController::new(
+                FaultyModel::new(model.clone(), ModelFault::InertiaScaled(factor)),
+                gains,
+                g1.clone(),
+                g2.clone(),
+            )?),
+            Fault::GravityMissing => Box::new(UnitingController::new(
+                FaultyModel::new(model.clone(), ModelFault::GravityMissing),
+                gains,
+                g1.clone(),
+                g2.clone(),
+            )?),
+            Fault::LateTorque => return Ok(None),
+        };
+        Ok(Some(law))
+    }
+}
+
+/// Why a wrong law could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FaultError {
+    /// An altered parameter was refused.
+    Param(ParamError),
+    /// The controller refused the parts.
+    Control(ControlError),
+}
+
+impl std::fmt::Display for FaultError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FaultError::Param(e) => write!(f, "wrong law: {e}"),
+            FaultError::Control(e) => write!(f, "wrong law: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for FaultError {}
+
+impl From<ControlError> for FaultError {
+    fn from(e: ControlError) -> Self {
+        FaultError::Control(e)
+    }
+}
+
+impl From<DofMismatch> for FaultError {
+    fn from(e: DofMismatch) -> Self {
+        FaultError::Control(ControlError::DofMismatch(e))
+    }
+}
+
+/// The spec of validated gains (every value per joint).
+pub fn spec_of(gains: &UnitingGains) -> GainSpec {
+    let down = gains.downstream_windows();
+    let up = gains.upstream_windows();
+    let per = |w: &[AdaptiveWindow], f: fn(&AdaptiveWindow) -> f64| -> crate::params::PerJoint {
+        w.iter().map(f).collect::<Vec<f64>>().into()
+    };
+    GainSpec {
+        k1: gains.local_gain().to_vec().into(),
+        k2: per(down, AdaptiveWindow::contraction_rate),
+        k3: per(down, AdaptiveWindow::expansion_rate),
+        h1: gains.damping().to_vec().into(),
+        h2: per(up, AdaptiveWindow::contraction_rate),
+        h3: per(up, AdaptiveWindow::expansion_rate),
+        sigma_bar: per(down, AdaptiveWindow::width),
+        rho_bar: per(up, AdaptiveWindow::width),
+    }
+}
+
+fn largest_inertia<R: RobotModel>(model: &R) -> f64 {
+    let n = model.dof();
+    let mut ws = model.workspace();
+    let mut m = DMatrix::zeros(n, n);
+    model.do_mass_matrix(&mut ws, &vec![0.0; n], &mut m);
+    m.symmetric_eigenvalues().max()
+}
+
+/// A global controller of the wrong sign: −v(x), so x·(−v(x)) ≥ 0 breaks the sector
+/// condition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Flipped<G>(pub G);
+
+impl<G: GlobalController> GlobalController for Flipped<G> {
+    fn value<D: DualNum<Primitive = f64> + Copy>(&self, joint: usize, x: D) -> D {
+        -self.0.value(joint, x)
+    }
+
+    fn slope(&self, joint: usize, x: f64) -> f64 {
+        -self.0.slope(joint, x)
+    }
+
+    fn dof(&self) -> Option<usize> {
+        self.0.dof()
+    }
+}
+
+/// What is wrong with a [`FaultyModel`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ModelFault {
+    /// M and C times the factor.
+    InertiaScaled(f64),
+    /// C + αI.
+    CoriolisPlusIdentity(f64),
+    /// C − β(|v|²I − vvᵀ).
+    CoriolisNonSkew(f64),
+    /// g = 0.
+    GravityMissing,
+}
+
+/// A wrong model of the plant: `M` with one [`ModelFault`]; its passivity torque is formed
+/// from its (wrong) matrices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultyModel<M> {
+    inner: M,
+    fault: ModelFault,
+}
+
+impl<M> FaultyModel<M> {
+    /// `inner` with `fault`.
+    pub fn new(inner: M, fault: ModelFault) -> Self {
+        Self { inner, fault }
+    }
+}
+
+/// The workspace of a [`FaultyModel`]: the model's and the matrices of one evaluation.
+pub struct FaultyWorkspace<W> {
+    inner: W,
+    mass: DMatrix<f64>,
+    coriolis: DMatrix<f64>,
+    gravity: Vec<f64>,
+}
+
+impl<M: RobotModel> RobotModel for FaultyModel<M> {
+    type Workspace = FaultyWorkspace<M::Workspace>;
+
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    fn workspace(&self) -> Self::Workspace {
+        let n = self.dof();
+        FaultyWorkspace {
+            inner: self.inner.workspace(),
+            mass: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            gravity: vec![0.0; n],
+        }
+    }
+
+    fn do_mass_matrix(&self, ws: &mut Self::Workspace, q: &[f64], mass: &mut DMatrix<f64>) {
+        self.inner.do_mass_matrix(&mut ws.inner, q, mass);
+        if let ModelFault::InertiaScaled(f) = self.fault {
+            *mass *= f;
+        }
+    }
+
+    fn do_coriolis_matrix(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        coriolis: &mut DMatrix<f64>,
+    ) {
+        self.inner.do_coriolis_matrix(&mut ws.inner, q, v, coriolis);
+        let n = self.dof();
+        match self.fault {
+            ModelFault::InertiaScaled(f) => *coriolis *= f,
+            ModelFault::CoriolisPlusIdentity(alpha) => {
+                for i in 0..n {
+                    coriolis[(i, i)] += alpha;
+                }
+            }
+            ModelFault::CoriolisNonSkew(beta) => {
+                let speed2: f64 = v.iter().map(|x| x * x).sum();
+                for i in 0..n {
+                    for j in 0..n {
+                        let identity = if i == j { speed2 } else { 0.0 };
+                        coriolis[(i, j)] -= beta * (identity - v[i] * v[j]);
+                    }
+                }
+            }
+            ModelFault::GravityMissing => {}
+        }
+    }
+
+    fn do_gravity(&self, ws: &mut Self::Workspace, q: &[f64], gravity: &mut [f64]) {
+        if self.fault == ModelFault::GravityMissing {
+            gravity.fill(0.0);
+        } else {
+            self.inner.do_gravity(&mut ws.inner, q, gravity);
+        }
+    }
+
+    fn do_passivity_torque(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        v: &[f64],
+        v_r: &[f64],
+        a_r: &[f64],
+        torque: &mut [f64],
+    ) {
+        let (mut mass, mut coriolis, mut gravity) = (
+            std::mem::take(&mut ws.mass),
+            std::mem::take(&mut ws.coriolis),
+            std::mem::take(&mut ws.gravity),
+        );
+        self.do_mass_matrix(ws, q, &mut mass);
+        self.do_coriolis_matrix(ws, q, v, &mut coriolis);
+        self.do_gravity(ws, q, &mut gravity);
+        let n = self.dof();
+        for i in 0..n {
+            torque[i] = gravity[i]
+                + (0..n)
+                    .map(|j| mass[(i, j)] * a_r[j] + coriolis[(i, j)] * v_r[j])
+                    .sum::<f64>();
+        }
+        (ws.mass, ws.coriolis, ws.gravity) = (mass, coriolis, gravity);
+    }
+}
+
+/// The printed (7): the claimed controller's output with ξ̇_r − ξ̇_d, ξ̈_r − ξ̈_d in place of
+/// ξ̇_r, ξ̈_r, and the torque without M ξ̈_d + C ξ̇_d (the passivity torque is linear in the
+/// reference: M(ξ̈_r − ξ̈_d) + C(ξ̇_r − ξ̇_d) + g = u − v − (M ξ̈_d + C ξ̇_d + g) + g).
+pub struct PrintedReference<R: RobotModel> {
+    controller: UnitingController<R, Global, Global>,
+    workspace: R::Workspace,
+    feedforward: Vec<f64>,
+    gravity: Vec<f64>,
+    out: ControlOutput,
+}
+
+impl<R: RobotModel> PrintedReference<R> {
+    /// Wraps the claimed controller.
+    pub fn new(controller: UnitingController<R, Global, Global>) -> Self {
+        let n = controller.dof();
+        Self {
+            workspace: controller.model().workspace(),
+            controller,
+            feedforward: vec![0.0; n],
+            gravity: vec![0.0; n],
+            out: ControlOutput::zeros(n),
+        }
+    }
+}
+
+impl<R: RobotModel> Law for PrintedReference<R> {
+    fn dof(&self) -> usize {
+        self.controller.dof()
+    }
+
+    fn output(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        sigma: &[f64],
+        rho: &[f64],
+        desired: Desired<'_>,
+    ) -> Result<&ControlOutput, ControlError> {
+        self.controller.set_state(sigma, rho)?;
+        let out = self.controller.evaluate(q, v, desired)?;
+        self.out.clone_from(out);
+        let model = self.controller.model();
+        model.do_passivity_torque(
+            &mut self.workspace,
+            q,
+            v,
+            desired.velocity,
+            desired.acceleration,
+            &mut self.feedforward,
+        );
+        model.do_gravity(&mut self.workspace, q, &mut self.gravity);
+        for j in 0..self.dof() {
+            self.out.v_r[j] -= desired.velocity[j];
+            self.out.a_r[j] -= desired.acceleration[j];
+            let ff = self.feedforward[j] - self.gravity[j];
+            self.out.model_torque[j] -= ff;
+            self.out.torque[j] -= ff;
+        }
+        Ok(&self.out)
+    }
+}
+
+/// The law (6)–(9) composed here from the cascade's parts, for a downstream the shipped
+/// controller cannot hold: windows on the unchecked dynamics (K3 ≥ K2). The same terms as
+/// [`UnitingController::evaluate`] (`Downstream::terms`, `Upstream::terms`, the model's
+/// passivity torque), only the windows differ.
+pub struct ComposedLaw<R: RobotModel> {
+    model: R,
+    workspace: R::Workspace,
+    downstream: Downstream<Global>,
+    upstream: Upstream<Global>,
+    out: ControlOutput,
+}
+
+impl<R: RobotModel> ComposedLaw<R> {
+    /// The claimed law with K3′ = `ratio`·K2 on every σ window.
+    ///
+    /// # Errors
+    /// [`FaultError`] if the windows or parts are refused.
+    pub fn unchecked(
+        model: R,
+        gains: &UnitingGains,
+        g1: Global,
+        g2: Global,
+        ratio: f64,
+    ) -> Result<Self, FaultError> {
+        let windows = gains
+            .downstream_windows()
+            .iter()
+            .enumerate()
+            .map(|(j, w)| {
+                AdaptiveWindow::with_unchecked_rates(
+                    WindowRole::Downstream,
+                    j,
+                    w.width(),
+                    w.contraction_rate(),
+                    ratio * w.contraction_rate(),
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(FaultError::Param)?;
+        let downstream = Downstream::from_parts(gains.local_gain().to_vec(), windows, g1);
+        let upstream = Upstream::new(gains, g2)?;
+        let n = model.dof();
+        Ok(Self {
+            workspace: model.workspace(),
+            model,
+            downstream,
+            upstream,
+            out: ControlOutput::zeros(n),
+        })
+    }
+}
+
+impl<R: RobotModel> Law for ComposedLaw<R> {
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn output(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        sigma: &[f64],
+        rho: &[f64],
+        desired: Desired<'_>,
+    ) -> Result<&ControlOutput, ControlError> {
+        let out = &mut self.out;
+        for j in 0..q.len() {
+            let down = self.downstream.terms(
+                j,
+                q[j] - desired.position[j],
+                v[j] - desired.velocity[j],
+                sigma[j],
+                desired.velocity[j],
+                desired.acceleration[j],
+            );
+            let up = self.upstream.terms(j, down.sliding, rho[j]);
+            out.xi_tilde[j] = q[j] - desired.position[j];
+            out.e_sigma[j] = down.window;
+            out.v_g1[j] = down.global;
+            out.s[j] = down.sliding;
+            out.v_r[j] = down.reference_velocity;
+            out.a_r[j] = down.reference_acceleration;
+            out.sigma_dot[j] = down.sigma_rate;
+            out.e_rho[j] = up.window;
+            out.v_g2[j] = up.global;
+            out.feedback[j] = up.feedback;
+            out.rho_dot[j] = up.rho_rate;
+        }
+        self.model.do_passivity_torque(
+            &mut self.workspace,
+            q,
+            v,
+            &out.v_r,
+            &out.a_r,
+            &mut out.model_torque,
+        );
+        for j in 0..q.len() {
+            out.torque[j] = out.model_torque[j] + out.feedback[j];
+        }
+        Ok(&self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::global::{GlobalRole, GlobalSpec};
+    use crate::model::ConstantInertia;
+
+    fn parts() -> (ConstantInertia, UnitingGains, Global, Global) {
+        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
+        let model = ConstantInertia::new(m, vec![1.0, -2.0]).unwrap();
+        let gains = GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 30.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: [0.1, 0.2].into(),
+            rho_bar: [0.5, 4.0].into(),
+        }
+        .validate(2)
+        .unwrap();
+        let g = |role, b: f64, k: f64| {
+            GlobalSpec::Tanh {
+                bound: b.into(),
+                gain: k.into(),
+            }
+            .build(role, 2)
+            .unwrap()
+        };
+        (
+            model,
+            gains,
+            g(GlobalRole::Downstream, 1.0, 2.0),
+            g(GlobalRole::Upstream, 20.0, 5.0),
+        )
+    }
+
+    /// Every wrong law differs from the claimed one where it must (each is the fault it
+    /// names), and the composed law with K3′ = K3 is the claimed law exactly.
+    #[test]
+    fn each_wrong_law_is_the_fault_it_names() {
+        let (model, gains, g1, g2) = parts();
+        let mut claimed =
+            UnitingController::new(model.clone(), &gains, g1.clone(), g2.clone()).unwrap();
+        let (q, v) = ([0.7, -0.4], [0.3, 0.5]);
+        let (qd, vd, ad) = ([0.1, 0.2], [0.4, -0.3], [1.0, 2.0]);
+        let (sigma, rho) = ([0.05, 0.3], [0.2, 0.1]);
+        let right = Law::output(
+            &mut claimed,
+            &q,
+            &v,
+            &sigma,
+            &rho,
+            Desired::new(&qd, &vd, &ad),
+        )
+        .unwrap()
+        .clone();
+        for fault in Fault::CATALOGUE {
+            let Some(mut law) = fault.law(&model, &gains, &g1, &g2).unwrap() else {
+                assert_eq!(fault, Fault::LateTorque);
+                continue;
+            };
+            let out = law
+                .output(&q, &v, &sigma, &rho, Desired::new(&qd, &vd, &ad))
+                .unwrap();
+            assert!(
+                out.torque
+                    .iter()
+                    .zip(&right.torque)
+                    .any(|(a, b)| (a - b).abs() > 1e-6),
+                "{}: the same torque",
+                fault.name()
+            );
+            match fault {
+                Fault::SigmaWindowOne => assert!(out.e_sigma.iter().all(|e| *e == 1.0)),
+                Fault::RhoWindowOne => assert!(out.e_rho.iter().all(|e| *e == 1.0)),
+                Fault::ExpansionAboveContraction { ratio } => {
+                    for (j, sj) in sigma.iter().enumerate() {
+                        let expected = (ratio * 20.0 - 20.0 * out.e_sigma[j]) * sj;
+                        assert!((out.sigma_dot[j] - expected).abs() < 1e-12);
+                    }
+                }
+                Fault::PrintedReferenceVelocity => {
+                    for (j, vdj) in vd.iter().enumerate() {
+                        assert!((out.v_r[j] - (right.v_r[j] - vdj)).abs() < 1e-15);
+                    }
+                }
+                Fault::FlippedUpstreamGlobal => {
+                    assert!((0..2).all(|j| out.s[j] * out.v_g2[j] >= 0.0));
+                }
+                _ => {}
+            }
+            assert_eq!(Fault::from_name(fault.name()), Some(fault));
+        }
+        let mut same = ComposedLaw::unchecked(model, &gains, g1, g2, 0.25).unwrap();
+        let out = same
+            .output(&q, &v, &sigma, &rho, Desired::new(&qd, &vd, &ad))
+            .unwrap();
+        for j in 0..2 {
+            assert!((out.torque[j] - right.torque[j]).abs() <= 1e-12 * right.torque[j].abs());
+            assert!((out.a_r[j] - right.a_r[j]).abs() <= 1e-12 * right.a_r[j].abs().max(1.0));
+        }
+    }
+
+    /// The non-skew Coriolis fault keeps C(q, v)v (the inverse dynamics) but not the matrix.
+    #[test]
+    fn non_skew_coriolis_keeps_the_coriolis_torque() {
+        let (model, ..) = parts();
+        let faulty = FaultyModel::new(model.clone(), ModelFault::CoriolisNonSkew(2.0));
+        let mut ws = faulty.workspace();
+        let mut c = DMatrix::zeros(2, 2);
+        let v = [0.7, -1.1];
+        faulty.do_coriolis_matrix(&mut ws, &[0.0; 2], &v, &mut c);
+        let cv = &c * nalgebra::DVector::from_column_slice(&v);
+        assert!(cv.norm() < 1e-14);
+        let s = nalgebra::DVector::from_column_slice(&[1.1, 0.7]);
+        assert!((s.transpose() * &c * &s)[0] < -1.0);
+    }
+}
