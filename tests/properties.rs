@@ -207,11 +207,13 @@ proptest! {
         let mut out = ControlOutput { s: s.clone(), ..ControlOutput::default() };
         out.e_rho = vec![0.0; n];
         out.feedback = vec![0.0; n];
+        out.v_g2 = vec![0.0; n];
         let mut bound = 0.0;
         for j in 0..n {
             let t = up.terms(j, s[j], rho[j]);
             out.e_rho[j] = t.window;
             out.feedback[j] = t.feedback;
+            out.v_g2[j] = t.global;
             bound -= t.window * gains.damping()[j] * s[j] * s[j];
         }
         let report = upstream_report(&mass, &out, gains.damping(), 1e-12).unwrap();
@@ -219,7 +221,11 @@ proptest! {
             / mass.symmetric_eigenvalues().min();
         prop_assert!((u_dot - report.rate).abs() <= 1e-9 * scale.max(1.0), "U_dot {u_dot} vs s.v {}", report.rate);
         prop_assert!((report.bound - bound).abs() <= 1e-12 * bound.abs().max(1.0));
-        prop_assert!(report.holds() && report.margin >= 0.0, "{report:?}");
+        // The exact margin Σ(1 − E_ρ,i) s_i v_g2(s_i) is ≥ 0 (= 0 with no global controller,
+        // v_g2 ≡ 0); the computed one is within the derived rounding bound τ of it
+        // (`F.monitor-rounding`, the tolerance with rel_tol = 0).
+        let rounding = upstream_report(&mass, &out, gains.damping(), 0.0).unwrap().tolerance;
+        prop_assert!(report.holds() && report.margin >= -rounding, "{report:?}");
         prop_assert!((report.value - storage(&mass, &s).unwrap()).abs() == 0.0);
         let _ = up.global().dof();
     }

@@ -269,7 +269,10 @@ mod tests {
         // U rises: a violation, well beyond the rounding floor.
         let r = chain(&mut check, &[(0.9, -2.0, 1.0, 0.0)]);
         assert!(!r.holds(), "{r:?}");
-        assert_eq!((check.checked, check.violations, check.unresolved), (2, 1, 0));
+        assert_eq!(
+            (check.checked, check.violations, check.unresolved),
+            (2, 1, 0)
+        );
         assert_eq!(check.worst_margin, r.margin);
 
         // U flat over the third period while the command moves by 4. From 0 to −4 the held
@@ -298,7 +301,10 @@ mod tests {
         // The samples of a continuous loop have no hold: the same moving command changes
         // nothing, and the rise of U is not excused by it.
         let mut continuous = SampledDecrease::continuous(1, 0.0);
-        let r = chain(&mut continuous, &[start[0], start[1], (0.8, -2.0, 1.0, -4.0)]);
+        let r = chain(
+            &mut continuous,
+            &[start[0], start[1], (0.8, -2.0, 1.0, -4.0)],
+        );
         assert!(!r.holds() && r.value == 0.0, "{r:?}");
     }
 

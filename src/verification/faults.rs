@@ -19,6 +19,7 @@ use crate::error::{DofMismatch, ParamError};
 use crate::global::{Global, GlobalController};
 use crate::model::RobotModel;
 use crate::params::{GainSpec, UnitingGains};
+use crate::sim::{Controller, LyapunovSample, Telemetry};
 use crate::window::{AdaptiveWindow, WindowRole};
 use nalgebra::DMatrix;
 use num_dual::DualNum;
@@ -65,7 +66,7 @@ pub enum Fault {
     /// The controller's model has no gravity.
     GravityMissing,
     /// The torque computed at a sample is applied over the next period, not this one (the
-    /// sampled loop only).
+    /// sampled loop only: [`LateTorque`] wraps a sampled controller).
     LateTorque,
 }
 
@@ -594,6 +595,90 @@ impl<R: RobotModel> Law for ComposedLaw<R> {
             out.torque[j] = out.model_torque[j] + out.feedback[j];
         }
         Ok(&self.out)
+    }
+}
+
+/// The sampled loop's wrong loop of the catalogue ([`Fault::LateTorque`]): `inner`'s torque
+/// computed at sample k is applied over period k + 1 (zero over the first period), as a
+/// controller whose output misses its deadline by one period. The monitors are `inner`'s, on
+/// the torque it computed; the commanded torque the recorder sees is the late one, which the
+/// plant receives. A harness wrapper for `crate::sim::simulate`, never part of a controller.
+pub struct LateTorque {
+    inner: Box<dyn Controller>,
+    pending: Vec<f64>,
+}
+
+impl LateTorque {
+    /// `inner`, one sample late.
+    pub fn new(inner: Box<dyn Controller>) -> Self {
+        let n = inner.dof();
+        Self {
+            inner,
+            pending: vec![0.0; n],
+        }
+    }
+}
+
+impl Controller for LateTorque {
+    fn name(&self) -> &str {
+        "late-torque"
+    }
+
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    fn state_len(&self) -> usize {
+        self.inner.state_len()
+    }
+
+    fn state(&self, x: &mut [f64]) {
+        self.inner.state(x);
+    }
+
+    fn set_state(&mut self, x: &[f64]) -> Result<(), ControlError> {
+        self.inner.set_state(x)
+    }
+
+    /// The continuous loop has no sample to be late by: `inner`'s law.
+    fn evaluate(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        desired: Desired<'_>,
+        torque: &mut [f64],
+        state_rate: &mut [f64],
+    ) -> Result<(), ControlError> {
+        self.inner.evaluate(t, q, v, desired, torque, state_rate)
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        desired: Desired<'_>,
+        dt: f64,
+        torque: &mut [f64],
+    ) -> Result<(), ControlError> {
+        self.inner.step(t, q, v, desired, dt, torque)?;
+        for (now, late) in torque.iter_mut().zip(self.pending.iter_mut()) {
+            std::mem::swap(now, late);
+        }
+        Ok(())
+    }
+
+    fn telemetry(&self) -> Telemetry<'_> {
+        self.inner.telemetry()
+    }
+
+    fn lyapunov(&mut self, q: &[f64], dt: f64) -> Option<LyapunovSample> {
+        self.inner.lyapunov(q, dt)
+    }
+
+    fn restart_monitors(&mut self) {
+        self.inner.restart_monitors();
     }
 }
 

@@ -47,5 +47,5 @@ pub use envelope::{
     CascadeStart, Confinement, Envelope, Horizons, InertiaRange, Tolerances, sector_floor,
     sector_slope,
 };
-pub use faults::Fault;
+pub use faults::{Fault, LateTorque};
 pub use report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};
