@@ -30,6 +30,6 @@ mod upstream;
 
 pub use downstream::{DownstreamJointReport, DownstreamMonitor};
 pub use report::{DOWNSTREAM_TOL, MonitorReport, POINTWISE_REL_TOL};
-pub use sampled::SampledDecrease;
+pub use sampled::{RESOLVED, SampledDecrease};
 pub use storage::storage;
 pub use upstream::{UpstreamMonitor, lemma4_window_floor, upstream_report};

@@ -307,6 +307,11 @@ impl Envelope {
     /// a = min(λ_i, μ), past its maximum (it dominates [`Envelope::error`]). With a = 0 (a rate
     /// that underflowed: e or c below the smallest f64 with a zero sector floor) there is no
     /// decay to bound by: the tail is |ξ̃_i(0)| if A = 0 and +∞ otherwise, never NaN.
+    ///
+    /// A rate so small that the tail's peak 1/a − |ξ̃_i(0)|/A overflows (a subnormal a), or a
+    /// product ∞·0 at a huge t, gives +∞: a bound that holds, never NaN (campaign seed 2026,
+    /// cases 3418 and 3876: with a subnormal a the peak was +∞, the tail NaN, and the onset of
+    /// σ's decay came out as 0 s, so a correct controller was reported failing `T2.horizon`).
     fn error_tail(&self, joint: usize, t: f64) -> f64 {
         let a = self.error_rate[joint].min(self.sliding_rate);
         let (x0, amp) = (self.error0[joint], self.sliding_radius);
@@ -318,8 +323,12 @@ impl Envelope {
         } else {
             0.0
         };
+        if !peak.is_finite() {
+            return f64::INFINITY;
+        }
         let t = t.max(peak);
-        (x0 + amp * t) * (-a * t).exp()
+        let tail = (x0 + amp * t) * (-a * t).exp();
+        if tail.is_nan() { f64::INFINITY } else { tail }
     }
 
     /// The time from which [`Envelope::error_tail`] ≤ `level` (bisection on the decreasing
@@ -509,6 +518,53 @@ mod tests {
         }
     }
 
+    /// `T2.ugas` (inside for good): a state deep inside the balls is confined there by the
+    /// bounds derived from it; a state inside the balls whose derived bounds are not (|ξ̃| just
+    /// below its tolerance, while the s still to come can push it out by up to L = A/μ) is not
+    /// certified, though the upstream is; and an |s| above its tolerance confines nothing.
+    #[test]
+    fn confinement_needs_the_derived_bounds_inside_the_balls() {
+        let gains = GainSpec {
+            k1: 2.0.into(),
+            k2: 10.0.into(),
+            k3: 2.0.into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(1)
+        .unwrap();
+        let none = Global::None(crate::global::NoGlobal);
+        let tol = Tolerances::default();
+        let within = |x: f64, level: f64| x <= level;
+        let confines = |s: f64, xi: f64| {
+            let start = CascadeStart {
+                s: vec![s],
+                rho: vec![0.0],
+                xi_tilde: vec![xi],
+                sigma: vec![0.0],
+                storage: 0.5 * s * s,
+            };
+            Envelope::new(
+                &gains,
+                &none,
+                &none,
+                InertiaRange { min: 1.0, max: 1.0 },
+                &start,
+            )
+            .confines(&tol, &gains, within)
+        };
+        let deep = confines(0.0, 1e-9);
+        assert!(deep.all && deep.upstream && deep.rho, "{deep:?}");
+        // A = 1e-7, L = A/μ ≥ 1e-7/3: X = 0.99e-6 + L > 1e-6.
+        let edge = confines(1e-7, 0.99e-6);
+        assert!(!edge.all && edge.upstream && edge.rho, "{edge:?}");
+        let out = confines(2e-6, 0.0);
+        assert!(!out.all && !out.upstream, "{out:?}");
+    }
+
     /// `T2.horizon`: with no global controller (β = 0) and a window whose floor e underflows
     /// (|ξ̃(0)| = 10, σ̄ = 0.01: e = exp(−5·10⁵) = 0), the error rate λ is 0: no finite horizon.
     /// Before, the tail (x₀ + A·∞)·exp(−0·∞) was NaN and the bisection returned 6e-61 s, so a
@@ -553,6 +609,47 @@ mod tests {
                 assert!(e.is_finite() && e >= 10.0 * (1.0 - 1e-15), "{t}: {e}");
                 assert!(!env.sigma(0, t).is_nan() && !env.rho(0, t).is_nan());
             }
+        }
+    }
+
+    /// `T2.horizon`: a subnormal error rate (e K1 with e = 1e-310) and s(0) ≠ 0: the tail's
+    /// peak 1/a overflows; the tail is +∞ and σ's decay never starts (its envelope stays at
+    /// its bound), where it used to start at t = 0 (NaN tail, bisection to 0).
+    #[test]
+    fn a_subnormal_error_rate_never_starts_the_window_decay() {
+        let gains = GainSpec {
+            k1: 1.0.into(),
+            k2: 10.0.into(),
+            k3: 2.0.into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(1)
+        .unwrap();
+        let none = Global::None(crate::global::NoGlobal);
+        let start = CascadeStart {
+            s: vec![1e-3],
+            rho: vec![0.0],
+            xi_tilde: vec![2.0],
+            sigma: vec![0.05],
+            storage: 0.5e-6,
+        };
+        let mut env = Envelope::new(
+            &gains,
+            &none,
+            &none,
+            InertiaRange { min: 1.0, max: 1.0 },
+            &start,
+        );
+        env.error_rate[0] = 1e-310;
+        env.sigma_onset[0] = env.error_time(0, env.sigma_contraction[0].radius);
+        assert_eq!(env.error_tail(0, 0.0), f64::INFINITY);
+        assert_eq!(env.sigma_onset[0], f64::INFINITY);
+        for t in [0.0, 1.0, 1e6] {
+            assert_eq!(env.sigma(0, t), env.sigma_bound[0], "{t}");
         }
     }
 

@@ -162,6 +162,11 @@ pub(super) fn convergence(
     certified: bool,
     what: &str,
 ) {
+    // A check that already failed (a bound, or the integrator) stays failed with its own
+    // detail: an inconclusive convergence must not hide it.
+    if !tracker.outcome.holds {
+        return;
+    }
     let inconclusive = |tracker: &mut Tracker, detail: String| {
         tracker.outcome.inconclusive = true;
         tracker.outcome.at = end;
