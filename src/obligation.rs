@@ -177,6 +177,10 @@ obligations! {
     F_MONITOR_ROUNDING = "F.monitor-rounding";
     /// Lemma 4, (16), footnote 2: the constants of `T2.inertia-bounds`, estimated.
     D_SAMPLED_BOUNDS = "D.sampled-bounds";
+    /// (17) on the law's output; a check of the code.
+    C_FEEDBACK_SECTOR = "C.feedback-sector";
+    /// The zero-order-hold loop a robot runs.
+    C_SAMPLED_LOOP = "C.sampled-loop";
 }
 
 #[cfg(test)]

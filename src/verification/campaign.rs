@@ -4,6 +4,7 @@
 
 use super::case::{Case, CaseModel};
 use super::check::CLOSED_LOOP_OBLIGATIONS;
+use super::faults::Fault;
 use super::report::{CheckOptions, InitialCondition, Outcome};
 use super::strategies::{case_on, constant_inertia_case, tree_case};
 use crate::desired::Trajectory;
@@ -251,6 +252,9 @@ pub struct ObligationSummary {
 pub struct CampaignReport {
     /// The family, described.
     pub family: String,
+    /// The wrong loop of the catalogue the cases ran, if any (`super::faults`): then a failing
+    /// case is the evidence that the checks flag it.
+    pub fault: Option<&'static str>,
     /// The seed.
     pub seed: u64,
     /// The first case's index (cases `first..first + cases` ran).
@@ -328,10 +332,11 @@ pub fn check_range(first: u64, cases: u64) -> Result<(), CampaignError> {
 }
 
 /// Runs the cases `first..first + cases` of `sampler` with `seed` on rayon's pool, calling
-/// `progress(done, failed)` now and then. Shards of one campaign (consecutive ranges of the
-/// same seed) together are exactly the whole campaign. Memory stays bounded whatever the
-/// number of cases: each case is folded into the summary as it finishes, and at most
-/// [`MAX_FLAGGED`] flagged cases are kept whole.
+/// `progress(done, failed)` now and then; with `fault`, each case's plant is driven by that
+/// wrong law of the catalogue instead of the claimed controller. Shards of one campaign
+/// (consecutive ranges of the same seed) together are exactly the whole campaign. Memory stays
+/// bounded whatever the number of cases: each case is folded into the summary as it finishes,
+/// and at most [`MAX_FLAGGED`] flagged cases are kept whole.
 ///
 /// # Errors
 /// [`CampaignError`] unless [`check_range`] accepts the range (checked before any case runs).
@@ -340,6 +345,7 @@ pub fn run(
     seed: u64,
     first: u64,
     cases: u64,
+    fault: Option<Fault>,
     options: &CheckOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<CampaignReport, CampaignError> {
@@ -350,7 +356,7 @@ pub fn run(
     let partial = (first..first + cases)
         .into_par_iter()
         .fold(Partial::new, |mut acc, index| {
-            let record = run_case(sampler, seed, index, options);
+            let record = run_case(sampler, seed, index, fault, options);
             if !record.holds {
                 failed.fetch_add(1, Ordering::Relaxed);
             }
@@ -362,13 +368,25 @@ pub fn run(
             acc
         })
         .reduce(Partial::new, Partial::merge);
-    Ok(partial.report(sampler, seed, first, options, start.elapsed().as_secs_f64()))
+    let mut report = partial.report(sampler, seed, first, options, start.elapsed().as_secs_f64());
+    report.fault = fault.map(|f| f.name());
+    Ok(report)
 }
 
-/// Checks one case of the campaign.
-pub fn run_case(sampler: &Sampler, seed: u64, index: u64, options: &CheckOptions) -> CaseRecord {
+/// Checks one case of the campaign (on `fault`'s wrong law, if given).
+pub fn run_case(
+    sampler: &Sampler,
+    seed: u64,
+    index: u64,
+    fault: Option<Fault>,
+    options: &CheckOptions,
+) -> CaseRecord {
     let case = sampler.case(seed, index);
-    match case.check(options) {
+    let checked = match fault {
+        None => case.check(options),
+        Some(f) => case.check_fault(f, options),
+    };
+    match checked {
         Ok(r) => CaseRecord {
             index,
             dof: case.dof(),
@@ -493,6 +511,7 @@ impl Partial {
     ) -> CampaignReport {
         CampaignReport {
             family: sampler.family().describe(),
+            fault: None,
             seed,
             first,
             cases: self.passed + self.failed + self.inconclusive,
@@ -723,7 +742,16 @@ mod tests {
 
     #[test]
     fn a_small_campaign_passes_and_counts_every_case() {
-        let report = run(&sampler(), 1, 0, 6, &CheckOptions::default(), &|_, _| {}).unwrap();
+        let report = run(
+            &sampler(),
+            1,
+            0,
+            6,
+            None,
+            &CheckOptions::default(),
+            &|_, _| {},
+        )
+        .unwrap();
         assert_eq!(report.cases, 6);
         assert_eq!(report.failed, 0, "{:?}", report.flagged);
         assert_eq!(report.obligations.len(), CLOSED_LOOP_OBLIGATIONS.len());

@@ -5,7 +5,7 @@ use ava_control::app::output::OutputDir;
 use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
 use ava_control::dynamics::read_bounded;
-use ava_control::verification::CheckOptions;
+use ava_control::verification::{CheckOptions, Fault};
 use ava_control::verification::campaign::{
     self, CampaignReport, CaseFile, Family, MAX_CASE_FILE_BYTES, Sampler,
 };
@@ -23,8 +23,10 @@ index. Writes into --out: report.json (everything), report.md (summary), converg
 case (the first 1000; replay with --replay FILE, which uses the budget recorded in the file). \
 The output folder is checked before the first case runs and replaced as a whole at the end (a \
 folder holding files no ava run wrote only with --force). Limits: 1 <= cases <= 1e6, \
-first-index + cases <= 2^64 - 1, joints <= 32, threads <= 256, 0 < budget <= 10000 s. Exit \
-code 1 if a case failed, 2 for an invalid argument.";
+first-index + cases <= 2^64 - 1, joints <= 32, threads <= 256, 0 < budget <= 10000 s. With --fault NAME the plants \
+are driven by that wrong controller of the catalogue (src/verification/faults.rs) and judged as \
+the claimed one: the failures are then the evidence that the checks flag it (exit code 0). \
+Exit code 1 if a case failed, 2 for an invalid argument.";
 
 /// Arguments of `ava campaign`.
 #[derive(Debug, ClapArgs)]
@@ -77,6 +79,31 @@ pub struct Args {
     /// No progress bar on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Drive the plants with a wrong controller of the catalogue, judged as the claimed one:
+    /// printed-7, e-sigma-one, e-rho-one, rho-bar-not-squared, flipped-v-g1, flipped-v-g2,
+    /// k3-above-k2, c-plus-alpha-i, c-non-skew, m-low, m-high, no-gravity.
+    #[arg(long)]
+    pub fault: Option<String>,
+}
+
+fn fault(args: &Args) -> Result<Option<Fault>, CliError> {
+    let Some(name) = &args.fault else {
+        return Ok(None);
+    };
+    match Fault::from_name(name) {
+        Some(Fault::LateTorque) | None => {
+            let names: Vec<_> = Fault::CATALOGUE
+                .iter()
+                .filter(|f| **f != Fault::LateTorque)
+                .map(|f| f.name())
+                .collect();
+            Err(CliError::Input(format!(
+                "--fault {name}: not a wrong loop with a continuous-time law (one of {})",
+                names.join(", ")
+            )))
+        }
+        Some(f) => Ok(Some(f)),
+    }
 }
 
 fn load_robot(source: &str) -> Result<TreeModel, CliError> {
@@ -148,8 +175,9 @@ fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
 
 /// Runs `ava campaign`.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let fault = fault(args)?;
     if let Some(file) = &args.replay {
-        return replay(file, args.budget, out);
+        return replay(file, args.budget, fault, out);
     }
     let budget = args.budget.unwrap_or(CheckOptions::default().max_time);
     let options = options(budget)?;
@@ -211,6 +239,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
                 args.seed,
                 args.first_index,
                 args.cases,
+                fault,
                 &options,
                 &progress,
             )
@@ -222,7 +251,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         .map_err(|e| CliError::Computation(e.to_string()))?;
     eprintln!("{}", crate::simulate::wrote(&args.out, replaced));
     print_summary(out, &report, &args.out)?;
-    if report.failed > 0 {
+    if report.failed > 0 && fault.is_none() {
         return Err(CliError::Computation(format!(
             "{} of {} cases failed; see {}",
             report.failed,
@@ -233,7 +262,12 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn replay(file: &Path, budget: Option<f64>, out: &mut dyn Write) -> Result<(), CliError> {
+fn replay(
+    file: &Path,
+    budget: Option<f64>,
+    fault: Option<Fault>,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     let input = |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", file.display()));
     let text = read_bounded(file, MAX_CASE_FILE_BYTES).map_err(|e| input(&e))?;
     let case_file = CaseFile::from_toml(&text).map_err(|e| input(&e))?;
@@ -245,7 +279,7 @@ fn replay(file: &Path, budget: Option<f64>, out: &mut dyn Write) -> Result<(), C
         None => (case_file.budget, "the case file"),
     };
     let options = options(budget)?;
-    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, &options);
+    let record = campaign::run_case(&sampler, case_file.seed, case_file.index, fault, &options);
     writeln!(
         out,
         "case {} of seed {} ({}), {} joints, budget {budget} s (from {from})",
@@ -288,6 +322,9 @@ fn print_summary(out: &mut dyn Write, r: &CampaignReport, dir: &Path) -> Result<
         r.seed,
         r.elapsed
     )?;
+    if let Some(f) = r.fault {
+        writeln!(out, "wrong loop: {f} (a failure is the checks flagging it)")?;
+    }
     writeln!(
         out,
         "passed {}, failed {}, inconclusive {} (not converged within the {} s budget, derived horizon beyond it)",
@@ -369,6 +406,12 @@ fn write_outputs(
         "- family: {}\n- seed: {}\n- cases: {} (indices from {})\n- passed: {}\n- failed: {}\n- inconclusive: {} (budget {} s)\n- wall time: {:.1} s\n",
         r.family, r.seed, r.cases, r.first, r.passed, r.failed, r.inconclusive, r.budget, r.elapsed
     )?;
+    if let Some(f) = r.fault {
+        writeln!(
+            text,
+            "- wrong loop: `{f}` (a failure is the checks flagging it)\n"
+        )?;
+    }
     writeln!(
         text,
         "| obligation | failures | inconclusive | worst margin | worst case | about |\n|---|---|---|---|---|---|"
