@@ -6,7 +6,7 @@
 //! is not the Christoffel matrix, gravity missing), or a law composed here from the cascade's
 //! parts (the printed (7), K3 ≥ K2 on the unchecked window dynamics). The loop runs the wrong law
 //! on the true plant ([`super::ClosedLoop::with_law`]); the checks judge the claimed
-//! quantities on the integrated state ([`super::check::check_law`]).
+//! quantities on the integrated state ([`super::check_fault`]).
 //!
 //! One fault of the catalogue, [`Fault::LateTorque`] (the torque applied one sample late), is a
 //! fault of the sampled loop only; it has no continuous-time law.
