@@ -16,6 +16,7 @@
 //! | 0 | [`error`] | typed errors of the checked entry points: which input, parameter, joint, inequality |
 //! | 0 | [`obligation`] | the proof obligations' IDs as constants |
 //! | 0 | [`rng`] | a seeded deterministic generator for reproducible inputs |
+//! | 0 | [`kernels`] | exp and tanh with certified error bounds (`proofs/fp/`), scalar, batched and dual; the monitors' derived rounding tolerance |
 //! | 1 | [`window`] | the adaptive Gaussian window (3), (5) and its adaptation law, for σ and ρ |
 //! | 2 | [`params`] | validated gains: every hypothesis of Theorems 1 and 2 holds by construction |
 //! | 3 | [`global`] | global controllers v_g1, v_g2 and the sector-condition checkers |
@@ -28,11 +29,14 @@
 //! | 8 | [`lyapunov`] | every Lyapunov check: Lemma 4's U and (17) pointwise and along a sampled motion, Lemma 1's downstream bounds |
 //! | 9 | [`sim`] | the simulation engine: plants, integrators, the loop, the controllers a loop can run |
 //! | 10 | [`verification`] | the theorems' properties checked on closed loops against derived bounds; strategies (feature `strategies`), campaigns (feature `campaign`), the obligation register's parser and link checks (feature `register`) |
-//! | 11 | `app` | the application (feature `app`): scenario files, outputs, the paper's experiments, shipped robots, default gains, cost timing |
+//! | 11 | [`design`] | gains from the robot: the inertia and gravity bounds over the workspace (estimates), the gain design and its derived figures |
+//! | 12 | `app` | the application (feature `app`): scenario files, outputs, the paper's experiments, shipped robots, the designed default gains, cost timing |
 //!
 //! Layers 0–8 are the **core**: what a user links into a real-time loop. `sim` and
-//! `verification` are the **engine** and the **evidence**; `app` is what the `ava` binary
-//! needs. With `default-features = false` only the core, `sim` and `verification` are built.
+//! `verification` are the **engine** and the **evidence**; `design` is an offline tool above
+//! them (it prints the guaranteed horizons of `verification`'s envelopes with the gains); `app`
+//! is what the `ava` binary needs. With `default-features = false` only the core, `sim`,
+//! `verification` and `design` are built.
 
 #![warn(missing_docs)]
 
@@ -40,10 +44,12 @@
 pub mod app;
 pub mod cascade;
 pub mod controller;
+pub mod design;
 pub mod desired;
 pub mod dynamics;
 pub mod error;
 pub mod global;
+pub mod kernels;
 pub mod lyapunov;
 pub mod model;
 pub mod obligation;
