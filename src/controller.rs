@@ -17,6 +17,7 @@ use crate::error::{
 };
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
+use crate::kernels;
 use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
 use crate::window::{LN_MAX_STATE, state_ln, state_value};
@@ -170,6 +171,9 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     rho_ln: Vec<f64>,
     workspace: R::Workspace,
     out: ControlOutput,
+    /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
+    energy: Vec<f64>,
+    slope: Vec<f64>,
 }
 
 impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingController<R, G1, G2> {
@@ -200,6 +204,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             rho,
             workspace,
             out: ControlOutput::zeros(n),
+            energy: vec![0.0; n],
+            slope: vec![0.0; n],
             model,
         })
     }
@@ -339,14 +345,18 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         self.check_inputs(q, v, &desired)?;
         self.compute(q, v, &desired)?;
         let (down, up) = (self.downstream.windows(), self.upstream.windows());
+        let o = &self.out;
         for j in 0..self.sigma.len() {
-            let o = &self.out;
             self.sigma_ln[j] =
                 down[j].advance_ln(o.xi_tilde[j], self.sigma_ln[j], o.e_sigma[j], dt);
             self.rho_ln[j] = up[j].advance_ln(o.s[j], self.rho_ln[j], o.e_rho[j], dt);
-            self.sigma[j] = state_value(self.sigma_ln[j]);
-            self.rho[j] = state_value(self.rho_ln[j]);
         }
+        // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
+        // `state_value` per joint.
+        self.sigma.copy_from_slice(&self.sigma_ln);
+        kernels::exp_in_place(&mut self.sigma);
+        self.rho.copy_from_slice(&self.rho_ln);
+        kernels::exp_in_place(&mut self.rho);
         Ok(&self.out)
     }
 
@@ -359,32 +369,65 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         check_vector(Input::DesiredAcceleration, d.acceleration, n)
     }
 
-    /// The law on checked inputs; writes `self.out` only.
+    /// The law on checked inputs; writes `self.out` (and the scratch) only.
+    ///
+    /// The transcendental functions run in batched passes over the joint arrays (the certified
+    /// kernels of [`crate::kernels`], vectorizable), the per-joint algebra between them:
+    /// ξ̃ and −V_σ; E_σ = exp(−V_σ); (v_g1, v_g1′); the downstream terms (6), (7), ξ̈_r, σ̇ and
+    /// −V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇. Bit for bit the per-joint
+    /// [`Downstream::terms`] and [`Upstream::terms`] (`tests/cascade_identity.rs`).
+    // obligation: F.exp
+    // obligation: F.tanh
     fn compute(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), ControlError> {
+        let n = self.sigma.len();
+        // Every array re-sliced to n: the loops below then index without bounds checks.
+        let (q, v) = (&q[..n], &v[..n]);
+        let (qd, vd, ad) = (&d.position[..n], &d.velocity[..n], &d.acceleration[..n]);
+        let (sigma, rho) = (&self.sigma[..n], &self.rho[..n]);
+        let (energy, slope) = (&mut self.energy[..n], &mut self.slope[..n]);
+        let down_windows = &self.downstream.windows()[..n];
+        let up_windows = &self.upstream.windows()[..n];
         let out = &mut self.out;
-        for j in 0..self.sigma.len() {
-            let error = q[j] - d.position[j];
-            let error_rate = v[j] - d.velocity[j];
-            let down = self.downstream.terms(
+        let xi_tilde = &mut out.xi_tilde[..n];
+        let e_sigma = &mut out.e_sigma[..n];
+        for j in 0..n {
+            let error = q[j] - qd[j];
+            let v_sigma = down_windows[j].energy(error, sigma[j]);
+            xi_tilde[j] = error;
+            energy[j] = v_sigma;
+            e_sigma[j] = -v_sigma;
+        }
+        kernels::exp_in_place(e_sigma);
+        let v_g1 = &mut out.v_g1[..n];
+        self.downstream
+            .global()
+            .values_and_slopes(xi_tilde, v_g1, slope);
+        let (s, v_r, a_r) = (&mut out.s[..n], &mut out.v_r[..n], &mut out.a_r[..n]);
+        let (sigma_dot, e_rho) = (&mut out.sigma_dot[..n], &mut out.e_rho[..n]);
+        for j in 0..n {
+            let error = xi_tilde[j];
+            let ev = down_windows[j].partials(error, sigma[j], energy[j], e_sigma[j]);
+            let down = self.downstream.terms_with(
                 j,
-                error,
-                error_rate,
-                self.sigma[j],
-                d.velocity[j],
-                d.acceleration[j],
+                [error, v[j] - vd[j], sigma[j], vd[j], ad[j]],
+                ev,
+                v_g1[j],
+                slope[j],
             );
-            let up = self.upstream.terms(j, down.sliding, self.rho[j]);
-            out.xi_tilde[j] = error;
-            out.e_sigma[j] = down.window;
-            out.v_g1[j] = down.global;
-            out.s[j] = down.sliding;
-            out.v_r[j] = down.reference_velocity;
-            out.a_r[j] = down.reference_acceleration;
-            out.sigma_dot[j] = down.sigma_rate;
-            out.e_rho[j] = up.window;
-            out.v_g2[j] = up.global;
-            out.feedback[j] = up.feedback;
-            out.rho_dot[j] = up.rho_rate;
+            s[j] = down.sliding;
+            v_r[j] = down.reference_velocity;
+            a_r[j] = down.reference_acceleration;
+            sigma_dot[j] = down.sigma_rate;
+            e_rho[j] = -up_windows[j].energy(down.sliding, rho[j]);
+        }
+        kernels::exp_in_place(e_rho);
+        let v_g2 = &mut out.v_g2[..n];
+        self.upstream.global().values(s, v_g2);
+        let (feedback, rho_dot) = (&mut out.feedback[..n], &mut out.rho_dot[..n]);
+        for j in 0..n {
+            let up = self.upstream.terms_with(j, s[j], rho[j], e_rho[j], v_g2[j]);
+            feedback[j] = up.feedback;
+            rho_dot[j] = up.rho_rate;
         }
         // Overflow in the law would reach the model as a non-finite reference.
         check_output(Input::ReferenceVelocity, &out.v_r)?;
@@ -429,6 +472,10 @@ fn check_ln_state(parameter: Parameter, values: &[f64], dof: usize) -> Result<()
 }
 
 fn check_output(quantity: Input, values: &[f64]) -> Result<(), ControlError> {
+    // One branch-free pass (it vectorizes); the position only on failure.
+    if crate::error::all_finite(values) {
+        return Ok(());
+    }
     match values.iter().position(|x| !x.is_finite()) {
         Some(joint) => Err(ControlError::NonFiniteOutput { quantity, joint }),
         None => Ok(()),

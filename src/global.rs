@@ -7,6 +7,7 @@
 //! test helpers (call them from a property test), and the upstream Lyapunov monitor reports a
 //! violation at run time as a negative margin.
 
+use crate::kernels;
 use crate::params::{ParamError, Parameter, PerJoint};
 use num_dual::{Dual64, DualNum};
 use serde::{Deserialize, Serialize};
@@ -31,6 +32,24 @@ pub trait GlobalController {
     /// (v(x), dv/dx); override when the two share work.
     fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
         (self.value(joint, x), self.slope(joint, x))
+    }
+
+    /// `value[j] = v_j(x[j])` for every joint j at once (x, value of the same length, at most
+    /// the degrees of freedom): the control step's batched pass. Must give, bit for bit, the
+    /// per-joint `value(j, x[j])` (the default does exactly that call); override to evaluate
+    /// all joints in one vectorizable pass ([`TanhSaturation`] does, with the batched kernel).
+    fn values(&self, x: &[f64], value: &mut [f64]) {
+        for (j, (v, &x)) in value.iter_mut().zip(x).enumerate() {
+            *v = self.value(j, x);
+        }
+    }
+
+    /// `(value[j], slope[j]) = value_and_slope(j, x[j])` for every joint at once, bit for bit
+    /// (the default calls it per joint); see [`GlobalController::values`].
+    fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
+        for (j, ((v, s), &x)) in value.iter_mut().zip(slope.iter_mut()).zip(x).enumerate() {
+            (*v, *s) = self.value_and_slope(j, x);
+        }
     }
 
     /// The number of joints it is defined for, or `None` if it takes any joint index.
@@ -136,9 +155,38 @@ impl GlobalController for TanhSaturation {
     }
 
     fn value_and_slope(&self, joint: usize, x: f64) -> (f64, f64) {
-        // The same tanh as `value` (a rational or one exp: cheaper than libm's tanh or expm1).
-        let t = stable_tanh(x * self.ratio[joint]);
-        (-self.bound[joint] * t, -self.gain[joint] * (1.0 - t * t))
+        // The same tanh as `value`, with sech² computed without the cancellation of 1 − t².
+        let (t, s) = kernels::tanh_sech2(x * self.ratio[joint]);
+        (-self.bound[joint] * t, -self.gain[joint] * s)
+    }
+
+    // obligation: F.tanh
+    fn values(&self, x: &[f64], value: &mut [f64]) {
+        // The arguments k/b·x in place, one batched tanh pass, the bounds.
+        for ((v, &x), r) in value.iter_mut().zip(x).zip(&self.ratio) {
+            *v = x * r;
+        }
+        kernels::tanh_in_place(value);
+        for (v, b) in value.iter_mut().zip(&self.bound) {
+            *v *= -b;
+        }
+    }
+
+    // obligation: F.tanh
+    fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
+        for ((v, &x), r) in value.iter_mut().zip(x).zip(&self.ratio) {
+            *v = x * r;
+        }
+        let n = value.len();
+        kernels::tanh_sech2_in_place(value, &mut slope[..n]);
+        for ((v, s), (b, k)) in value
+            .iter_mut()
+            .zip(slope.iter_mut())
+            .zip(self.bound.iter().zip(&self.gain))
+        {
+            *v *= -b;
+            *s *= -k;
+        }
     }
 
     fn dof(&self) -> Option<usize> {
@@ -146,45 +194,18 @@ impl GlobalController for TanhSaturation {
     }
 }
 
-/// tanh(x), odd-extended from a = |x| by two branches, each accurate to about 1.5 ulp:
+/// tanh(x) of the saturation: the certified kernel [`kernels::tanh_dual`], on f64 the bits of
+/// [`kernels::tanh`] (within 0.985 ulp for |x| < 0.625 and 0.764 ulp above, exactly x for
+/// |x| < 2^-27 and ±1 for |x| ≥ 19.07; `proofs/fp/README.md`), on dual numbers with exact
+/// derivative parts from sech², which stays finite and accurate where cosh overflows.
 ///
-/// - a < 0.625: a + a·s·P(s)/Q(s) with s = a², the minimax rational of Cephes' `tanh.c`
-///   (S. L. Moshier, *Methods and Programs for Mathematical Functions*, 1989; the same
-///   coefficients as Go's `math.Tanh`). Exact to rounding for tiny a, where 1 − exp(−2a)
-///   would cancel (relative error 1e-2 at a = 1e-14), and cheaper than `expm1`, which cost
-///   about 10 ns more a call on the control step (`docs/performance.md`).
-/// - a ≥ 0.625: (1 − u)/(1 + u) with u = exp(−2a) ≤ 0.29, so 1 − u does not cancel. No
-///   intermediate overflows, so that dual numbers stay finite where sinh/cosh (num-dual's
-///   tanh) or exp(2a) overflow for a > 355.
-///
-/// Both branches give the same f64 at a = 0.625, and the value is monotone across it
-/// (`stable_tanh_is_continuous_at_the_branch`).
+/// Before issue 15 this was its own expression (the same Cephes rational below 0.625, and
+/// (1 − u)/(1 + u) with u = libm's exp(−2|x|) above, 2.1 ulp if libm's exp is within 1 ulp);
+/// the kernel has the same rational branch bit for bit and needs no libm.
 // obligation: E2.tanh-saturation
+// obligation: F.tanh
 fn stable_tanh<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
-    const BRANCH: f64 = 0.625;
-    // Cephes' coefficients (21 digits there), written as the shortest decimals of the same f64.
-    const P: [f64; 3] = [
-        -0.964_399_179_425_052_3,
-        -99.287_723_100_191_85,
-        -1_614.687_684_417_084_5,
-    ];
-    const Q: [f64; 3] = [
-        112.811_678_491_632_93,
-        2_235.488_390_601_004_5,
-        4_844.063_053_251_255,
-    ];
-    let negative = x.re() < 0.0;
-    let a = if negative { -x } else { x };
-    let t = if a.re() < BRANCH {
-        let s = a * a;
-        let p = (s * P[0] + P[1]) * s + P[2];
-        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
-        a + a * (s * p / q)
-    } else {
-        let u = (a * -2.0).exp();
-        (-u + 1.0) / (u + 1.0)
-    };
-    if negative { -t } else { t }
+    kernels::tanh_dual(x)
 }
 
 impl LinearGain {
@@ -304,6 +325,22 @@ impl GlobalController for Global {
             Global::Tanh(g) => g.value_and_slope(joint, x),
             Global::Linear(g) => g.value_and_slope(joint, x),
             Global::None(g) => g.value_and_slope(joint, x),
+        }
+    }
+
+    fn values(&self, x: &[f64], value: &mut [f64]) {
+        match self {
+            Global::Tanh(g) => g.values(x, value),
+            Global::Linear(g) => g.values(x, value),
+            Global::None(g) => g.values(x, value),
+        }
+    }
+
+    fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
+        match self {
+            Global::Tanh(g) => g.values_and_slopes(x, value, slope),
+            Global::Linear(g) => g.values_and_slopes(x, value, slope),
+            Global::None(g) => g.values_and_slopes(x, value, slope),
         }
     }
 

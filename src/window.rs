@@ -67,6 +67,8 @@ pub struct AdaptiveWindow {
     growth_threshold: f64,
     /// w̄·√(2 ln(c₂/c₃)): the |x| beyond which the ceiling w*(x) is positive.
     opening_error: f64,
+    /// √(2 ln(c₂/c₃)), precomputed for the ceiling (the same bits as computing it there).
+    ceiling_divisor: f64,
 }
 
 /// V, E and the partial derivatives of E at one point, as the closed-form ξ̈_r needs them.
@@ -177,6 +179,12 @@ impl AdaptiveWindow {
             } else {
                 0.0
             },
+            // Unused without c₂ > c₃ (no ceiling); 0 there keeps the struct free of NaN.
+            ceiling_divisor: if growth_threshold > 0.0 {
+                (2.0 * growth_threshold).sqrt()
+            } else {
+                0.0
+            },
         })
     }
 
@@ -229,8 +237,12 @@ impl AdaptiveWindow {
 
     /// E(x, w) = exp(−V(x, w)), the window; in (0, 1] (it underflows to 0 only for V > 745).
     // obligation: W.window
+    ///
+    /// The exponential is the certified kernel [`crate::kernels::exp_dual`]: on f64 the bits of
+    /// [`crate::kernels::exp`] (within 0.521 ulp), on dual numbers with exact derivative parts.
+    // obligation: F.exp
     pub fn value<D: DualNum<Primitive = f64> + Copy>(&self, error: D, state: D) -> D {
-        (-self.energy(error, state)).exp()
+        crate::kernels::exp_dual(-self.energy(error, state))
     }
 
     /// The adaptation law (c₃ − c₂E)·w: (2b) for σ, (10d) for σ, (10b) for ρ.
@@ -248,7 +260,15 @@ impl AdaptiveWindow {
     // obligation: W.partials
     pub fn evaluate(&self, error: f64, state: f64) -> WindowValue {
         let energy = self.energy(error, state);
-        let value = exp_kernel(-energy);
+        self.partials(error, state, energy, exp_kernel(-energy))
+    }
+
+    /// [`AdaptiveWindow::evaluate`] from V = `energy` (computed by [`AdaptiveWindow::energy`]
+    /// at (x, w)) and E = `value` = exp(−V) (by [`crate::kernels::exp`], one at a time or
+    /// batched over the joints): the partials of E, bit for bit those of `evaluate`. The
+    /// controller evaluates E for all joints in one pass and then calls this per joint.
+    // obligation: W.partials
+    pub fn partials(&self, error: f64, state: f64, energy: f64, value: f64) -> WindowValue {
         if value == 0.0 {
             return WindowValue {
                 energy,
@@ -298,7 +318,7 @@ impl AdaptiveWindow {
             // Only for windows without the hypothesis c₂ > c₃: no ceiling.
             return f64::MAX;
         }
-        let a = error.abs() / (2.0 * self.growth_threshold).sqrt();
+        let a = error.abs() / self.ceiling_divisor;
         if a <= self.width {
             return 0.0;
         }
@@ -315,7 +335,7 @@ impl AdaptiveWindow {
         if self.growth_threshold <= 0.0 {
             return LN_MAX_STATE;
         }
-        let a = error.abs() / (2.0 * self.growth_threshold).sqrt();
+        let a = error.abs() / self.ceiling_divisor;
         if a <= self.width {
             return f64::NEG_INFINITY;
         }
@@ -327,6 +347,30 @@ impl AdaptiveWindow {
             0.5 * (ln_kernel(a - self.width) + ln_kernel(a + self.width))
         };
         ln.min(LN_MAX_STATE)
+    }
+
+    /// A bracket [low, high] of [`AdaptiveWindow::ln_ceiling`]'s value from the binary exponent
+    /// e of w*² alone, without a logarithm: w*² ∈ [2^e, 2^(e+1)), so ln w* ∈ [e·ln2/2,
+    /// (e+1)·ln2/2), widened by 1e-9, far more than the rounding of these products and of
+    /// `ln_ceiling`'s `ln` (libm's, within an ulp of |ln| ≤ 710, i.e. 1.2e-13). `None` where
+    /// `ln_ceiling` takes another branch (no ceiling, w* = 0, w*² not a normal number). Lets
+    /// [`AdaptiveWindow::advance_ln`] skip the `ln` where its limit cannot bind: the same bits.
+    fn ln_ceiling_bracket(&self, error: f64) -> Option<(f64, f64)> {
+        const HALF_LN_2: f64 = 0.5 * std::f64::consts::LN_2;
+        const SLACK: f64 = 1e-9;
+        if self.growth_threshold <= 0.0 {
+            return None;
+        }
+        let a = error.abs() / self.ceiling_divisor;
+        if a <= self.width {
+            return None;
+        }
+        let product = (a - self.width) * (a + self.width);
+        if !product.is_normal() {
+            return None;
+        }
+        let e = ((product.to_bits() >> 52) & 0x7ff) as f64 - 1023.0;
+        Some((e * HALF_LN_2 - SLACK, (e + 1.0) * HALF_LN_2 + SLACK))
     }
 
     /// Advances ln|w| over dt > 0 with the window value E (`value`, evaluated at the sample's
@@ -345,7 +389,8 @@ impl AdaptiveWindow {
     /// against the rate and never past ln w*(x) (obligation `W.update`). The flow of |w| does
     /// not depend on the sign of w, so the sign is the caller's to keep ([`WindowState`]).
     /// Transcendental calls: one `ln` (of the ceiling) where the window grows or contracts
-    /// onto a ceiling, none otherwise.
+    /// near a ceiling, none otherwise (where ln|w| is far, by more than the binade of w*², from
+    /// the ceiling the limit cannot bind and the `ln` is skipped, with the same result).
     // obligation: W.zero-equilibrium
     // obligation: W.update
     pub fn advance_ln(&self, error: f64, ln_magnitude: f64, value: f64, dt: f64) -> f64 {
@@ -355,11 +400,23 @@ impl AdaptiveWindow {
         let exponent = self.rate(value, 1.0) * dt;
         let free = ln_magnitude + exponent;
         if exponent > 0.0 {
+            // Far below the ceiling the limit cannot bind: the same result without its `ln`.
+            if free <= LN_MAX_STATE
+                && self
+                    .ln_ceiling_bracket(error)
+                    .is_some_and(|(low, _)| free < low)
+            {
+                return free.max(ln_magnitude);
+            }
             // Rounding in the ceiling must not turn a growing window into a shrinking one.
             free.min(self.ln_ceiling(error)).max(ln_magnitude)
         } else if exponent < 0.0 {
             let floor = if error.abs() > self.opening_error {
-                self.ln_ceiling(error)
+                match self.ln_ceiling_bracket(error) {
+                    // Far above the ceiling the floor cannot bind: skip its `ln`.
+                    Some((_, high)) if free > high => f64::NEG_INFINITY,
+                    _ => self.ln_ceiling(error),
+                }
             } else {
                 f64::NEG_INFINITY
             };
@@ -399,10 +456,11 @@ impl AdaptiveWindow {
 pub const LN_MAX_STATE: f64 = 709.782_712_893_384;
 
 /// The exponential of the window's f64 path (E = exp(−V), a state's value from its logarithm):
-/// every f64 `exp` of this module, in one place for a batched or certified kernel to replace.
-#[inline]
+/// every f64 `exp` of this module is the certified kernel [`crate::kernels::exp`] (0.521 ulp;
+/// the controller's batched passes, [`crate::kernels::exp_in_place`], give the same bits).
+#[inline(always)]
 fn exp_kernel(x: f64) -> f64 {
-    x.exp()
+    crate::kernels::exp(x)
 }
 
 /// The logarithm of the window's f64 path (a state's ln|w|, the ceiling's ln w*).
@@ -470,7 +528,9 @@ impl WindowState {
 }
 
 /// exp(ln|w|), the magnitude of a state held as its logarithm: 0 for −∞, subnormal or 0 where
-/// it is below the normal range, finite up to [`LN_MAX_STATE`].
+/// it is below the normal range, finite up to [`LN_MAX_STATE`]. The certified
+/// [`crate::kernels::exp`]; [`crate::kernels::exp_in_place`] over ln σ gives the same bits.
+// obligation: F.exp
 pub fn state_value(ln_magnitude: f64) -> f64 {
     exp_kernel(ln_magnitude)
 }
@@ -812,6 +872,55 @@ mod tests {
         let grown = w.advance_state(5.0, s, 0.0, 1e-3);
         assert!(grown.is_negative() && grown.value() < -0.25);
         assert!((LN_MAX_STATE - f64::MAX.ln()).abs() == 0.0);
+    }
+
+    /// `W.update`: skipping the ceiling's `ln` where the limit cannot bind changes no bit:
+    /// `advance_ln` equals the update with the limit always computed, over errors inside and
+    /// outside the window, states far below, near and above the ceiling, and both signs of the
+    /// rate.
+    #[test]
+    fn skipping_the_ceiling_log_changes_no_bit() {
+        let w = window();
+        let full = |x: f64, l: f64, e: f64, dt: f64| {
+            let exponent = w.rate(e, 1.0) * dt;
+            let free = l + exponent;
+            if exponent > 0.0 {
+                free.min(w.ln_ceiling(x)).max(l)
+            } else if exponent < 0.0 {
+                let floor = if x.abs() > w.opening_error {
+                    w.ln_ceiling(x)
+                } else {
+                    f64::NEG_INFINITY
+                };
+                free.max(floor).min(l).max(f64::MIN)
+            } else {
+                l
+            }
+        };
+        let mut checked = 0;
+        for x in [
+            0.0, 0.05, 0.3, 0.33, 0.34, 1.0, 3.0, -7.5, 1e3, 1e10, 1e160, 1e300,
+        ] {
+            let c = w.ln_ceiling(x);
+            let mut ls = vec![-1e4, -700.0, -30.0, -3.0, 0.0, 2.0, 700.0, LN_MAX_STATE];
+            if c.is_finite() {
+                for d in [
+                    -1.0, -0.4, -1e-3, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-3, 0.4, 1.0,
+                ] {
+                    ls.push(c + d);
+                }
+            }
+            for l in ls {
+                for e in [0.0, 0.1, 0.25, 0.2500001, 0.9, 1.0] {
+                    for dt in [1e-3, 0.1, 1.0] {
+                        let (got, want) = (w.advance_ln(x, l, e, dt), full(x, l, e, dt));
+                        assert_eq!(got.to_bits(), want.to_bits(), "x {x} l {l} E {e} dt {dt}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 3000, "{checked}");
     }
 
     /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.

@@ -283,7 +283,13 @@ fn batched_forms_are_the_scalar_kernels_bit_for_bit() {
             exp_slice(chunk, &mut e);
             tanh_slice(chunk, &mut t);
             tanh_sech2_slice(chunk, &mut v, &mut s);
+            let (mut vi, mut si) = (chunk.to_vec(), vec![0.0; chunk.len()]);
+            kernels::tanh_sech2_in_place(&mut vi, &mut si);
             for i in 0..chunk.len() {
+                assert_eq!(
+                    (vi[i].to_bits(), si[i].to_bits()),
+                    (v[i].to_bits(), s[i].to_bits())
+                );
                 assert_eq!(e[i].to_bits(), exp(chunk[i]).to_bits(), "{}", chunk[i]);
                 assert_eq!(t[i].to_bits(), tanh(chunk[i]).to_bits(), "{}", chunk[i]);
                 let (tv, ts) = tanh_sech2(chunk[i]);
@@ -318,8 +324,14 @@ fn batched_forms_are_the_scalar_kernels_bit_for_bit() {
         tanh_sech2_slice(chunk, &mut v, &mut s);
         let mut inplace = chunk.to_vec();
         kernels::tanh_in_place(&mut inplace);
+        let (mut vi, mut si) = (chunk.to_vec(), vec![0.0; chunk.len()]);
+        kernels::tanh_sech2_in_place(&mut vi, &mut si);
         for i in 0..chunk.len() {
             let (tv, ts) = tanh_sech2(chunk[i]);
+            assert_eq!(
+                (vi[i].to_bits(), si[i].to_bits()),
+                (tv.to_bits(), ts.to_bits())
+            );
             assert_eq!(t[i].to_bits(), tanh(chunk[i]).to_bits(), "{}", chunk[i]);
             assert_eq!(inplace[i].to_bits(), t[i].to_bits());
             assert_eq!(

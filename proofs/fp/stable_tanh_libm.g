@@ -1,5 +1,5 @@
-# The exponential branch of stable_tanh in src/global.rs AS IT IS TODAY (before the kernels
-# are wired in), for a >= 0.625, on f64:
+# The exponential branch of stable_tanh in src/global.rs AS IT WAS before issue 15 (before the kernels
+# were wired in; it now calls kernels::tanh_dual), for a >= 0.625, on f64:
 #
 #   u = (a * -2.0).exp();            (libm's exp: NOT certified here)
 #   t = (-u + 1.0) / (u + 1.0);      (z = num/den is the quotient before its rounding)

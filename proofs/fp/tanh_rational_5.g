@@ -1,6 +1,6 @@
 # obligation: F.tanh
 # The rational branch of src/kernels/tanh.rs (`tanh_core` for a < 0.625; the same expression
-# as the first branch of stable_tanh in src/global.rs), as written: binary64, round to
+# as the first branch of stable_tanh before issue 15), as written: binary64, round to
 # nearest, no FMA.
 #
 #   s = a * a;  p = (s * P0 + P1) * s + P2;  q = ((s + Q0) * s + Q1) * s + Q2;

@@ -6,7 +6,7 @@ use super::sliding::SlidingVariable;
 use crate::error::{DofMismatch, Input, StateError, check_dof, check_length, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
-use crate::window::AdaptiveWindow;
+use crate::window::{AdaptiveWindow, WindowValue};
 use num_dual::DualNum;
 
 /// The downstream law: local gain K1, the σ windows (σ̄, K2, K3) and the global controller
@@ -154,10 +154,45 @@ impl<G1: GlobalController> Downstream<G1> {
         desired_velocity: f64,
         desired_acceleration: f64,
     ) -> DownstreamTerms {
+        let ev = self.windows[joint].evaluate(error, sigma);
+        let (global, global_slope) = self.global.value_and_slope(joint, error);
+        self.terms_with(
+            joint,
+            [
+                error,
+                error_rate,
+                sigma,
+                desired_velocity,
+                desired_acceleration,
+            ],
+            ev,
+            global,
+            global_slope,
+        )
+    }
+
+    /// [`Downstream::terms`] from the window's value and partials `ev` at (ξ̃, σ) and
+    /// (v_g1(ξ̃), v_g1′(ξ̃)) evaluated beforehand (the control step evaluates them for all
+    /// joints in batched passes); `inputs` = [ξ̃, ξ̃̇, σ, ξ̇_d, ξ̈_d]. With `ev` from
+    /// [`AdaptiveWindow::evaluate`] and the pair from `value_and_slope`, exactly `terms`.
+    // obligation: C.reference-acceleration
+    pub fn terms_with(
+        &self,
+        joint: usize,
+        inputs: [f64; 5],
+        ev: WindowValue,
+        global: f64,
+        global_slope: f64,
+    ) -> DownstreamTerms {
+        let [
+            error,
+            error_rate,
+            sigma,
+            desired_velocity,
+            desired_acceleration,
+        ] = inputs;
         let k1 = self.local_gain[joint];
         let window = &self.windows[joint];
-        let ev = window.evaluate(error, sigma);
-        let (global, global_slope) = self.global.value_and_slope(joint, error);
         let drift = blend(ev.value, k1, error, global);
         let sigma_rate = window.rate(ev.value, sigma);
         let d_drift_d_error = -k1 * (ev.value + error * ev.d_error) - ev.d_error * global

@@ -98,9 +98,25 @@ impl<G2: GlobalController> Upstream<G2> {
     /// # Panics
     /// If `joint ≥ dof`, like slice indexing.
     pub fn terms(&self, joint: usize, s: f64, rho: f64) -> UpstreamTerms {
+        let value = self.windows[joint].value(s, rho);
+        self.terms_with(joint, s, rho, value, self.global.value(joint, s))
+    }
+
+    /// [`Upstream::terms`] from E_ρ(s, ρ) = `value` and v_g2(s) = `global` evaluated beforehand
+    /// (the control step evaluates them for all joints in batched passes): with the window's
+    /// `value` and the controller's `value`, exactly `terms`.
+    ///
+    /// # Panics
+    /// If `joint ≥ dof`, like slice indexing.
+    pub fn terms_with(
+        &self,
+        joint: usize,
+        s: f64,
+        rho: f64,
+        value: f64,
+        global: f64,
+    ) -> UpstreamTerms {
         let window = &self.windows[joint];
-        let value = window.value(s, rho);
-        let global = self.global.value(joint, s);
         UpstreamTerms {
             window: value,
             global,

@@ -14,6 +14,7 @@
 
 mod param;
 mod state;
+pub(crate) use state::all_finite;
 
 pub use param::{ParamError, Parameter};
 pub use state::{

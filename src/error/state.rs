@@ -228,6 +228,10 @@ pub fn check_dof(
 // obligation: M.joint-space
 pub fn check_vector(input: Input, x: &[f64], dof: usize) -> Result<(), StateError> {
     check_length(input, x.len(), dof)?;
+    // One branch-free pass (the control step checks five inputs); the position only on failure.
+    if all_finite(x) {
+        return Ok(());
+    }
     match x.iter().position(|v| !v.is_finite()) {
         Some(joint) => Err(StateError::NonFinite {
             input,
@@ -236,6 +240,17 @@ pub fn check_vector(input: Input, x: &[f64], dof: usize) -> Result<(), StateErro
         }),
         None => Ok(()),
     }
+}
+
+/// Whether every entry is finite, in one branch-free pass of integer operations on the bits
+/// (which vectorizes, unlike a search for the first non-finite entry): an entry is NaN or
+/// ±∞ exactly when its 11 exponent bits are all ones.
+#[inline]
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    x.iter().fold(0u64, |any, v| {
+        any | ((v.to_bits() & EXPONENT) + (1 << 52)) >> 63
+    }) == 0
 }
 
 /// Checks that a buffer of `len` entries has `dof` of them.
@@ -324,6 +339,33 @@ mod tests {
         );
         assert_eq!(check_dof("x", 3, Some(3)), Ok(()));
         assert_eq!(check_dof("x", 3, None), Ok(()));
+    }
+
+    /// The bit test of `all_finite` is `f64::is_finite` on every class of double.
+    #[test]
+    fn all_finite_is_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            5e-324,
+            -1e-310,
+            f64::MIN_POSITIVE,
+            1.0,
+            -3.5,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::from_bits(0xfff8_0000_0000_0000),
+        ];
+        for &x in &specials {
+            assert_eq!(all_finite(&[x]), x.is_finite(), "{x:e}");
+            assert_eq!(all_finite(&[1.0, x, 2.0, 3.0, 4.0]), x.is_finite(), "{x:e}");
+        }
+        assert!(all_finite(&[]));
     }
 
     #[test]

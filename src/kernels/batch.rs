@@ -64,6 +64,28 @@ pub fn tanh_sech2_slice(x: &[f64], value: &mut [f64], slope: &mut [f64]) {
     }
 }
 
+/// `(value[i], slope[i]) = tanh_sech2(value[i])`: the arguments in `value`, overwritten by
+/// tanh, and sech² into `slope` (the same bits as [`tanh_sech2_slice`]).
+///
+/// # Panics
+/// If `value` and `slope` differ in length.
+pub fn tanh_sech2_in_place(value: &mut [f64], slope: &mut [f64]) {
+    assert_eq!(
+        value.len(),
+        slope.len(),
+        "tanh_sech2_in_place: lengths differ"
+    );
+    if all_small(value) {
+        for (v, s) in value.iter_mut().zip(slope.iter_mut()) {
+            (*v, *s) = tanh_sech2_small(*v);
+        }
+    } else {
+        for (v, s) in value.iter_mut().zip(slope.iter_mut()) {
+            (*v, *s) = tanh_sech2(*v);
+        }
+    }
+}
+
 /// `x[i] = exp(x[i])` in place (the same bits as [`exp_slice`]).
 pub fn exp_in_place(x: &mut [f64]) {
     for v in x {

@@ -28,18 +28,20 @@
 //! save one select per lane and nothing else (the two-step scaling is needed for the
 //! subnormal results either way).
 
-//! ## Where they go in the law (not wired in yet)
+//! ## Where they serve the law (issue 15)
 //!
-//! - `window::AdaptiveWindow::value<D>`: `exp_dual(-self.energy(x, w))`; `evaluate` and
-//!   `advance_frozen`: [`exp`] for `f64::exp` (the log of the growth branch stays libm's `ln`).
-//!   With the state held as ℓ = ln|w| (issue 11) the update needs no exp and σ = sign·exp(ℓ),
-//!   w² = exp(2ℓ) are [`exp`] too (over- and underflow handled).
-//! - `global::stable_tanh<D>`: [`tanh_dual`]; `TanhSaturation::value_and_slope`: [`tanh_sech2`]
-//!   (its slope −k·sech² then has no 1 − t² cancellation).
+//! - `window::AdaptiveWindow::value<D>` is `exp_dual(-self.energy(x, w))`; `evaluate` and
+//!   `window::state_value` (σ = exp(ln σ), ρ = exp(ln ρ)) are [`exp`]. The logarithms (a
+//!   state's ln|w|, the ceiling's ln w*) stay libm's `ln`.
+//! - `global::stable_tanh<D>` is [`tanh_dual`]; `TanhSaturation::value_and_slope` is
+//!   [`tanh_sech2`] (its slope −k·sech² has no 1 − t² cancellation); the batched
+//!   `GlobalController::values` and `values_and_slopes` of `TanhSaturation` are
+//!   [`tanh_in_place`] and [`tanh_sech2_in_place`].
 //! - `UnitingController::compute`/`step`: one pass per kernel over the joint arrays instead of
-//!   one call per joint: the energies −V into `out.e_sigma`, [`exp_in_place`], the saturation
-//!   arguments, [`tanh_sech2_slice`] (downstream) and [`tanh_in_place`] (upstream), the update
-//!   exponents, [`exp_in_place`]; the per-joint algebra between the passes is unchanged.
+//!   one call per joint: −V_σ into `out.e_sigma`, [`exp_in_place`]; the downstream saturation
+//!   (values and slopes); the per-joint algebra of (6), (7), ξ̈_r and −V_ρ into `out.e_rho`,
+//!   [`exp_in_place`]; the upstream saturation; the feedback (9); after the update of ln σ,
+//!   ln ρ, [`exp_in_place`] over them. Bit for bit the per-joint calls.
 //! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
 //!   wanted, a user slack on top).
 
@@ -51,7 +53,8 @@ mod tanh;
 pub mod tolerance;
 
 pub use batch::{
-    exp_in_place, exp_slice, exp4, tanh_in_place, tanh_sech2_slice, tanh_sech24, tanh_slice, tanh4,
+    exp_in_place, exp_slice, exp4, tanh_in_place, tanh_sech2_in_place, tanh_sech2_slice,
+    tanh_sech24, tanh_slice, tanh4,
 };
 pub use dual::{exp_dual, tanh_dual};
 pub use exp::exp;
