@@ -32,6 +32,11 @@ pub struct CostReport {
     /// One [`UnitingController::step`] with fixed gains (the operations do not depend on their
     /// values).
     pub control_step_ns: f64,
+    /// The law's own cost per joint: (`control_step_ns` − `passivity_torque_ns`) / `dof`, the
+    /// step without its fused torque (input and output checks, the law (6)–(9) with ξ̈_r, the
+    /// window update). A difference of two medians measured on the same states one after the
+    /// other: on a loaded machine it is the noisiest figure of the report.
+    pub law_ns_per_joint: f64,
 }
 
 /// How long to measure.
@@ -166,6 +171,7 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
         crba_ns,
         aba_ns,
         control_step_ns,
+        law_ns_per_joint: (control_step_ns - passivity_torque_ns) / n.max(1) as f64,
     })
 }
 
@@ -194,6 +200,8 @@ mod tests {
         ] {
             assert!(ns.is_finite() && ns > 0.0, "{r:?}");
         }
+        let law = (r.control_step_ns - r.passivity_torque_ns) / 6.0;
+        assert_eq!(r.law_ns_per_joint, law);
         let json = serde_json::to_value(r).unwrap();
         for key in [
             "dof",
@@ -202,6 +210,7 @@ mod tests {
             "crba_ns",
             "aba_ns",
             "control_step_ns",
+            "law_ns_per_joint",
         ] {
             assert!(json.get(key).is_some(), "missing {key}");
         }

@@ -10,7 +10,9 @@ use std::path::PathBuf;
 pub const LONG_ABOUT: &str = "Times, on seeded random states of the robot described by a URDF, \
 the fused passivity torque M(q)a_r + C(q,v)v_r + g(q) of the control law (8), RNEA, CRBA (the \
 mass matrix), ABA (forward dynamics) and one full step of the uniting controller with fixed \
-gains (a step performs the same operations whatever their values), and prints the median nanoseconds per call.\n\nMeasure on a quiet machine; compare \
+gains (a step performs the same operations whatever their values), and prints the median nanoseconds per call, \
+and the law's own cost per joint: the step minus the fused torque, divided by the degrees of \
+freedom.\n\nMeasure on a quiet machine; compare \
 figures taken in the same minute on the same machine, as ratios. Mesh files named in the URDF \
 are not opened.";
 
@@ -21,7 +23,7 @@ pub struct Args {
     #[arg(long, value_name = "PATH")]
     pub urdf: PathBuf,
     /// Print one JSON object with the keys dof, passivity_torque_ns, rnea_ns, crba_ns, aba_ns,
-    /// control_step_ns instead of a table.
+    /// control_step_ns, law_ns_per_joint instead of a table.
     #[arg(long)]
     pub json: bool,
     /// Calls per batch (the median is taken over 41 batches).
@@ -84,6 +86,11 @@ fn write_table(out: &mut dyn Write, model: &TreeModel, r: &CostReport) -> Result
     ] {
         writeln!(out, "  {what:<44} {ns:>9.0}")?;
     }
+    writeln!(
+        out,
+        "  {:<44} {:>9.1}",
+        "the law per joint (step - fused torque) / dof", r.law_ns_per_joint
+    )?;
     Ok(())
 }
 
@@ -116,6 +123,11 @@ mod tests {
         ] {
             assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {v}");
         }
+        // A difference of medians: finite, of either sign under noise.
+        assert!(
+            v["law_ns_per_joint"].as_f64().is_some_and(f64::is_finite),
+            "{v}"
+        );
     }
 
     #[test]
