@@ -5,6 +5,8 @@
 //!   ρ) on a [`ConstantInertia`] model with a dense random M, for n = 3, 6, 7, 9 joints, with
 //!   tanh saturations or linear low gains as the global controllers v_g1, v_g2.
 //! - `evaluate/{tanh,linear}/n`: the same without the window update ([`UnitingController::evaluate`]).
+//! - `step_urdf/{ur5,panda}`: one step on the shipped URDF arms (tree dynamics), with
+//!   `ava bench`'s gains and kinds of states: `cargo bench --bench controller -- step_urdf`.
 //! - `window/advance`: one [`AdaptiveWindow::advance`] of one joint's window.
 //!
 //! Inputs are drawn once from a seeded linear congruential generator, so that every run times the
@@ -17,12 +19,14 @@
 //! Run: `cargo bench --bench controller`: about 50 s of timing, plus criterion's HTML reports in
 //! `target/criterion/` (add `-- --noplot` to skip them).
 
+use ava_control::dynamics::TreeModel;
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::window::{AdaptiveWindow, WindowRole};
 use ava_control::{ConstantInertia, Desired, GainSpec, Global, UnitingController};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use std::hint::black_box;
+use std::path::Path;
 use std::time::Duration;
 
 /// Degrees of freedom timed: a small arm, the usual 6- and 7-dof arms, and a 9-dof one.
@@ -246,6 +250,81 @@ fn bench_evaluate(c: &mut Criterion) {
     group.finish();
 }
 
+/// `step_urdf/{ur5,panda}`: one step on the shipped URDF arms (the tree dynamics' fused
+/// torque), with `ava bench`'s fixed gains and kinds of states (q uniform in ±π, v in ±2, the
+/// desired trajectory in ±1), for the side by side with Pinocchio's rnea
+/// (`docs/performance.md`).
+fn bench_step_urdf(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_urdf");
+    for (name, file) in [("ur5", "ur5_robot.urdf"), ("panda", "panda.urdf")] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/reference")
+            .join(file);
+        let model = TreeModel::from_urdf_file(path).expect("a shipped URDF");
+        let n = model.dof();
+        let spec = GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 10.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        };
+        let tanh = |bound: f64, gain: f64, role| {
+            GlobalSpec::Tanh {
+                bound: bound.into(),
+                gain: gain.into(),
+            }
+            .build(role, n)
+            .expect("valid global controller")
+        };
+        let gains = spec.validate(n).expect("gains satisfy Theorem 2");
+        let mut controller = UnitingController::new(
+            model,
+            &gains,
+            tanh(1.0, 2.0, GlobalRole::Downstream),
+            tanh(10.0, 10.0, GlobalRole::Upstream),
+        )
+        .expect("dimensions agree");
+        let (sigma0, rho0) = (controller.sigma().to_vec(), controller.rho().to_vec());
+        let mut rng = Lcg(0x5EED);
+        let pi = std::f64::consts::PI;
+        let (q, v) = (rng.vec(POOL * n, -pi, pi), rng.vec(POOL * n, -2.0, 2.0));
+        let (q_d, v_d, a_d) = (
+            rng.vec(POOL * n, -1.0, 1.0),
+            rng.vec(POOL * n, -1.0, 1.0),
+            rng.vec(POOL * n, -1.0, 1.0),
+        );
+        group.bench_function(name, |b| {
+            let mut k = 0;
+            b.iter(|| {
+                if k == 0 {
+                    controller.set_state(&sigma0, &rho0).expect("valid state");
+                }
+                let r = k * n..(k + 1) * n;
+                let desired = Desired::new(
+                    black_box(&q_d[r.clone()]),
+                    black_box(&v_d[r.clone()]),
+                    black_box(&a_d[r.clone()]),
+                );
+                let out = controller
+                    .step(
+                        black_box(&q[r.clone()]),
+                        black_box(&v[r]),
+                        desired,
+                        black_box(DT),
+                    )
+                    .expect("valid inputs");
+                black_box(out);
+                k = (k + 1) % POOL;
+            });
+        });
+    }
+    group.finish();
+}
+
 fn bench_window(c: &mut Criterion) {
     let mut rng = Lcg(0xA7A1);
     let window = AdaptiveWindow::new(WindowRole::Downstream, 0, 0.1, 20.0, 5.0)
@@ -267,6 +346,6 @@ fn bench_window(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_step, bench_evaluate, bench_window
+    targets = bench_step, bench_evaluate, bench_step_urdf, bench_window
 }
 criterion_main!(benches);
