@@ -82,7 +82,6 @@ pub fn case_file(data: &[u8]) {
     assert!((1..=MAX_CASE_DOF).contains(&case.dof()));
     let options = CheckOptions {
         max_time: 1e-3,
-        dwell: 1e-3,
         ..CheckOptions::default()
     };
     let _ = case.check(&options);

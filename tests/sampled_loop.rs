@@ -8,12 +8,17 @@
 //! `--nocapture`, and recorded in `docs/verification.md`.
 
 use ava_control::app::Scenario;
+use ava_control::app::gains::controller_toml;
+use ava_control::app::shipped_robot;
+use ava_control::design::{DesignTargets, design_gains};
 use ava_control::sim::{Summary, simulate};
 use ava_control::verification::LateTorque;
 
-/// A sinusoid of amplitude 0.3 rad at 0.3 Hz on every joint of a shipped robot, with the
-/// shipped gains, no payload, no friction, the URDF's torque limits where it has them.
-fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
+/// A sinusoid of amplitude 0.3 rad at 0.3 Hz on every joint of a shipped robot, sampled at
+/// `rate`, with the gains designed for a loop at `design_rate` (`design_gains`, as
+/// `ava gains --rate` prints them; a scenario without gains aims the design at its own rate);
+/// no payload, no friction, the URDF's torque limits where it has them.
+fn tracking_with(robot: &str, rate: f64, design_rate: f64, late: bool) -> Summary {
     let (n, center, amplitude, limit) = match robot {
         "ur5" => (6, vec![0.0, -1.0, 1.0, -1.5, -1.5, 0.0], vec![0.3; 6], true),
         "panda" => {
@@ -28,11 +33,17 @@ fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
         }
         _ => (2, vec![0.3; 2], vec![0.3; 2], false),
     };
+    let targets = DesignTargets {
+        control_rate: design_rate,
+        ..DesignTargets::default()
+    };
+    let design = design_gains(&shipped_robot(robot).unwrap(), &targets).unwrap();
     let text = format!(
-        "name = \"sampled-{robot}\"\n[robot]\nname = \"{robot}\"\n[plant]\n{}\n[controller]\nkind = \"ava\"\n\
+        "name = \"sampled-{robot}\"\n[robot]\nname = \"{robot}\"\n[plant]\n{}\n{}\n\
          [trajectory]\nkind = \"sinusoid\"\ncenter = {center:?}\namplitude = {amplitude:?}\nfrequency = {:?}\n\
          [simulation]\nduration = 10.0\nmode = \"sampled\"\nrate = {rate:?}\n",
         if limit { "torque_limit = \"urdf\"" } else { "" },
+        controller_toml(&design),
         vec![0.3; n],
     );
     let scenario = Scenario::from_toml(&text, ".").unwrap();
@@ -62,8 +73,15 @@ fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
     summary
 }
 
-/// `C.sampled-loop` at 1 kHz, 250 Hz and 100 Hz on the shipped UR5 and Panda, and on the
-/// double pendulum at 1 kHz and 250 Hz: each loop tracks to within 1e-2 rad (1e-3 at 1 kHz),
+/// [`tracking_with`] with the default gains, designed for 1 kHz, at every rate: only the
+/// sampling changes.
+fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
+    tracking_with(robot, rate, 1000.0, late)
+}
+
+/// `C.sampled-loop` with the default (1 kHz) gains at 1 kHz, 250 Hz and 100 Hz on the shipped
+/// UR5, at 1 kHz and 250 Hz on the Panda and the double pendulum (the Panda at 100 Hz:
+/// `the_panda_at_100hz_needs_gains_for_its_rate`): each loop tracks to within 1e-2 rad (1e-3 at 1 kHz),
 /// never saturates, and the pointwise (17) and the downstream bounds hold at every sample. The
 /// sampled decrease check is silent at 1 kHz on the arms, not at every rate: elsewhere a few
 /// periods (measured: at most 15 of 1001, UR5 at 100 Hz, and 32 of 2501, the double pendulum
@@ -76,7 +94,7 @@ fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
 fn shipped_robots_meet_the_sampled_decrease_at_1khz_250hz_and_100hz() {
     for (robot, rates) in [
         ("ur5", &[1000.0, 250.0, 100.0][..]),
-        ("panda", &[1000.0, 250.0, 100.0][..]),
+        ("panda", &[1000.0, 250.0][..]),
         ("double_pendulum", &[1000.0, 250.0][..]),
     ] {
         for &rate in rates {
@@ -149,4 +167,31 @@ fn a_torque_applied_one_sample_late_is_reported() {
             s.lyapunov
         );
     }
+}
+
+/// `C.sampled-loop`, the Panda at 100 Hz. With the gains designed for 1 kHz its fastest
+/// upstream mode (max_q λ_max(M⁻¹H1) = 500/s where the arm is lightest) is 5 per period at
+/// 100 Hz: the period does not resolve the loop, and the sampled decrease check flags far
+/// more than the 2 % of periods of a resolved loop (measured 128 of 1001), although the
+/// sinusoid is still tracked (1.1e-3 rad). With the gains designed for 100 Hz
+/// (`ava gains --rate 100`: the design caps that mode at 0.5 per period) the check is silent
+/// (measured 0 of 1001) and the loop, with its lower bandwidth, tracks to 3.2e-2 rad.
+#[test]
+fn the_panda_at_100hz_needs_gains_for_its_rate() {
+    let fast = tracking("panda", 100.0, false);
+    let l = &fast.lyapunov;
+    assert!(fast.final_error_max < 1e-2, "{fast:?}");
+    assert!(10 * l.decrease_violations >= l.checked, "{l:?}");
+    let targets = DesignTargets {
+        control_rate: 100.0,
+        ..DesignTargets::default()
+    };
+    let design = design_gains(&shipped_robot("panda").unwrap(), &targets).unwrap();
+    assert!(design.figures.fastest_rate_per_period <= 0.5 + 1e-12);
+    let slow = tracking_with("panda", 100.0, 100.0, false);
+    let l = &slow.lyapunov;
+    assert_eq!(l.pointwise_violations + l.downstream_violations, 0, "{l:?}");
+    assert!(50 * l.decrease_violations <= l.checked, "{l:?}");
+    assert_eq!(slow.saturation_time, 0.0);
+    assert!(slow.final_error_max < 0.1, "{slow:?}");
 }

@@ -5,10 +5,10 @@ use ava_control::app::output::OutputDir;
 use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
 use ava_control::dynamics::read_bounded;
-use ava_control::verification::{CheckOptions, Fault};
 use ava_control::verification::campaign::{
     self, CampaignReport, CaseFile, Family, MAX_CASE_FILE_BYTES, Sampler,
 };
+use ava_control::verification::{CheckOptions, Fault};
 use clap::Args as ClapArgs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
