@@ -228,10 +228,8 @@ fn reject_non_finite(py: Python<'_>, what: &str, v: &serde_json::Value) -> PyRes
     // Strings stand for NaN or ±inf (see `to_json`); the crate would see a type error.
     fn walk(v: &serde_json::Value, path: &str, out: &mut Option<(String, Option<usize>, String)>) {
         match v {
-            serde_json::Value::String(s) if s == "NaN" || s.ends_with("inf") => {
-                if out.is_none() {
-                    *out = Some((path.to_string(), None, s.clone()));
-                }
+            serde_json::Value::String(s) if (s == "NaN" || s.ends_with("inf")) && out.is_none() => {
+                *out = Some((path.to_string(), None, s.clone()));
             }
             serde_json::Value::Array(items) => {
                 for (j, x) in items.iter().enumerate() {
