@@ -137,6 +137,10 @@ class UnitingController:
         with the windows frozen (exact update). Returns u (8), written into ``out`` if given.
         On error (sigma, rho) and ``out`` are unchanged."""
 
+    def upstream_report(self, q: ArrayLike, rel_tol: Optional[float] = None) -> dict[str, Any]:
+        """Lemma 4's (17) on the last output at q: value U = 1/2 s^T M s (16), rate s^T v,
+        bound -s^T E_rho H1 s, margin = bound - rate, tolerance, scale, holds."""
+
 def design_gains(
     robot: Robot,
     *,

@@ -837,6 +837,49 @@ impl PyController {
         }
     }
 
+    /// Lemma 4's pointwise inequality (17) on the last output at the measured `q` (call it
+    /// right after `step` or `evaluate` at the same q): U = ½ sᵀ M(q) s (16), its rate
+    /// U̇ = sᵀ v, the bound −sᵀ E_ρ H1 s, margin = bound − rate, the rounding tolerance, and
+    /// `holds` (margin ≥ −tolerance). The crate's `lyapunov::upstream_report`. `rel_tol`
+    /// defaults to the crate's `POINTWISE_REL_TOL`.
+    #[pyo3(signature = (q, rel_tol=None))]
+    // The macro's ConstantInertia arm binds a `()` workspace.
+    #[allow(clippy::let_unit_value)]
+    fn upstream_report<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec1<'py>,
+        rel_tol: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let q = to_vec(&q);
+        let rel_tol = rel_tol.unwrap_or(ava_control::lyapunov::POINTWISE_REL_TOL);
+        let report = with_ctrl!(&self.inner, c => {
+            let model = c.model();
+            let n = model.dof();
+            let mut ws = model.workspace();
+            let mut mass = DMatrix::zeros(n, n);
+            model
+                .mass_matrix(&mut ws, &q, &mut mass)
+                .map_err(|e| state_err(py, &e))?;
+            ava_control::lyapunov::upstream_report(
+                &mass,
+                c.output(),
+                c.upstream().damping(),
+                rel_tol,
+            )
+            .map_err(|e| state_err(py, &e))?
+        });
+        let d = PyDict::new(py);
+        d.set_item("value", report.value)?;
+        d.set_item("rate", report.rate)?;
+        d.set_item("bound", report.bound)?;
+        d.set_item("margin", report.margin)?;
+        d.set_item("tolerance", report.tolerance)?;
+        d.set_item("scale", report.scale)?;
+        d.set_item("holds", report.holds())?;
+        Ok(d)
+    }
+
     fn __repr__(&self) -> String {
         format!("UnitingController(nv={})", self.nv())
     }

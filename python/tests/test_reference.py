@@ -128,3 +128,29 @@ def test_non_contiguous_and_list_inputs_give_the_same_numbers():
     b = ctrl.evaluate(wide[:, 0], np.asfortranarray(np.array([s["v"], s["v"]]).T)[:, 1],
                       tuple(s["q_d"]), s["v_d"], s["a_d"])["torque"]
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_upstream_report_is_lemma4_on_the_output(name):
+    # (16) U = ½ sᵀ M s; (17) U̇ = sᵀ v ≤ −sᵀ E_ρ H1 s, with v the feedback (9).
+    data = load_reference(name)
+    ctrl = make(data)
+    robot = data["robot"]
+    model = (ava.Robot.from_urdf(CONTROLLER_DATA / robot["urdf"]) if robot["kind"] == "urdf"
+             else ava.ConstantInertia(robot["mass_matrix"], robot["gravity"]))
+    h1 = np.broadcast_to(np.asarray(data["controller"]["h1"], dtype=float), (ctrl.nv,))
+    for s in data["samples"]:
+        ctrl.set_state(s["sigma"], s["rho"])
+        o = ctrl.evaluate(s["q"], s["v"], s["q_d"], s["v_d"], s["a_d"])
+        r = ctrl.upstream_report(s["q"])
+        M = model.mass_matrix(s["q"]) if callable(model.mass_matrix) else model.mass_matrix
+        sv = o["s"]
+        np.testing.assert_allclose(r["value"], 0.5 * sv @ M @ sv, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(r["rate"], sv @ o["feedback"], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(r["bound"], -np.sum(o["e_rho"] * h1 * sv**2), rtol=1e-12,
+                                   atol=1e-15)
+        assert r["margin"] == r["bound"] - r["rate"]
+        # The files' global controllers satisfy the sector condition: (17) holds.
+        assert r["holds"] and r["margin"] >= -r["tolerance"]
+    with pytest.raises(ava.StateError):
+        ctrl.upstream_report(np.zeros(ctrl.nv + 1))
