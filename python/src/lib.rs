@@ -1028,7 +1028,7 @@ fn campaign_run<'py>(
                 .map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))?;
             options.max_time = b;
         }
-        campaign::run(&sampler, seed, first, cases, &options, &|_, _| {})
+        campaign::run(&sampler, seed, first, cases, None, &options, &|_, _| {})
             .map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))
     })?;
     json_to_py(py, &report)
