@@ -84,8 +84,8 @@ fn tracking(robot: &str, rate: f64, late: bool) -> Summary {
 /// `the_panda_at_100hz_needs_gains_for_its_rate`): each loop tracks to within 1e-2 rad (1e-3 at 1 kHz),
 /// never saturates, and the pointwise (17) and the downstream bounds hold at every sample. The
 /// sampled decrease check is silent at 1 kHz on the arms, not at every rate: elsewhere a few
-/// periods (measured: at most 15 of 1001, UR5 at 100 Hz, and 32 of 2501, the double pendulum
-/// at 250 Hz) exceed the second-order allowance, by at most 2.5e-7 J, which
+/// periods (measured: at most 14 of 1001, UR5 at 100 Hz, and 34 of 2501, the double pendulum
+/// at 250 Hz) exceed the second-order allowance, by at most 4e-7 J, which
 /// the derived allowance does not cover (its neglected third-order terms and the plant
 /// integrator's error, `proofs/verification.md`); the test bounds their share by 2 %, the
 /// margin of the discrimination against the loops that do not converge (at least 90 %,
