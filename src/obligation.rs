@@ -3,7 +3,7 @@
 //! `proofs/register.toml` is their documentation (statement, tier, proof, code, tests), and
 //! `tests/register.rs` checks that the two list the same IDs, in the same order.
 
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
 /// An obligation ID (`T2.ugas`, `L4.decrease`): an ID of the form Prefix.name, a key of `proofs/register.toml`.
@@ -31,6 +31,16 @@ impl fmt::Display for ObligationId {
 impl Serialize for ObligationId {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(self.0)
+    }
+}
+
+/// Reads an ID of the register; any other string is an error naming it (a report of another
+/// version of the crate).
+impl<'de> Deserialize<'de> for ObligationId {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let id = String::deserialize(d)?;
+        ObligationId::find(&id)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown obligation ID `{id}`")))
     }
 }
 
@@ -199,6 +209,19 @@ mod tests {
         assert_eq!(
             serde_json::to_string(&L4_DECREASE).unwrap(),
             "\"L4.decrease\""
+        );
+    }
+
+    #[test]
+    fn ids_read_back_and_unknown_ones_are_refused() {
+        for id in ALL {
+            let text = serde_json::to_string(id).unwrap();
+            assert_eq!(serde_json::from_str::<ObligationId>(&text).unwrap(), *id);
+        }
+        let e = serde_json::from_str::<ObligationId>("\"no-such-id\"").unwrap_err();
+        assert!(
+            e.to_string().contains("unknown obligation ID `no-such-id`"),
+            "{e}"
         );
     }
 }

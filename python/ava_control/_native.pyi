@@ -170,3 +170,20 @@ def campaign_run(
     budget: Optional[float] = None,
 ) -> dict[str, Any]:
     """The campaign cases first..first+cases (the crate's CampaignReport as a dict)."""
+
+def campaign_merge(reports: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The report of the whole campaign from its shards' reports, in any order (the crate's
+    ``CampaignReport::merge``): equal, case for case, to one run over the whole range;
+    ``elapsed`` is the sum of the shards'. Raises ``CampaignError`` for shards of different
+    campaigns (family, seed, budget), a gap or an overlap."""
+
+def campaign_write(
+    report: Mapping[str, Any],
+    family: Mapping[str, Any],
+    out: Union[str, PathLike[str]],
+    *,
+    force: bool = False,
+) -> None:
+    """Writes report.json, report.md, convergence.svg and cases/case-INDEX.toml into ``out``,
+    as ``ava campaign`` does (the crate's output contract: staged, then put in place whole).
+    Raises ``CampaignError`` if ``family`` is not the report's, ``OSError`` naming the path."""

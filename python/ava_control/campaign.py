@@ -1,31 +1,35 @@
 """Monte Carlo campaigns in shards: on Ray (a local instance or a cluster), or any other way of
 running :func:`ava_control.campaign_run` on consecutive ranges of one seed, merged by
-:func:`merge` into the report a single process gives.
+:func:`merge` into the report a single process gives, and written by :func:`write` into the
+same files as ``ava campaign --out DIR``.
 
 The crate draws case ``i`` of a campaign from ``(seed, i)`` alone, so shards
-``first..first+n`` of one seed together are exactly the whole campaign; :func:`merge` folds
-their reports in index order exactly as the crate's own parallel reduction does (counts added,
-the first of equal worst margins kept, convergence times concatenated in case order, at most
-``MAX_FLAGGED`` flagged cases kept whole). Only ``elapsed`` (wall time) differs: the merged
-report's is the sum of the shards'.
+``first..first+n`` of one seed together are exactly the whole campaign. :func:`merge` is the
+crate's ``CampaignReport::merge``, the fold its own threads are reduced with (counts added, the
+first of equal worst margins kept, convergence times concatenated in case order, at most
+``MAX_FLAGGED`` flagged cases kept whole); only ``elapsed`` (wall time) differs: the merged
+report's is the sum of the shards'. Non-finite margins are Python floats (``-inf`` for a
+diverging loop, ``inf`` for an obligation no case judged).
 
 Ray::
 
     import os; os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     import ray
-    ray.init(num_cpus=2, include_dashboard=False)      # or ray.init(address="ray://head:10001")
-    report = run_on_ray({"kind": "constant", "dof_min": 1, "dof_max": 3,
-                         "max_condition": 100.0}, seed=1, cases=10_000, shards=64)
+    ray.init(num_cpus=2, include_dashboard=False)      # or ray.init(address="auto")
+    family = {"kind": "constant", "dof_min": 1, "dof_max": 3, "max_condition": 100.0}
+    report = run_on_ray(family, seed=1, cases=10_000, shards=64, out="campaign-1")
 """
 
 from __future__ import annotations
 
-import math
-from typing import Any, Iterable, Mapping, Optional
+import json
+from os import PathLike
+from typing import Any, Iterable, Mapping, Optional, Union
 
-from ._native import campaign_run
+from ._native import campaign_merge, campaign_run, campaign_write
 
-__all__ = ["MAX_FLAGGED", "shard_ranges", "merge", "run_on_ray", "same_report"]
+__all__ = ["MAX_FLAGGED", "shard_ranges", "merge", "write", "run_on_ray", "run_local",
+           "same_report"]
 
 MAX_FLAGGED = 1000
 """The most flagged cases a report keeps whole (the crate's ``campaign::MAX_FLAGGED``)."""
@@ -46,55 +50,30 @@ def shard_ranges(first: int, cases: int, shards: int) -> list[tuple[int, int]]:
     return out
 
 
-def _margin(x):
-    # serde_json writes the crate's +inf (no case seen) and NaN as null.
-    return math.inf if x is None else x
-
-
 def merge(reports: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
     """The report of the whole campaign from its shards' reports (any order; they must be of
-    one family, seed and budget, and cover consecutive ranges without gap or overlap)."""
-    parts = sorted(reports, key=lambda r: r["first"])
-    if not parts:
-        raise ValueError("no reports to merge")
-    head = parts[0]
-    for r in parts[1:]:
-        for key in ("family", "seed", "budget"):
-            if r[key] != head[key]:
-                raise ValueError(f"shards differ in {key}: {head[key]!r} and {r[key]!r}")
-    for a, b in zip(parts, parts[1:]):
-        if a["first"] + a["cases"] != b["first"]:
-            raise ValueError(
-                f"shards are not consecutive: {a['first']}+{a['cases']} then {b['first']}")
-    merged = {k: v for k, v in head.items()}
-    merged["obligations"] = [dict(o) for o in head["obligations"]]
-    merged["convergence_times"] = list(head["convergence_times"])
-    merged["horizon_use"] = list(head["horizon_use"])
-    merged["flagged"] = list(head["flagged"])
-    for r in parts[1:]:
-        for a, b in zip(merged["obligations"], r["obligations"]):
-            if a["id"] != b["id"]:
-                raise ValueError(f"obligations differ: {a['id']} and {b['id']}")
-            a["failures"] += b["failures"]
-            a["inconclusive"] += b["inconclusive"]
-            if _margin(b["worst_margin"]) < _margin(a["worst_margin"]):
-                a["worst_margin"] = b["worst_margin"]
-                a["worst_case"] = b["worst_case"]
-                a["worst_detail"] = b["worst_detail"]
-        for key in ("cases", "passed", "failed", "inconclusive", "flagged_total"):
-            merged[key] += r[key]
-        merged["convergence_times"] += r["convergence_times"]
-        merged["horizon_use"] += r["horizon_use"]
-        room = MAX_FLAGGED - min(len(merged["flagged"]), MAX_FLAGGED)
-        merged["flagged"] += r["flagged"][:room]
-        merged["elapsed"] += r["elapsed"]
-    return merged
+    one family, seed and budget, and cover consecutive ranges without gap or overlap, else
+    :class:`ava_control.CampaignError`)."""
+    return campaign_merge(list(reports))
+
+
+def write(report: Mapping[str, Any], family: Mapping[str, Any],
+          out: Union[str, PathLike[str]], *, force: bool = False) -> None:
+    """Writes ``report.json``, ``report.md``, ``convergence.svg`` and
+    ``cases/case-INDEX.toml`` (replayable with ``ava campaign --replay``) into ``out``, the
+    files ``ava campaign --out`` writes; ``family`` is the campaign's."""
+    campaign_write(dict(report), dict(family), out, force=force)
 
 
 def same_report(a: Mapping[str, Any], b: Mapping[str, Any]) -> list[str]:
-    """The keys where two reports differ, ``elapsed`` aside (empty: the same report)."""
+    """The keys where two reports differ, ``elapsed`` aside (empty: the same report). Values
+    are compared through their JSON text, so that a NaN equals a NaN."""
     keys = (set(a) | set(b)) - {"elapsed"}
-    return sorted(k for k in keys if a.get(k) != b.get(k))
+
+    def text(x):
+        return json.dumps(x, sort_keys=True)
+
+    return sorted(k for k in keys if text(a.get(k)) != text(b.get(k)))
 
 
 def run_on_ray(
@@ -106,10 +85,13 @@ def run_on_ray(
     shards: Optional[int] = None,
     budget: Optional[float] = None,
     threads_per_task: int = 1,
+    out: Optional[Union[str, PathLike[str]]] = None,
+    force: bool = False,
 ) -> dict[str, Any]:
     """Runs the campaign as ``shards`` Ray tasks (default: twice the cluster's CPUs), one CPU
-    and ``threads_per_task`` rayon threads each, and merges their reports. Needs ``ray.init``
-    first (a local instance, or ``ray.init(address=...)`` to join a cluster whose workers have
+    and ``threads_per_task`` rayon threads each, and merges their reports; with ``out``, also
+    writes the campaign's files there (:func:`write`). Needs ``ray.init`` first (a local
+    instance, or ``ray.init(address=...)`` to join a cluster whose workers have
     ``ava_control`` installed)."""
     import ray
 
@@ -125,7 +107,10 @@ def run_on_ray(
         return run(fam, seed=seed, first=lo, cases=n, budget=budget)
 
     refs = [shard.remote(lo, n) for lo, n in shard_ranges(first, cases, shards)]
-    return merge(ray.get(refs))
+    report = merge(ray.get(refs))
+    if out is not None:
+        write(report, fam, out, force=force)
+    return report
 
 
 def run_local(family, *, seed, cases, first=0, budget=None) -> dict[str, Any]:

@@ -7,6 +7,8 @@
 //! FFI. The Python layer (`python/ava_control/`) re-exports this module.
 
 use ava_control::app::Scenario;
+use ava_control::app::campaign_report::write_campaign;
+use ava_control::app::output::OutputDir;
 use ava_control::app::scenario::ScenarioError;
 use ava_control::controller::MAX_TIME_STEP;
 use ava_control::design::{DesignTargets, design_gains};
@@ -14,7 +16,7 @@ use ava_control::dynamics::{TreeModel, TreeWorkspace, UrdfError};
 use ava_control::error::{DofMismatch, ParamError, StateError};
 use ava_control::global::{GlobalRole, GlobalSpec};
 use ava_control::model::ConstantInertia;
-use ava_control::verification::campaign::{self, Family, Sampler};
+use ava_control::verification::campaign::{self, CampaignReport, Family, Sampler};
 use ava_control::verification::report::CheckOptions;
 use ava_control::{ControlError, ControlOutput, Desired, GainSpec, RobotModel, UnitingController};
 use nalgebra::DMatrix;
@@ -1011,17 +1013,7 @@ fn campaign_run<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let family: Family = from_py(py, "family", family)?;
     let report = guarded(py, || {
-        let robot = match &family {
-            Family::Robot { source } => Some(
-                ava_control::app::shipped_robot(source)
-                    .map_err(|e| e.to_string())
-                    .or_else(|_| TreeModel::from_urdf_file(source).map_err(|e| e.to_string()))
-                    .map_err(|m| raise(py, "UrdfError", m, &[]))?,
-            ),
-            _ => None,
-        };
-        let sampler = Sampler::new(family.clone(), robot)
-            .map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))?;
+        let sampler = sampler_of(py, &family)?;
         let mut options = CheckOptions::default();
         if let Some(b) = budget {
             campaign::check_budget(b)
@@ -1031,7 +1023,114 @@ fn campaign_run<'py>(
         campaign::run(&sampler, seed, first, cases, None, &options, &|_, _| {})
             .map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))
     })?;
-    json_to_py(py, &report)
+    report_to_py(py, &report)
+}
+
+/// The campaign's sampler (the robot loaded for a `robot` family).
+fn sampler_of(py: Python<'_>, family: &Family) -> PyResult<Sampler> {
+    let robot = match family {
+        Family::Robot { source } => Some(
+            ava_control::app::shipped_robot(source)
+                .map_err(|e| e.to_string())
+                .or_else(|_| TreeModel::from_urdf_file(source).map_err(|e| e.to_string()))
+                .map_err(|m| raise(py, "UrdfError", m, &[]))?,
+        ),
+        _ => None,
+    };
+    Sampler::new(family.clone(), robot).map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))
+}
+
+/// The keys of a report that hold a float which may be ±inf or NaN (`json_float` in the crate).
+const NON_FINITE_KEYS: [&str; 3] = ["worst_margin", "margin", "horizon"];
+
+/// A report as a dict, its non-finite margins and horizons as Python floats (the crate's JSON
+/// writes them `"inf"`, `"-inf"`, `"NaN"`; Python's `json` reads the tokens `Infinity`,
+/// `-Infinity`, `NaN`).
+fn report_to_py<'py>(py: Python<'py>, r: &CampaignReport) -> PyResult<Bound<'py, PyAny>> {
+    let mut text =
+        serde_json::to_string(r).map_err(|e| raise(py, "InternalError", e.to_string(), &[]))?;
+    for key in NON_FINITE_KEYS {
+        for (written, token) in [("inf", "Infinity"), ("-inf", "-Infinity"), ("NaN", "NaN")] {
+            text = text.replace(
+                &format!("\"{key}\":\"{written}\""),
+                &format!("\"{key}\":{token}"),
+            );
+        }
+    }
+    PyModule::import(py, "json")?.call_method1("loads", (text,))
+}
+
+/// A report dict (of [`campaign_run`] or [`campaign_merge`]) as the crate's report; floats
+/// ±inf and NaN go through `to_json` as the strings the crate reads.
+fn report_from_py(py: Python<'_>, what: &str, v: &Bound<'_, PyAny>) -> PyResult<CampaignReport> {
+    serde_json::from_value(to_json(v)?).map_err(|e| {
+        raise(
+            py,
+            "CampaignError",
+            format!("{what} is not a campaign report of this version: {e}"),
+            &[],
+        )
+    })
+}
+
+/// The report of the whole campaign from its shards' reports (`CampaignReport::merge`): one
+/// family, seed and budget, consecutive ranges without gap or overlap, in any order. Equal,
+/// case for case, to the report of one run over the whole range; `elapsed` is the sum of the
+/// shards' wall times. Raises `CampaignError` naming the shards that do not fit.
+#[pyfunction]
+fn campaign_merge<'py>(
+    py: Python<'py>,
+    reports: Vec<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let parts = reports
+        .iter()
+        .enumerate()
+        .map(|(i, r)| report_from_py(py, &format!("reports[{i}]"), r))
+        .collect::<PyResult<Vec<_>>>()?;
+    let merged =
+        CampaignReport::merge(parts).map_err(|e| raise(py, "CampaignError", e.to_string(), &[]))?;
+    report_to_py(py, &merged)
+}
+
+/// Writes a campaign's outputs into the folder `out`, as `ava campaign` does: `report.json`,
+/// `report.md`, `convergence.svg` and `cases/case-INDEX.toml` for the flagged cases (which
+/// `ava campaign --replay` runs again). `family` is the campaign's (the case files regenerate
+/// each case from it). The folder follows the crate's output contract: staged, then put in
+/// place whole; a folder holding files no ava run wrote is replaced only with `force=True`.
+/// Raises `CampaignError` for a report of another family, `OSError` naming the path otherwise.
+#[pyfunction]
+#[pyo3(signature = (report, family, out, *, force=false))]
+fn campaign_write<'py>(
+    py: Python<'py>,
+    report: &Bound<'py, PyAny>,
+    family: &Bound<'py, PyAny>,
+    out: std::path::PathBuf,
+    force: bool,
+) -> PyResult<()> {
+    let report = report_from_py(py, "report", report)?;
+    let family: Family = from_py(py, "family", family)?;
+    guarded(py, || {
+        let sampler = sampler_of(py, &family)?;
+        let described = sampler.family().describe();
+        if described != report.family {
+            return Err(raise(
+                py,
+                "CampaignError",
+                format!(
+                    "the report is of the family {}, `family` is {described}: the case files \
+                     would be of another campaign",
+                    report.family
+                ),
+                &[],
+            ));
+        }
+        let os =
+            |e: ava_control::app::OutputError| pyo3::exceptions::PyOSError::new_err(e.to_string());
+        let staged = OutputDir::prepare(&out, "campaign", force).map_err(os)?;
+        write_campaign(&staged, &sampler, &report).map_err(os)?;
+        staged.commit().map_err(os)?;
+        Ok(())
+    })
 }
 
 /// The module `ava_control._native`; `MAX_TIME_STEP` is the largest control period
@@ -1044,6 +1143,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(design_gains_py, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(campaign_run, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_write, m)?)?;
     m.add("MAX_TIME_STEP", MAX_TIME_STEP)?;
     Ok(())
 }

@@ -5,6 +5,8 @@
 //! - [`scenario`]: TOML scenario files ([`Scenario`]) and their typed errors;
 //! - [`output`]: `trajectory.csv`, `summary.json` and the SVG figures of a run
 //!   ([`OutputError`]);
+//! - [`campaign_report`]: `report.json`, `report.md`, `convergence.svg` and the case files of
+//!   a campaign, whether run at once or merged from shards;
 //! - [`experiments`]: the paper's two experiments on the UR5 and their claims
 //!   ([`reproduce`]);
 //! - [`robots`]: the URDFs shipped with the crate, by name;
@@ -14,6 +16,7 @@
 //!
 //! Nothing in the library below uses this module.
 
+pub mod campaign_report;
 pub mod cost;
 pub mod experiments;
 pub mod gains;

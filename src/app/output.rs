@@ -53,7 +53,7 @@ impl OutputError {
         }
     }
 
-    fn other(path: &Path, e: impl fmt::Display) -> Self {
+    pub(crate) fn other(path: &Path, e: impl fmt::Display) -> Self {
         Self {
             path: path.to_owned(),
             kind: std::io::ErrorKind::Other,
@@ -61,7 +61,11 @@ impl OutputError {
         }
     }
 
-    fn refused(path: &Path, kind: std::io::ErrorKind, message: impl Into<String>) -> Self {
+    pub(crate) fn refused(
+        path: &Path,
+        kind: std::io::ErrorKind,
+        message: impl Into<String>,
+    ) -> Self {
         Self {
             path: path.to_owned(),
             kind,

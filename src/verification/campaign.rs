@@ -209,7 +209,7 @@ fn case_rng(seed: u64, index: u64) -> TestRng {
 }
 
 /// What one case gave.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseRecord {
     /// Its index in the campaign.
     pub index: u64,
@@ -221,7 +221,9 @@ pub struct CaseRecord {
     pub conclusive: bool,
     /// The time from which the state stayed inside the tolerances (s).
     pub convergence_time: Option<f64>,
-    /// The derived horizon (s).
+    /// The derived horizon (s); NaN for a case that could not be set up. In JSON a number, or
+    /// `"inf"`, `"NaN"`.
+    #[serde(with = "super::json_float")]
     pub horizon: f64,
     /// The outcomes (all of them, for the worst margins).
     pub outcomes: Vec<Outcome>,
@@ -231,7 +233,7 @@ pub struct CaseRecord {
 }
 
 /// The worst of one obligation over the campaign.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ObligationSummary {
     /// The obligation ID.
     pub id: ObligationId,
@@ -239,7 +241,9 @@ pub struct ObligationSummary {
     pub failures: u64,
     /// Cases where it was inconclusive.
     pub inconclusive: u64,
-    /// The smallest margin over the cases.
+    /// The smallest margin over the cases: +∞ while no case was judged, −∞ for a diverging
+    /// wrong loop. In JSON a number, or `"inf"`, `"-inf"`.
+    #[serde(with = "super::json_float")]
     pub worst_margin: f64,
     /// The case of the smallest margin.
     pub worst_case: u64,
@@ -247,14 +251,17 @@ pub struct ObligationSummary {
     pub worst_detail: String,
 }
 
-/// A finished campaign.
-#[derive(Clone, Debug, Serialize)]
+/// A finished campaign, as `report.json` holds it: [`CampaignReport::merge`] folds the
+/// reports of consecutive shards into the report of the whole campaign, and serde reads back
+/// what it writes (non-finite margins included, [`ObligationSummary::worst_margin`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignReport {
     /// The family, described.
     pub family: String,
     /// The wrong loop of the catalogue the cases ran, if any (`super::faults`): then a failing
-    /// case is the evidence that the checks flag it.
-    pub fault: Option<&'static str>,
+    /// case is the evidence that the checks flag it. Read back by [`Fault::from_name`].
+    #[serde(deserialize_with = "fault_name")]
+    pub fault: Option<String>,
     /// The seed.
     pub seed: u64,
     /// The first case's index (cases `first..first + cases` ran).
@@ -282,6 +289,134 @@ pub struct CampaignReport {
     /// The check options' budget (s).
     pub budget: f64,
 }
+
+/// A wrong loop's name, read back only if the catalogue has it.
+fn fault_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    match Option::<String>::deserialize(d)? {
+        None => Ok(None),
+        Some(name) if Fault::from_name(&name).is_some() => Ok(Some(name)),
+        Some(name) => Err(serde::de::Error::custom(format!(
+            "unknown wrong loop `{name}`"
+        ))),
+    }
+}
+
+impl CampaignReport {
+    /// The report of the whole campaign from the reports of its shards (in any order): runs
+    /// of one family, wrong loop, seed and budget on consecutive ranges `first..first + cases`
+    /// without gap or overlap. The fold is the one [`run`] reduces its threads with, so the
+    /// result equals the report of one run over the whole range, case for case, except
+    /// [`elapsed`](Self::elapsed), which is the sum of the shards' wall times.
+    ///
+    /// # Errors
+    /// [`MergeError`]: no report, shards of different campaigns, a gap or an overlap, or
+    /// reports of another obligation list.
+    pub fn merge(parts: impl IntoIterator<Item = CampaignReport>) -> Result<Self, MergeError> {
+        let mut parts: Vec<CampaignReport> = parts.into_iter().collect();
+        parts.sort_by_key(|r| r.first);
+        let mut rest = parts.into_iter();
+        let head = rest.next().ok_or(MergeError::Empty)?;
+        let (family, fault, seed, first, budget) = (
+            head.family.clone(),
+            head.fault.clone(),
+            head.seed,
+            head.first,
+            head.budget,
+        );
+        let mut end = head.first + head.cases;
+        let mut elapsed = head.elapsed;
+        let mut acc = Partial::from_report(head)?;
+        for r in rest {
+            let differ = |field: &'static str, a: String, b: String| {
+                Err(MergeError::Differ {
+                    field,
+                    first: a,
+                    other: b,
+                })
+            };
+            if r.family != family {
+                return differ("family", family, r.family);
+            }
+            if r.fault != fault {
+                return differ("fault", format!("{fault:?}"), format!("{:?}", r.fault));
+            }
+            if r.seed != seed {
+                return differ("seed", seed.to_string(), r.seed.to_string());
+            }
+            if r.budget.to_bits() != budget.to_bits() {
+                return differ("budget", budget.to_string(), r.budget.to_string());
+            }
+            if r.first != end {
+                return Err(MergeError::NotConsecutive { end, next: r.first });
+            }
+            end = r.first + r.cases;
+            elapsed += r.elapsed;
+            acc = acc.merge(Partial::from_report(r)?);
+        }
+        let mut report = acc.into_report(family, seed, first, budget, elapsed);
+        report.fault = fault;
+        Ok(report)
+    }
+}
+
+/// Why shard reports cannot be merged ([`CampaignReport::merge`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    /// No report was given.
+    Empty,
+    /// Two shards belong to different campaigns.
+    Differ {
+        /// `family`, `fault`, `seed` or `budget`.
+        field: &'static str,
+        /// The first shard's value.
+        first: String,
+        /// The other shard's value.
+        other: String,
+    },
+    /// The shards, ordered by `first`, leave a gap or overlap.
+    NotConsecutive {
+        /// Where the cases so far end (`first + cases` of the previous shard).
+        end: u64,
+        /// Where the next shard starts.
+        next: u64,
+    },
+    /// A report's obligations are not [`CLOSED_LOOP_OBLIGATIONS`] in order (a report of
+    /// another version of the crate).
+    Obligations {
+        /// The shard's first index.
+        first: u64,
+    },
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::Empty => f.write_str("no shard reports to merge"),
+            MergeError::Differ {
+                field,
+                first,
+                other,
+            } => write!(
+                f,
+                "the shards are of different campaigns: {field} {first} and {other}"
+            ),
+            MergeError::NotConsecutive { end, next } if next < end => write!(
+                f,
+                "the shards overlap: the cases so far end at {end}, the next shard starts at {next}"
+            ),
+            MergeError::NotConsecutive { end, next } => write!(
+                f,
+                "the shards leave a gap: the cases so far end at {end}, the next shard starts at {next}"
+            ),
+            MergeError::Obligations { first } => write!(
+                f,
+                "the shard from case {first} lists other obligations than this version's"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for MergeError {}
 
 /// Why a campaign cannot run.
 #[derive(Clone, Debug, PartialEq)]
@@ -369,7 +504,7 @@ pub fn run(
         })
         .reduce(Partial::new, Partial::merge);
     let mut report = partial.report(sampler, seed, first, options, start.elapsed().as_secs_f64());
-    report.fault = fault.map(|f| f.name());
+    report.fault = fault.map(|f| f.name().to_owned());
     Ok(report)
 }
 
@@ -501,6 +636,24 @@ impl Partial {
         self
     }
 
+    /// A shard's report as the summary of its cases.
+    fn from_report(r: CampaignReport) -> Result<Self, MergeError> {
+        let ids = r.obligations.iter().map(|o| o.id);
+        if !ids.eq(CLOSED_LOOP_OBLIGATIONS.iter().copied()) {
+            return Err(MergeError::Obligations { first: r.first });
+        }
+        Ok(Self {
+            obligations: r.obligations,
+            passed: r.passed,
+            failed: r.failed,
+            inconclusive: r.inconclusive,
+            convergence_times: r.convergence_times,
+            horizon_use: r.horizon_use,
+            flagged: r.flagged,
+            flagged_total: r.flagged_total,
+        })
+    }
+
     fn report(
         self,
         sampler: &Sampler,
@@ -509,8 +662,20 @@ impl Partial {
         options: &CheckOptions,
         elapsed: f64,
     ) -> CampaignReport {
+        let family = sampler.family().describe();
+        self.into_report(family, seed, first, options.max_time, elapsed)
+    }
+
+    fn into_report(
+        self,
+        family: String,
+        seed: u64,
+        first: u64,
+        budget: f64,
+        elapsed: f64,
+    ) -> CampaignReport {
         CampaignReport {
-            family: sampler.family().describe(),
+            family,
             fault: None,
             seed,
             first,
@@ -524,7 +689,7 @@ impl Partial {
             flagged: self.flagged,
             flagged_total: self.flagged_total,
             elapsed,
-            budget: options.max_time,
+            budget,
         }
     }
 }

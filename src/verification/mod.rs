@@ -31,6 +31,7 @@ pub mod check;
 pub mod closed_loop;
 pub mod envelope;
 pub mod faults;
+mod json_float;
 mod judge;
 #[cfg(feature = "register")]
 pub mod register;

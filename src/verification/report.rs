@@ -61,7 +61,7 @@ impl Default for CheckOptions {
 }
 
 /// The result of one obligation on one case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
     /// The obligation ID (`proofs/register.toml`).
     pub id: ObligationId,
@@ -71,7 +71,9 @@ pub struct Outcome {
     /// A convergence neither seen nor refuted: the budget ended before the derived horizon.
     pub inconclusive: bool,
     /// The smallest relative margin seen: (bound − value + abs)/(bound + abs) for a bound, the
-    /// relative slack of the horizon for a convergence; ≥ −rel_slack where it holds.
+    /// relative slack of the horizon for a convergence; ≥ −rel_slack where it holds. In
+    /// JSON a number, or `"inf"`, `"-inf"`, `"NaN"`.
+    #[serde(with = "super::json_float")]
     pub margin: f64,
     /// Time of the smallest margin (s).
     pub at: f64,

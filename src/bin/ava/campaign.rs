@@ -1,6 +1,7 @@
 //! `ava campaign`: the property checks of Theorem 2 as a Monte Carlo campaign on all cores.
 
 use crate::error::CliError;
+use ava_control::app::campaign_report::{quantiles, write_campaign};
 use ava_control::app::output::OutputDir;
 use ava_control::app::robots::{SHIPPED_ROBOTS, shipped_robot};
 use ava_control::dynamics::TreeModel;
@@ -169,10 +170,6 @@ fn options(budget: f64) -> Result<CheckOptions, CliError> {
     })
 }
 
-fn io(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Computation(format!("{}: {e}", path.display()))
-}
-
 /// Runs `ava campaign`.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let fault = fault(args)?;
@@ -245,7 +242,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             )
         })
         .map_err(|e| CliError::Input(e.to_string()))?;
-    write_outputs(&dir, &args.out, &sampler, &report)?;
+    write_campaign(&dir, &sampler, &report).map_err(|e| CliError::Computation(e.to_string()))?;
     let replaced = dir
         .commit()
         .map_err(|e| CliError::Computation(e.to_string()))?;
@@ -322,7 +319,7 @@ fn print_summary(out: &mut dyn Write, r: &CampaignReport, dir: &Path) -> Result<
         r.seed,
         r.elapsed
     )?;
-    if let Some(f) = r.fault {
+    if let Some(f) = &r.fault {
         writeln!(out, "wrong loop: {f} (a failure is the checks flagging it)")?;
     }
     writeln!(
@@ -355,167 +352,5 @@ fn print_summary(out: &mut dyn Write, r: &CampaignReport, dir: &Path) -> Result<
         )?;
     }
     writeln!(out, "report: {}", dir.join("report.md").display())?;
-    Ok(())
-}
-
-fn quantiles(xs: &[f64]) -> Option<(f64, f64, f64)> {
-    if xs.is_empty() {
-        return None;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    Some((at(0.5), at(0.99), at(1.0)))
-}
-
-/// Writes the report into the staging folder `staged` (`dir` is where it will be, for the
-/// texts).
-fn write_outputs(
-    staged: &OutputDir,
-    dir: &Path,
-    sampler: &Sampler,
-    r: &CampaignReport,
-) -> Result<(), CliError> {
-    let put = |name: &str, bytes: &[u8]| {
-        staged
-            .write(name, bytes)
-            .map_err(|e| CliError::Computation(e.to_string()))
-    };
-    let json = dir.join("report.json");
-    let text = serde_json::to_string_pretty(r).map_err(|e| io(&json, e))?;
-    put("report.json", text.as_bytes())?;
-    for record in &r.flagged {
-        let name = format!("cases/case-{}.toml", record.index);
-        let file = CaseFile::new(sampler, r.seed, record.index).with_budget(r.budget);
-        let text = toml::to_string(&file).map_err(|e| io(&dir.join(&name), e))?;
-        put(&name, text.as_bytes())?;
-    }
-    let svg = dir.join("convergence.svg");
-    let mut figure = String::new();
-    histogram(
-        &mut figure,
-        &r.convergence_times,
-        &format!("convergence time, {} cases", r.convergence_times.len()),
-    )
-    .map_err(|e| io(&svg, e))?;
-    put("convergence.svg", figure.as_bytes())?;
-    let mut text = Vec::new();
-    writeln!(text, "# Campaign report\n")?;
-    writeln!(
-        text,
-        "- family: {}\n- seed: {}\n- cases: {} (indices from {})\n- passed: {}\n- failed: {}\n- inconclusive: {} (budget {} s)\n- wall time: {:.1} s\n",
-        r.family, r.seed, r.cases, r.first, r.passed, r.failed, r.inconclusive, r.budget, r.elapsed
-    )?;
-    if let Some(f) = r.fault {
-        writeln!(
-            text,
-            "- wrong loop: `{f}` (a failure is the checks flagging it)\n"
-        )?;
-    }
-    writeln!(
-        text,
-        "| obligation | failures | inconclusive | worst margin | worst case | about |\n|---|---|---|---|---|---|"
-    )?;
-    for o in &r.obligations {
-        writeln!(
-            text,
-            "| `{}` | {} | {} | {:.3e} | {} | {} |",
-            o.id,
-            o.failures,
-            o.inconclusive,
-            o.worst_margin,
-            o.worst_case,
-            o.worst_detail.replace('|', "/")
-        )?;
-    }
-    if let Some((median, p99, max)) = quantiles(&r.convergence_times) {
-        writeln!(
-            text,
-            "\nConvergence time: median {median:.2} s, 99th percentile {p99:.2} s, max {max:.2} s (`convergence.svg`)."
-        )?;
-    }
-    if !r.flagged.is_empty() {
-        writeln!(
-            text,
-            "\n## Flagged cases\n\nReplay with `ava campaign --replay {}/cases/case-INDEX.toml`.\n",
-            dir.display()
-        )?;
-        if r.flagged_total > r.flagged.len() as u64 {
-            writeln!(
-                text,
-                "{} cases were flagged; the first {} by index are listed and have files.\n",
-                r.flagged_total,
-                r.flagged.len()
-            )?;
-        }
-        for c in &r.flagged {
-            let what: Vec<String> = c
-                .outcomes
-                .iter()
-                .filter(|o| !o.holds || o.inconclusive)
-                .map(|o| format!("{} ({})", o.id, o.detail))
-                .chain(c.setup_error.clone())
-                .collect();
-            writeln!(
-                text,
-                "- case {} ({} joints, {}): {}",
-                c.index,
-                c.dof,
-                if c.holds { "inconclusive" } else { "FAILED" },
-                what.join("; ")
-            )?;
-        }
-    }
-    put("report.md", &text)?;
-    Ok(())
-}
-
-/// A histogram of `xs` on a log-spaced axis (convergence times spread over decades).
-fn histogram(
-    svg: &mut String,
-    xs: &[f64],
-    caption: &str,
-) -> Result<(), Box<dyn std::error::Error>> {
-    use plotters::prelude::*;
-    let root = SVGBackend::with_string(svg, (900, 500)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let positive: Vec<f64> = xs.iter().copied().filter(|x| *x > 0.0).collect();
-    if positive.is_empty() {
-        root.titled(&format!("{caption}: no data"), ("sans-serif", 20))?;
-        root.present()?;
-        return Ok(());
-    }
-    let (lo, hi) = positive
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
-    let (l0, l1) = (
-        lo.log10().floor(),
-        (hi.log10().ceil()).max(lo.log10().floor() + 1.0),
-    );
-    let bins = 40;
-    let width = (l1 - l0) / bins as f64;
-    let mut counts = vec![0u64; bins];
-    for x in &positive {
-        let k = (((x.log10() - l0) / width) as usize).min(bins - 1);
-        counts[k] += 1;
-    }
-    let top = *counts.iter().max().unwrap_or(&1) as f64;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(l0..l1, 0.0..top * 1.05)?;
-    chart
-        .configure_mesh()
-        .x_desc("log10(convergence time [s])")
-        .y_desc("cases")
-        .label_style(("sans-serif", 13))
-        .draw()?;
-    chart.draw_series(counts.iter().enumerate().map(|(k, c)| {
-        let x0 = l0 + k as f64 * width;
-        Rectangle::new([(x0, 0.0), (x0 + width, *c as f64)], BLUE.mix(0.6).filled())
-    }))?;
-    root.present()?;
     Ok(())
 }
