@@ -24,7 +24,8 @@ impl ObligationId {
 
 impl fmt::Display for ObligationId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.0)
+        // `pad`, not `write_str`: a table's `{:<20}` aligns the IDs.
+        f.pad(self.0)
     }
 }
 
@@ -210,6 +211,12 @@ mod tests {
             serde_json::to_string(&L4_DECREASE).unwrap(),
             "\"L4.decrease\""
         );
+    }
+
+    #[test]
+    fn ids_take_the_width_of_a_table_column() {
+        assert_eq!(format!("[{:<12}]", T2_UGAS), "[T2.ugas     ]");
+        assert_eq!(format!("[{:>9}]", T2_UGAS), "[  T2.ugas]");
     }
 
     #[test]

@@ -387,3 +387,37 @@ fn no_global_controller_far_away_is_inconclusive_not_failed() {
     assert!(ugas.inconclusive, "{ugas:?}");
     assert!(!report.conclusive());
 }
+
+/// `L2.zero-gas`, a regression: campaign seed 2026, case 876 (and 1790, the same kind). With
+/// `Global::None` and σ(0) = 0 far from the target (ξ̃ = −9.76, σ̄ = 0.37), the downstream does
+/// not move: σ = 0 is an equilibrium and E_σK1ξ̃ = 5.4e-151. Every DOP853 step was rejected at
+/// t = 0 (its error norm divided by a subnormal: "maximum step count reached"); the integrator
+/// now takes such rates as 0, and the run ends the only way the mathematics allows: not inside
+/// by the budget, the derived horizon (about 1.8e155 s) beyond it, inconclusive, not failed.
+#[test]
+fn unforced_downstream_frozen_by_a_closed_window_is_inconclusive_not_failed() {
+    let gains = ava_control::GainSpec {
+        k1: 10.906049612761713.into(),
+        k2: 9.924710711125327.into(),
+        k3: 0.9254763386494945.into(),
+        h1: 1.2030769962997285.into(),
+        h2: 78.57997242898273.into(),
+        h3: 9.805643593531684.into(),
+        sigma_bar: 0.36841969225957877.into(),
+        rho_bar: 0.9874134653925469.into(),
+    }
+    .validate(1)
+    .unwrap();
+    let g1 = GlobalSpec::None.build(GlobalRole::Downstream, 1).unwrap();
+    let (outcome, since) = check_unforced_downstream(
+        &gains,
+        &g1,
+        &[-9.75689674551748],
+        &[0.0],
+        &CheckOptions::default(),
+    )
+    .unwrap();
+    assert!(outcome.holds && outcome.inconclusive, "{outcome:?}");
+    assert!(outcome.detail.contains("budget"), "{outcome:?}");
+    assert_eq!(since, None);
+}

@@ -59,6 +59,30 @@ fn restart_state(mut y: Vec<f64>) -> Vec<f64> {
     y
 }
 
+/// Below this magnitude a derivative is integrated as 0 ([`Flushed`]).
+const NEGLIGIBLE_RATE: f64 = 1e-100;
+
+/// `system` with every derivative below [`NEGLIGIBLE_RATE`] in magnitude set to 0. When every
+/// derivative is that small, DOP853's error norm degenerates: the stages' rounding is ~1e-16 of
+/// them, its square over the tolerance scale is subnormal, the norm divides by it, and the
+/// estimate comes out infinite, so every step is rejected until the step limit (campaign seed
+/// 2026, cases 876 and 1790: a `Global::None` downstream at ξ̃ = −9.76 with σ = 0, where
+/// E_σK1ξ̃ = 5.4e-151 and σ̇ = 0). Over a run of T seconds such a rate moves the state by less
+/// than 1e-100·T (1e-96 over a campaign's largest budget, 10⁴ s), ninety orders below the
+/// checks' slack, so no check can tell.
+struct Flushed<'a, S>(&'a S);
+
+impl<S: ODE<f64, Vec<f64>>> ODE<f64, Vec<f64>> for Flushed<'_, S> {
+    fn diff(&self, t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+        self.0.diff(t, y, dydt);
+        for d in dydt.iter_mut() {
+            if d.abs() < NEGLIGIBLE_RATE {
+                *d = 0.0;
+            }
+        }
+    }
+}
+
 /// How a chunked integration ended: the time reached (the end of the last whole chunk), and the
 /// failure that stopped it, if one did (its time and what happened).
 struct Integrated {
@@ -67,7 +91,7 @@ struct Integrated {
 }
 
 /// Integrates `system` from y(0) = `y` by DOP853 in chunks of [`CHUNK`] (at least one maximal
-/// step), calling `visit(t, y)` at every accepted step after the first; before each chunk,
+/// step), negligible rates flushed to 0 ([`Flushed`]), calling `visit(t, y)` at every accepted step after the first; before each chunk,
 /// `stop_at(t)` gives the time to integrate to, or `None` to stop. A `visit` error or a solver
 /// failure stops the integration and is returned with its time.
 fn integrate_in_chunks<S: ODE<f64, Vec<f64>>>(
@@ -80,7 +104,7 @@ fn integrate_in_chunks<S: ODE<f64, Vec<f64>>>(
     let mut t = 0.0;
     while let Some(stop) = stop_at(t) {
         let end = (t + CHUNK).min(stop).max(t + options.max_step);
-        let sol = match IVP::ode(system, t, end, y.clone())
+        let sol = match IVP::ode(&Flushed(system), t, end, y.clone())
             .method(dop853!(options))
             .solve()
         {
