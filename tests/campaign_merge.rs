@@ -150,6 +150,18 @@ fn shards_of_other_campaigns_gaps_and_overlaps_are_refused() {
         CampaignReport::merge(vec![a.clone(), other_list]),
         Err(MergeError::Obligations { first: 2 })
     );
+    let mut edited = b.clone();
+    edited.passed += 1;
+    assert_eq!(
+        CampaignReport::merge(vec![a.clone(), edited]),
+        Err(MergeError::Counts { first: 2 })
+    );
+    let mut far = a.clone();
+    far.first = u64::MAX;
+    assert_eq!(
+        CampaignReport::merge(vec![far]),
+        Err(MergeError::Counts { first: u64::MAX })
+    );
     assert!(CampaignReport::merge(vec![b, a]).is_ok());
 }
 

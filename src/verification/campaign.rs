@@ -323,7 +323,7 @@ impl CampaignReport {
             head.first,
             head.budget,
         );
-        let mut end = head.first + head.cases;
+        let mut end = head.end()?;
         let mut elapsed = head.elapsed;
         let mut acc = Partial::from_report(head)?;
         for r in rest {
@@ -349,13 +349,26 @@ impl CampaignReport {
             if r.first != end {
                 return Err(MergeError::NotConsecutive { end, next: r.first });
             }
-            end = r.first + r.cases;
+            end = r.end()?;
             elapsed += r.elapsed;
             acc = acc.merge(Partial::from_report(r)?);
         }
         let mut report = acc.into_report(family, seed, first, budget, elapsed);
         report.fault = fault;
         Ok(report)
+    }
+
+    /// `first + cases`, once the counts are checked to add up to `cases` (a report read from
+    /// a file may have been edited).
+    fn end(&self) -> Result<u64, MergeError> {
+        let counted = self
+            .passed
+            .checked_add(self.failed)
+            .and_then(|n| n.checked_add(self.inconclusive));
+        match (counted, self.first.checked_add(self.cases)) {
+            (Some(n), Some(end)) if n == self.cases => Ok(end),
+            _ => Err(MergeError::Counts { first: self.first }),
+        }
     }
 }
 
@@ -379,6 +392,12 @@ pub enum MergeError {
         end: u64,
         /// Where the next shard starts.
         next: u64,
+    },
+    /// A report's passed, failed and inconclusive do not add up to its cases, or its range
+    /// passes the largest index (an edited file).
+    Counts {
+        /// The shard's first index.
+        first: u64,
     },
     /// A report's obligations are not [`CLOSED_LOOP_OBLIGATIONS`] in order (a report of
     /// another version of the crate).
@@ -407,6 +426,11 @@ impl std::fmt::Display for MergeError {
             MergeError::NotConsecutive { end, next } => write!(
                 f,
                 "the shards leave a gap: the cases so far end at {end}, the next shard starts at {next}"
+            ),
+            MergeError::Counts { first } => write!(
+                f,
+                "the shard from case {first} has counts that do not add up to its cases, or a \
+                 range past the largest index"
             ),
             MergeError::Obligations { first } => write!(
                 f,
