@@ -328,6 +328,79 @@ mod tests {
         }
     }
 
+    /// Each kind against its closed form, written independently (the minimum-jerk polynomial
+    /// expanded, not factored as in `sample`), at times where every term matters: a start
+    /// and a phase that are not 0, the step's own instant.
+    #[test]
+    fn samples_are_the_closed_forms() {
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + y.abs());
+        let (mut q, mut v, mut a) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+
+        let hold = Trajectory::Hold {
+            position: vec![0.3, -0.4],
+        };
+        hold.sample(7.0, &mut q, &mut v, &mut a);
+        assert_eq!((q, v, a), ([0.3, -0.4], [0.0; 2], [0.0; 2]));
+
+        let step = Trajectory::Step {
+            initial: vec![0.0, 1.0],
+            target: vec![2.0, 3.0],
+            at: 0.5,
+        };
+        for (t, expected) in [(0.4999, [0.0, 1.0]), (0.5, [2.0, 3.0]), (0.6, [2.0, 3.0])] {
+            step.sample(t, &mut q, &mut v, &mut a);
+            assert_eq!((q, v, a), (expected, [0.0; 2], [0.0; 2]), "t = {t}");
+        }
+
+        let (start, duration) = (0.2, 1.5);
+        let jerk = Trajectory::MinimumJerk {
+            initial: vec![0.0, 1.0],
+            target: vec![1.0, -1.0],
+            start,
+            duration,
+        };
+        for t in [0.0, 0.2, 0.575, 0.95, 1.3, 1.7, 2.5] {
+            let tau = ((t - start) / duration).clamp(0.0, 1.0);
+            let p = 10.0 * tau.powi(3) - 15.0 * tau.powi(4) + 6.0 * tau.powi(5);
+            let dp = (30.0 * tau.powi(2) - 60.0 * tau.powi(3) + 30.0 * tau.powi(4)) / duration;
+            let ddp = (60.0 * tau - 180.0 * tau.powi(2) + 120.0 * tau.powi(3)) / duration.powi(2);
+            jerk.sample(t, &mut q, &mut v, &mut a);
+            for (j, d) in [1.0, -2.0].into_iter().enumerate() {
+                let q0 = [0.0, 1.0][j];
+                assert!(close(q[j], q0 + d * p), "t = {t}, joint {j}: q {}", q[j]);
+                assert!(close(v[j], d * dp), "t = {t}, joint {j}: v {}", v[j]);
+                assert!(close(a[j], d * ddp), "t = {t}, joint {j}: a {}", a[j]);
+            }
+        }
+
+        for phase in [Some(vec![0.3, 1.0]), None] {
+            let sine = Trajectory::Sinusoid {
+                center: vec![0.1, 0.0],
+                amplitude: vec![0.5, 0.2],
+                frequency: vec![0.5, 1.5],
+                phase: phase.clone(),
+            };
+            let t = 0.7;
+            sine.sample(t, &mut q, &mut v, &mut a);
+            for j in 0..2 {
+                let (c, amp, f) = ([0.1, 0.0][j], [0.5, 0.2][j], [0.5, 1.5][j]);
+                let arg = 2.0 * std::f64::consts::PI * f * t + phase.as_ref().map_or(0.0, |p| p[j]);
+                let w = 2.0 * std::f64::consts::PI * f;
+                assert!(close(q[j], c + amp * arg.sin()), "joint {j}: q {}", q[j]);
+                assert!(close(v[j], amp * w * arg.cos()), "joint {j}: v {}", v[j]);
+                assert!(
+                    close(a[j], -amp * w * w * arg.sin()),
+                    "joint {j}: a {}",
+                    a[j]
+                );
+            }
+            assert_eq!(sine.dof(), 2);
+        }
+        for tr in [&hold, &step, &jerk] {
+            assert_eq!(tr.dof(), 2, "{tr:?}");
+        }
+    }
+
     /// The error names the key and the joint, and says what is wrong.
     #[test]
     fn validation_names_the_key_and_the_joint() {

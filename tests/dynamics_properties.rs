@@ -11,8 +11,8 @@ mod common;
 
 use ava_control::dynamics::spatial::{Motion, Scalar, rotation_axis_angle};
 use ava_control::dynamics::{JointKind, TreeModel, algorithms, spatial::Transform};
-use ava_control::model::RobotModel;
 use ava_control::model::eigen_bounds;
+use ava_control::model::{ForwardDynamics, RobotModel};
 use ava_control::verification::strategies::kinematic_tree;
 use nalgebra::{DMatrix, Vector3};
 use num_dual::Dual64;
@@ -349,7 +349,8 @@ proptest! {
         prop_assert_eq!(&fused, &tau);
     }
 
-    /// ABA inverts the RNEA: a = ABA(q, v, RNEA(q, v, a)). Tolerance
+    /// ABA inverts the RNEA: a = ABA(q, v, RNEA(q, v, a)), through the checked entry and
+    /// through `ForwardDynamics`, the kernel the simulator's plants call. Tolerance
     /// 1e-9 · max(1, |a|) · (λ_M / λ_m): the error of solving with M grows with its condition
     /// number.
     #[test]
@@ -360,6 +361,10 @@ proptest! {
         model.inverse_dynamics(&mut ws, &q, &v, &a, &mut tau).unwrap();
         let mut a2 = vec![0.0; n];
         model.forward_dynamics(&mut ws, &q, &v, &tau, &mut a2).unwrap();
+        // The plants call the trait's kernel: the same ABA, bit for bit.
+        let mut a3 = vec![f64::NAN; n];
+        ForwardDynamics::do_forward_dynamics(&model, &mut ws, &q, &v, &tau, &mut a3);
+        prop_assert_eq!(&a3, &a2);
         let bounds = eigen_bounds(&mass(&model, &q));
         let kappa = bounds.max / bounds.min;
         let scale = scale_of(&[&a]);
