@@ -244,3 +244,36 @@ fn the_origin_is_an_equilibrium() {
         }
     }
 }
+
+/// `Downstream::drift_sigma_slope` (the σ̇ coefficient of ξ̈_r, which the sampled decrease
+/// check of `C.sampled-loop` charges for a frozen σ̇) is ∂w/∂σ of the drift w(ξ̃, σ) of (6),
+/// taken here with dual numbers in σ, at errors inside and outside the window and with both
+/// global controllers (`C.reference-acceleration`).
+#[test]
+fn the_drift_sigma_slope_is_the_partial_of_the_drift() {
+    let n = 2;
+    let gains = example_spec().validate(n).unwrap();
+    for g in [
+        GlobalSpec::Tanh {
+            bound: 1.0.into(),
+            gain: 2.0.into(),
+        },
+        GlobalSpec::Linear { gain: 0.5.into() },
+        GlobalSpec::None,
+    ] {
+        let down =
+            ava_control::Downstream::new(&gains, g.build(GlobalRole::Downstream, n).unwrap())
+                .unwrap();
+        for (error, sigma) in [(0.3, 0.2), (-1.5, 0.05), (4.0, 1.0), (0.0, 0.7)] {
+            for joint in 0..n {
+                let dual = down.drift(joint, Dual64::from(error), Dual64::new(sigma, 1.0));
+                let slope = down.drift_sigma_slope(joint, error, sigma);
+                assert!(
+                    (slope - dual.eps).abs() <= 1e-12 * (1.0 + dual.eps.abs()),
+                    "{g:?} at (ξ̃, σ) = ({error}, {sigma}), joint {joint}: {slope} vs {}",
+                    dual.eps
+                );
+            }
+        }
+    }
+}
