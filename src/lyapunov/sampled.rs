@@ -250,6 +250,58 @@ mod tests {
         last.unwrap()
     }
 
+    /// `C.sampled-loop`: the allowance is the documented one, term for term, on two joints
+    /// whose s, torque and bound all move (so that every product of the remainder estimate and
+    /// the hold, and the window's part of the hold, counts): the numbers below are worked out by
+    /// hand from the formulas of [`SampledDecrease::check`] and
+    /// [`SampledDecrease::check_with_window`].
+    #[test]
+    fn the_allowance_is_the_derived_one_term_for_term() {
+        let (dt, rel) = (0.05, 0.01);
+        let mut check = SampledDecrease::new(2, rel);
+        let samples = [
+            (2.0, -1.0, [0.5, -0.3], [1.0, 2.0], 0.0),
+            (1.9, -1.5, [0.4, -0.1], [1.5, 1.0], 0.0),
+            (1.85, -0.7, [0.2, 0.3], [0.5, 1.8], 0.3),
+        ];
+        let mut reports = Vec::new();
+        for (u, b, sk, cmd, window) in samples {
+            let r = check
+                .check_with_window(&pointwise(u, b), &sk, &cmd, &[false; 2], window, dt)
+                .unwrap();
+            reports.push(r);
+        }
+        assert_eq!(reports[0], None);
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * y.abs().max(1e-3);
+        // First increment: H = ½T·s₁ᵀ(u₀ − u₁) = 0.025·(0.4·(−0.5) − 0.1·1) = −0.0075; size
+        // ½T(|b₀| + |b₁|) + |H| = 0.0625 + 0.0075; first-order remainder ½T|Δb| + |H| = 0.02.
+        let r1 = reports[1].clone().unwrap();
+        let rounding1 = 1e-12 * (1.9 + 2.0) + 1e-20;
+        assert!(close(r1.value, -0.1 + 0.0075), "{r1:?}");
+        assert!(close(r1.bound, 0.025 * -2.5), "{r1:?}");
+        assert!(close(r1.scale, 0.07), "{r1:?}");
+        assert!(
+            close(r1.tolerance, 2.0 * 0.02 + rel * 0.07 + rounding1),
+            "{r1:?}"
+        );
+        // Second: H = 0.025·(0.2·1.0 + 0.3·(−0.8) + 0.3) = 0.0065 (the window's part 0.3);
+        // size 0.025·2.2 + 0.0065 = 0.0615; Δ²b = 1.3; the hold's second difference
+        // Σ s₂Δ²u + 2Δs·Δu = (0.2·(−1.5) + 2·(−0.2)·(−1)) + (0.3·1.8 + 2·0.4·0.8) = 1.28;
+        // remainder T/12·(1.3 + 1.28).
+        let r2 = reports[2].clone().unwrap();
+        let remainder = dt / 12.0 * (1.3 + 1.28);
+        let rounding2 = 1e-12 * (1.85 + 1.9) + 1e-20;
+        assert!(close(r2.value, -0.05 - 0.0065), "{r2:?}");
+        assert!(close(r2.bound, 0.025 * -2.2), "{r2:?}");
+        assert!(close(r2.scale, 0.0615), "{r2:?}");
+        assert!(
+            close(r2.tolerance, 2.0 * remainder + rel * 0.0615 + rounding2),
+            "{r2:?}"
+        );
+        // R = 0.0108 > RESOLVED · 0.0615: the period does not resolve the loop.
+        assert_eq!((check.checked, check.unresolved), (2, 1));
+    }
+
     /// `L4.decrease` along the motion, `C.sampled-loop`: an increment within the trapezoid of
     /// the bounds holds, an increase does not; the hold term is signed (a held torque that put
     /// energy in is counted as such, one that took energy out is not forgiven), and a period
