@@ -215,3 +215,23 @@ impl fmt::Display for ParamError {
 }
 
 impl std::error::Error for ParamError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A parameter is shown as its symbol and its meaning, `k2 (sigma contraction rate)`: the
+    /// words a user reads in every `ParamError`.
+    #[test]
+    fn parameters_show_their_symbol_and_meaning() {
+        assert_eq!(
+            Parameter::DownstreamContraction.to_string(),
+            "k2 (sigma contraction rate)"
+        );
+        assert_eq!(
+            Parameter::UpstreamGlobalGain.to_string(),
+            "upstream_global.gain (slope of v_g2)"
+        );
+        assert_eq!(Parameter::InitialRho.meaning(), "initial rho");
+    }
+}

@@ -366,6 +366,13 @@ mod tests {
             assert_eq!(all_finite(&[1.0, x, 2.0, 3.0, 4.0]), x.is_finite(), "{x:e}");
         }
         assert!(all_finite(&[]));
+        // Two, three and four non-finite entries: the flags are or-ed, never cancelled (an
+        // exclusive or would call an even number of them finite).
+        for &x in specials.iter().filter(|x| !x.is_finite()) {
+            assert!(!all_finite(&[x, x]), "{x:e}");
+            assert!(!all_finite(&[x, 1.0, f64::NAN]), "{x:e}");
+            assert!(!all_finite(&[x, x, x, x, 0.0]), "{x:e}");
+        }
     }
 
     #[test]
