@@ -28,3 +28,27 @@ pub fn eigen_bounds(m: &DMatrix<f64>) -> EigenBounds {
         max: e.max(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bounds are the extreme eigenvalues of the symmetric part: of diag(1, 3) rotated by
+    /// 30°, 1 and 3; a skew part added changes nothing (xᵀ(A − Aᵀ)x = 0).
+    #[test]
+    fn bounds_are_the_eigenvalues_of_the_symmetric_part() {
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let r = DMatrix::from_row_slice(2, 2, &[c, -s, s, c]);
+        let m = &r
+            * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 3.0]))
+            * r.transpose();
+        let skew = DMatrix::from_row_slice(2, 2, &[0.0, 0.7, -0.7, 0.0]);
+        for a in [m.clone(), &m + &skew] {
+            let b = eigen_bounds(&a);
+            assert!(
+                (b.min - 1.0).abs() < 1e-14 && (b.max - 3.0).abs() < 1e-14,
+                "{b:?}"
+            );
+        }
+    }
+}
