@@ -302,6 +302,25 @@ mod tests {
         assert_eq!((check.checked, check.unresolved), (2, 1));
     }
 
+    /// `C.sampled-loop`: a remainder above [`RESOLVED`] times the size of the terms by less
+    /// than the rounding allowance (1e-12 of |U|) still resolves the period; one above it by
+    /// more does not. Here size = ½T(|b₁| + |b₂|) = 0.125 and R = T/12·|Δ²b|.
+    #[test]
+    fn resolution_allows_for_rounding_and_no_more() {
+        let dt = 0.125;
+        let u = 1e6; // rounding allowance 1e-12·2u = 2e-6
+        for (excess, unresolved) in [(1e-6, 0), (3e-6, 1)] {
+            let mut check = SampledDecrease::continuous(1, 0.0);
+            let second = 1.5 + excess * 12.0 / dt;
+            for b in [second - 1.0, -1.0, -1.0] {
+                check
+                    .check(&pointwise(u, b), &[1.0], &[0.0], &[false], dt)
+                    .unwrap();
+            }
+            assert_eq!(check.unresolved, unresolved, "excess {excess}");
+        }
+    }
+
     /// `L4.decrease` along the motion, `C.sampled-loop`: an increment within the trapezoid of
     /// the bounds holds, an increase does not; the hold term is signed (a held torque that put
     /// energy in is counted as such, one that took energy out is not forgiven), and a period
