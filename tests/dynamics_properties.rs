@@ -349,6 +349,32 @@ proptest! {
         prop_assert_eq!(&fused, &tau);
     }
 
+    /// `MatrixPath` (the reference for models without a fused recursion) gives its inner
+    /// model's M, C, g and forward dynamics, bit for bit, into buffers that start as NaN (so a
+    /// method that wrote nothing would show).
+    #[test]
+    fn the_matrix_path_delegates_the_dynamics((model, [q, v, tau, _]) in tree_strategy()) {
+        let n = model.dof();
+        let path = ava_control::model::MatrixPath(model.clone());
+        let (mut ws, mut pws) = (model.workspace(), path.workspace());
+        let nan = || DMatrix::from_element(n, n, f64::NAN);
+        let (mut m, mut pm, mut c, mut pc) = (nan(), nan(), nan(), nan());
+        model.mass_matrix(&mut ws, &q, &mut m).unwrap();
+        path.mass_matrix(&mut pws, &q, &mut pm).unwrap();
+        prop_assert_eq!(&pm, &m);
+        model.coriolis_matrix(&mut ws, &q, &v, &mut c).unwrap();
+        path.coriolis_matrix(&mut pws, &q, &v, &mut pc).unwrap();
+        prop_assert_eq!(&pc, &c);
+        let (mut g, mut pg) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+        RobotModel::gravity(&model, &mut ws, &q, &mut g).unwrap();
+        RobotModel::gravity(&path, &mut pws, &q, &mut pg).unwrap();
+        prop_assert_eq!(&pg, &g);
+        let (mut a, mut pa) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+        ForwardDynamics::do_forward_dynamics(&model, &mut ws, &q, &v, &tau, &mut a);
+        ForwardDynamics::do_forward_dynamics(&path, &mut pws, &q, &v, &tau, &mut pa);
+        prop_assert_eq!(&pa, &a);
+    }
+
     /// ABA inverts the RNEA: a = ABA(q, v, RNEA(q, v, a)), through the checked entry and
     /// through `ForwardDynamics`, the kernel the simulator's plants call. Tolerance
     /// 1e-9 · max(1, |a|) · (λ_M / λ_m): the error of solving with M grows with its condition
