@@ -275,7 +275,7 @@ mod tests {
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * y.abs().max(1e-3);
         // First increment: H = ½T·s₁ᵀ(u₀ − u₁) = 0.025·(0.4·(−0.5) − 0.1·1) = −0.0075; size
         // ½T(|b₀| + |b₁|) + |H| = 0.0625 + 0.0075; first-order remainder ½T|Δb| + |H| = 0.02.
-        let r1 = reports[1].clone().unwrap();
+        let r1 = reports[1].unwrap();
         let rounding1 = 1e-12 * (1.9 + 2.0) + 1e-20;
         assert!(close(r1.value, -0.1 + 0.0075), "{r1:?}");
         assert!(close(r1.bound, 0.025 * -2.5), "{r1:?}");
@@ -288,7 +288,7 @@ mod tests {
         // size 0.025·2.2 + 0.0065 = 0.0615; Δ²b = 1.3; the hold's second difference
         // Σ s₂Δ²u + 2Δs·Δu = (0.2·(−1.5) + 2·(−0.2)·(−1)) + (0.3·1.8 + 2·0.4·0.8) = 1.28;
         // remainder T/12·(1.3 + 1.28).
-        let r2 = reports[2].clone().unwrap();
+        let r2 = reports[2].unwrap();
         let remainder = dt / 12.0 * (1.3 + 1.28);
         let rounding2 = 1e-12 * (1.85 + 1.9) + 1e-20;
         assert!(close(r2.value, -0.05 - 0.0065), "{r2:?}");
