@@ -33,7 +33,7 @@ pub fn eigen_bounds(m: &DMatrix<f64>) -> EigenBounds {
 mod tests {
     use super::*;
 
-    /// The bounds are the extreme eigenvalues of the symmetric part: of diag(1, 3) rotated by
+    /// `M.eigen-bounds`: the bounds are the extreme eigenvalues of the symmetric part: of diag(1, 3) rotated by
     /// 30°, 1 and 3; a skew part added changes nothing (xᵀ(A − Aᵀ)x = 0).
     #[test]
     fn bounds_are_the_eigenvalues_of_the_symmetric_part() {
