@@ -131,47 +131,32 @@ impl Fault {
     ) -> Result<Option<Box<dyn Law>>, FaultError> {
         let spec = spec_of(gains);
         let n = gains.dof();
-        let with = |spec: GainSpec| spec.validate(n).map_err(FaultError::Param);
+        // The claimed controller on gains changed as the fault says.
+        let on_gains = |spec: GainSpec| -> Result<Box<dyn Law>, FaultError> {
+            let changed = spec.validate(n).map_err(FaultError::Param)?;
+            Ok(Box::new(UnitingController::new(
+                model.clone(),
+                &changed,
+                g1.clone(),
+                g2.clone(),
+            )?))
+        };
         let law: Box<dyn Law> = match *self {
             Fault::PrintedReferenceVelocity => Box::new(PrintedReference::new(
                 UnitingController::new(model.clone(), gains, g1.clone(), g2.clone())?,
             )),
-            Fault::SigmaWindowOne => {
-                let wide = GainSpec {
-                    sigma_bar: 1e150.into(),
-                    ..spec
-                };
-                Box::new(UnitingController::new(
-                    model.clone(),
-                    &with(wide)?,
-                    g1.clone(),
-                    g2.clone(),
-                )?)
-            }
-            Fault::RhoWindowOne => {
-                let wide = GainSpec {
-                    rho_bar: 1e150.into(),
-                    ..spec
-                };
-                Box::new(UnitingController::new(
-                    model.clone(),
-                    &with(wide)?,
-                    g1.clone(),
-                    g2.clone(),
-                )?)
-            }
-            Fault::RhoBarNotSquared => {
-                let printed = GainSpec {
-                    rho_bar: spec.rho_bar.map(f64::sqrt),
-                    ..spec
-                };
-                Box::new(UnitingController::new(
-                    model.clone(),
-                    &with(printed)?,
-                    g1.clone(),
-                    g2.clone(),
-                )?)
-            }
+            Fault::SigmaWindowOne => on_gains(GainSpec {
+                sigma_bar: 1e150.into(),
+                ..spec
+            })?,
+            Fault::RhoWindowOne => on_gains(GainSpec {
+                rho_bar: 1e150.into(),
+                ..spec
+            })?,
+            Fault::RhoBarNotSquared => on_gains(GainSpec {
+                rho_bar: spec.rho_bar.map(f64::sqrt),
+                ..spec
+            })?,
             Fault::FlippedDownstreamGlobal => Box::new(UnitingController::new(
                 model.clone(),
                 gains,
