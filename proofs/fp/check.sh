@@ -65,10 +65,16 @@ for i in 2 3 4 5; do
 done
 echo "tanh_rational_[1-5].g    share one model"
 
+# --- The exponential branch is one model in two scripts (k = 1 ... 6, and k >= 7) ---------
+strip_goal() { sed -e '/^#/d' -e '/^  \/\\ I in \[1b-/,/}$/d' "$1"; }
+strip_goal tanh_exp.g | diff -u - <(strip_goal tanh_exp_tail.g) >&2 \
+  || fail "tanh_exp_tail.g differs from tanh_exp.g outside its goal"
+echo "tanh_exp[_tail].g        share one model"
+
 # --- Gappa: the rounding of each evaluation -----------------------------------------------
 for script in exp_reduction.g exp_eval.g tanh_rational_1.g tanh_rational_2.g \
-  tanh_rational_3.g tanh_rational_4.g tanh_rational_5.g tanh_exp.g window.g monitor.g \
-  stable_tanh_libm.g; do
+  tanh_rational_3.g tanh_rational_4.g tanh_rational_5.g tanh_exp.g tanh_exp_tail.g window.g \
+  monitor.g stable_tanh_libm.g; do
   t0=$(now)
   if ! gappa -Eprecision=100 "$script" >"$scratch/out" 2>&1; then
     grep -v -e 'assumed to be nonzero' -e 'maximum number of iterations' "$scratch/out" >&2 || true

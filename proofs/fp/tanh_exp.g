@@ -17,7 +17,9 @@
 # exact e^(2a) 2^-k; Y is in [0.5546, 1), where an ulp is 2^-53, so y is within
 # 0.5 + 0.2634 = 0.764 ulp of tanh(a) (ulps.sollya). The cases on I: I is a power of two, and
 # the division's rounding (the largest term) is 1/2 ulp of f = qs * I, which Gappa sees only
-# when I is fixed; for k >= 7 one range suffices.
+# when I is fixed; this script takes k = 1 ... 6 one by one, tanh_exp_tail.g takes k >= 7 as
+# one range. (In one script, Gappa 1.4.1 missed the k >= 7 bound in about one run of twenty:
+# its search order varies between runs; each part alone held in every one of 300 runs.)
 # Hypotheses: exp_eval.g on x = 2a (|(hi + lo - Et)/Et| <= 2.2896e-18, hi in [0.99, 2.02]);
 # Et in [0.997, 2.006] and I/Et = e^(-2a) <= e^(-1.25) <= 0.28651 (exp.sollya);
 # |lo| <= 2^-53 hi, and hi + lo = T + tp exactly (lo = (T - hi) + tp is the error of
@@ -50,14 +52,13 @@ dE = Et - hi - lo;
 Mc = 2 * I * (ed + lo) / (d * d);
 { hi in [0.99, 2.02] /\ Et in [0.997, 2.006] /\ (hi + lo - Et) / Et in [-2.2896e-18, 2.2896e-18]
   /\ lo / hi in [-1b-53, 1b-53] /\ I / Et in [0, 0.28651]
-  /\ I in [1b-1078, 1b-1]
+  /\ I in [1b-6, 1b-1]
   -> (I in [1b-1, 1b-1] -> |z - Y| <= 2.924e-17)
   /\ (I in [1b-2, 1b-2] -> |z - Y| <= 2.924e-17)
   /\ (I in [1b-3, 1b-3] -> |z - Y| <= 1.479e-17)
   /\ (I in [1b-4, 1b-4] -> |z - Y| <= 7.451e-18)
   /\ (I in [1b-5, 1b-5] -> |z - Y| <= 3.741e-18)
-  /\ (I in [1b-6, 1b-6] -> |z - Y| <= 1.875e-18)
-  /\ (I in [1b-1078, 1b-7] -> |z - Y| <= 3.549e-18) }
+  /\ (I in [1b-6, 1b-6] -> |z - Y| <= 1.875e-18) }
 
 z - Y -> (h + eh - (1 - f)) + (ehc - (eh + c)) + (c - Mc) + 2 * I * (ed + lo) * (D - d) / (d * d * D)
          - (f - qs * I) - (qs - 2 / d) * I - 2 * I * (dE + (I - iota) - (ed - (hi + iota - d))) / (d * D);

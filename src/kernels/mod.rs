@@ -12,7 +12,7 @@
 //! |---|---|---|---|
 //! | [`exp`] | every f64 | 0.521 ulp (normal results), 0.761 ulp (subnormal results) | `exp.sollya`, `exp_reduction.g`, `exp_eval.g` |
 //! | [`tanh`] | \|x\| ≤ 0.625 | 0.985 ulp (x itself for \|x\| < 2^-27) | `tanh_rational.sollya`, `tanh_rational_[1-5].g` |
-//! | [`tanh`] | \|x\| ≥ 0.625 | 0.764 ulp (±1 exactly for \|x\| ≥ 19.07) | `exp_reduction.g`, `exp_eval.g`, `tanh_exp.g` |
+//! | [`tanh`] | \|x\| ≥ 0.625 | 0.764 ulp (±1 exactly for \|x\| ≥ 19.07) | `exp_reduction.g`, `exp_eval.g`, `tanh_exp[_tail].g` |
 //! | [`tolerance`] | the upstream monitor's margin | τ (module docs) | `monitor.g`, `window.g`, README |
 //! | [`tanh_sech2`] | every f64 | value: as [`tanh`]; slope: tested only | `tests/kernels.rs` |
 //!

@@ -10,9 +10,10 @@
 //! - a ≥ 0.625: tanh(a) = 1 − f with f = 2/(1 + E), E = e^{2a} from [`super::exp`]'s core
 //!   kept as hi + lo (no rounding of the sum), 1 + E formed with its exact error (Fast2Sum),
 //!   one division, 1 − f formed with its exact error, and a first-order correction: only the
-//!   division's rounding and the final one remain (certified by `tanh_exp.g`). The computation
-//!   runs scaled by 2^-k (E = (hi + lo)·2^k), so that nothing overflows up to a = 373.5, where
-//!   sech²(a) = 4e^{-2a}/(1 + e^{-2a})² has underflowed to 0; beyond, a is clamped there.
+//!   division's rounding and the final one remain (certified by `tanh_exp.g` and
+//!   `tanh_exp_tail.g`). The computation runs scaled by 2^-k (E = (hi + lo)·2^k), so that
+//!   nothing overflows up to a = 373.5, where sech²(a) = 4e^{-2a}/(1 + e^{-2a})² has
+//!   underflowed to 0; beyond, a is clamped there.
 //!
 //! The two branches share one division (the operands are selected before it).
 //!
@@ -101,7 +102,7 @@ pub(super) fn tanh_sech2_small(x: f64) -> (f64, f64) {
 }
 
 /// tanh(x), within 0.985 ulp (|x| < 0.625) and 0.764 ulp (|x| ≥ 0.625) of the exact value
-/// (certified: `proofs/fp/tanh_rational.sollya`, `tanh_rational_[1-5].g`, `tanh_exp.g`).
+/// (certified: `proofs/fp/tanh_rational.sollya`, `tanh_rational_[1-5].g`, `tanh_exp[_tail].g`).
 ///
 /// Odd (tanh(−x) = −tanh(x) bit for bit, −0 ↦ −0), exactly ±1 for |x| ≥ 19.07, x itself for
 /// |x| < 2^-27 (subnormals included), NaN ↦ NaN. Branch-free (see the module docs).
