@@ -115,3 +115,126 @@ fn bad_arguments_exit_with_2() {
         assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: "));
     }
 }
+
+fn campaign(first: u64, cases: u64, out: &std::path::Path) -> Output {
+    ava(&[
+        "campaign",
+        "--cases",
+        &cases.to_string(),
+        "--first-index",
+        &first.to_string(),
+        "--dof-max",
+        "2",
+        "--seed",
+        "5",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+fn report_without_wall_time(dir: &std::path::Path) -> serde_json::Value {
+    let mut report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    report.as_object_mut().unwrap().remove("elapsed");
+    report
+}
+
+#[test]
+fn merged_shards_are_the_campaign_run_at_once() {
+    let root = scratch("merge");
+    let (whole, a, b, merged) = (
+        root.join("whole"),
+        root.join("a"),
+        root.join("b"),
+        root.join("merged"),
+    );
+    for (first, cases, dir) in [(0, 5, &whole), (0, 2, &a), (2, 3, &b)] {
+        let out = campaign(first, cases, dir);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // Given in either order: the merge sorts the shards by their first index.
+    let out = ava(&[
+        "campaign",
+        "--merge",
+        b.to_str().unwrap(),
+        a.to_str().unwrap(),
+        "--dof-max",
+        "2",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("cases 0..5"), "{stdout}");
+    assert_eq!(
+        report_without_wall_time(&merged),
+        report_without_wall_time(&whole)
+    );
+    assert_eq!(
+        std::fs::read_to_string(merged.join("convergence.svg")).unwrap(),
+        std::fs::read_to_string(whole.join("convergence.svg")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_merge_of_other_campaigns_is_refused_with_2() {
+    let root = scratch("merge-refused");
+    let (a, c) = (root.join("a"), root.join("c"));
+    for (first, dir) in [(0, &a), (3, &c)] {
+        let out = campaign(first, 2, dir);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let dirs = |x: &PathBuf, y: &PathBuf| {
+        [
+            x.to_str().unwrap().to_owned(),
+            y.to_str().unwrap().to_owned(),
+        ]
+    };
+    let [pa, pc] = dirs(&a, &c);
+    let out_dir = root.join("out");
+    let out_dir = out_dir.to_str().unwrap();
+    let missing = root.join("missing");
+    let missing = missing.to_str().unwrap();
+    for (args, names) in [
+        // Case 2 is in neither: not one campaign.
+        (vec![&pa[..], &pc[..], "--dof-max", "2"], "gap"),
+        // The flags' family is not the shards'.
+        (
+            vec![&pa[..], "--dof-max", "3"],
+            "the flags give constant SPD inertias, 1-3",
+        ),
+        (vec![missing, "--dof-max", "2"], "missing/report.json"),
+    ] {
+        let mut full = vec!["campaign", "--merge"];
+        full.extend(args.iter().copied());
+        full.extend(["--out", out_dir]);
+        let out = ava(&full);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{full:?}: {stderr}");
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(names),
+            "{full:?}: {stderr}"
+        );
+        assert!(
+            !root.join("out").exists(),
+            "a refused merge wrote {out_dir}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -27,7 +27,11 @@ folder holding files no ava run wrote only with --force). Limits: 1 <= cases <= 
 first-index + cases <= 2^64 - 1, joints <= 32, threads <= 256, 0 < budget <= 10000 s. With --fault NAME the plants \
 are driven by that wrong controller of the catalogue (src/verification/faults.rs) and judged as \
 the claimed one: the failures are then the evidence that the checks flag it (exit code 0). \
-Exit code 1 if a case failed, 2 for an invalid argument.";
+With --merge DIR... the report.json files of shards (runs of one campaign over consecutive \
+--first-index ranges, each its own --out) are merged into one campaign written into --out, as \
+one run of all their cases would have written it (the family flags must be the shards' own: \
+the case files regenerate each case from them). Exit code 1 if a case failed, 2 for an invalid \
+argument.";
 
 /// Arguments of `ava campaign`.
 #[derive(Debug, ClapArgs)]
@@ -85,7 +89,15 @@ pub struct Args {
     /// k3-above-k2, c-plus-alpha-i, c-non-skew, m-low, m-high, no-gravity.
     #[arg(long)]
     pub fault: Option<String>,
+    /// Merge the report.json of these shard folders (earlier `--out`s of one campaign) into
+    /// one campaign written into --out; runs no case.
+    #[arg(long, num_args = 1.., value_name = "SHARD_DIR",
+          conflicts_with_all = ["replay", "fault", "cases", "first_index", "budget", "threads"])]
+    pub merge: Vec<PathBuf>,
 }
+
+/// The largest shard report read by --merge: a campaign's most cases (1e6) write about 40 MB.
+pub const MAX_REPORT_FILE_BYTES: usize = 1 << 28;
 
 fn fault(args: &Args) -> Result<Option<Fault>, CliError> {
     let Some(name) = &args.fault else {
@@ -172,6 +184,9 @@ fn options(budget: f64) -> Result<CheckOptions, CliError> {
 
 /// Runs `ava campaign`.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    if !args.merge.is_empty() {
+        return merge(args, out);
+    }
     let fault = fault(args)?;
     if let Some(file) = &args.replay {
         return replay(file, args.budget, fault, out);
@@ -195,13 +210,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     }
     let sampler = sampler_of(family(args)?)?;
     // The folder is checked, and staged, before any case runs.
-    let dir = OutputDir::prepare(&args.out, "campaign", args.force).map_err(|e| {
-        if crate::simulate::is_refusal(e.kind) {
-            CliError::Input(e.to_string())
-        } else {
-            CliError::Computation(e.to_string())
-        }
-    })?;
+    let dir = prepare(args)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         pool = pool.num_threads(t);
@@ -242,13 +251,25 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             )
         })
         .map_err(|e| CliError::Input(e.to_string()))?;
-    write_campaign(&dir, &sampler, &report).map_err(|e| CliError::Computation(e.to_string()))?;
+    finish(args, &sampler, &report, dir, out)
+}
+
+/// Writes `report` into the staged `dir`, puts it in place and prints the summary; a failed
+/// case of the claimed controller is exit code 1.
+fn finish(
+    args: &Args,
+    sampler: &Sampler,
+    report: &CampaignReport,
+    dir: OutputDir,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    write_campaign(&dir, sampler, report).map_err(|e| CliError::Computation(e.to_string()))?;
     let replaced = dir
         .commit()
         .map_err(|e| CliError::Computation(e.to_string()))?;
     eprintln!("{}", crate::simulate::wrote(&args.out, replaced));
-    print_summary(out, &report, &args.out)?;
-    if report.failed > 0 && fault.is_none() {
+    print_summary(out, report, &args.out)?;
+    if report.failed > 0 && report.fault.is_none() {
         return Err(CliError::Computation(format!(
             "{} of {} cases failed; see {}",
             report.failed,
@@ -257,6 +278,42 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+fn prepare(args: &Args) -> Result<OutputDir, CliError> {
+    OutputDir::prepare(&args.out, "campaign", args.force).map_err(|e| {
+        if crate::simulate::is_refusal(e.kind) {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Computation(e.to_string())
+        }
+    })
+}
+
+/// `--merge`: the shards' reports, checked to be one campaign ([`CampaignReport::merge`]) of
+/// the family the flags give, written as one run of all their cases.
+fn merge(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let mut parts = Vec::with_capacity(args.merge.len());
+    for shard in &args.merge {
+        let path = shard.join("report.json");
+        let input = |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", path.display()));
+        let text = read_bounded(&path, MAX_REPORT_FILE_BYTES).map_err(|e| input(&e))?;
+        let report: CampaignReport = serde_json::from_str(&text).map_err(|e| input(&e))?;
+        parts.push(report);
+    }
+    let report =
+        CampaignReport::merge(parts).map_err(|e| CliError::Input(format!("--merge: {e}")))?;
+    let sampler = sampler_of(family(args)?)?;
+    let described = sampler.family().describe();
+    if described != report.family {
+        return Err(CliError::Input(format!(
+            "--merge: the shards are of the family {}, the flags give {described}: give the \
+             shards' own family flags (the case files regenerate each case from them)",
+            report.family
+        )));
+    }
+    let dir = prepare(args)?;
+    finish(args, &sampler, &report, dir, out)
 }
 
 fn replay(
