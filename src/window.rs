@@ -718,6 +718,54 @@ mod tests {
         );
     }
 
+    /// `W.update`: the floor at w*(x) binds for every error whose ceiling is positive, from the
+    /// opening error w̄√(2 ln(c₂/c₃)) on (where w* leaves 0), not only for large errors; below
+    /// it, contraction is unbounded. (The update compares |x| with the opening error before
+    /// it takes the ceiling's `ln`: a larger one would skip the floor where it binds.) On
+    /// c₂/c₃ = 4 and 1.2, on either side of 2 ln(c₂/c₃) = 1.
+    #[test]
+    fn the_floor_binds_from_the_opening_error_on() {
+        for (c2, c3) in [(20.0f64, 5.0f64), (6.0, 5.0)] {
+            let w = AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, c2, c3).unwrap();
+            let opening = 0.2 * (2.0 * (c2 / c3).ln()).sqrt();
+            let l0 = 10.0f64.ln();
+            for x in [
+                opening * (1.0 + 1e-6),
+                1.05 * opening,
+                1.5 * opening,
+                5.0 * opening,
+            ] {
+                let c = w.ceiling(x);
+                assert!(c > 0.0 && c < 10.0, "{c2}/{c3}, x {x}: w* = {c}");
+                let l = w.advance_ln(x, l0, w.value(x, 10.0), 100.0);
+                assert!(
+                    (l - c.ln()).abs() <= update_tolerance(c.ln(), 0.0),
+                    "{c2}/{c3}, x {x}: ln|w| = {l}, ln w* = {}",
+                    c.ln()
+                );
+            }
+            let x = opening * (1.0 - 1e-6);
+            assert_eq!(w.ceiling(x), 0.0);
+            let rate: f64 = w.rate(w.value(x, 10.0), 1.0);
+            assert_eq!(
+                w.advance_ln(x, l0, w.value(x, 10.0), 100.0),
+                l0 + rate * 100.0
+            );
+        }
+    }
+
+    /// The parameters read back as given (K2 = 20, K3 = 5, σ̄ = 0.2), and the growth threshold
+    /// is ln(c₂/c₃).
+    #[test]
+    fn the_parameters_read_back() {
+        let w = window();
+        assert_eq!(
+            (w.width(), w.contraction_rate(), w.expansion_rate()),
+            (0.2, 20.0, 5.0)
+        );
+        assert!((w.growth_threshold() - 4.0f64.ln()).abs() <= f64::EPSILON);
+    }
+
     /// ln|w| advanced at E frozen (Euler in the logarithm) for the time `t` with error `x`.
     fn run(w: &AdaptiveWindow, x: f64, mut l: f64, t: f64, dt: f64) -> f64 {
         let steps = (t / dt).round() as usize;
