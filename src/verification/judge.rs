@@ -234,6 +234,95 @@ mod tests {
         }
     }
 
+    /// The margin of `value ≤ bound` is (bound − value + abs)/(|bound| + abs), a NaN on either
+    /// side is −∞ (never a NaN margin), and the check fails only below −rel: a margin of
+    /// exactly −rel is within the slack.
+    #[test]
+    fn a_bound_is_judged_by_its_relative_margin_and_the_slack() {
+        let options = CheckOptions::default();
+        let (rel, abs) = (options.rel_slack, options.abs_slack);
+        let mut t = Tracker::new(T2_UGB, &options);
+        t.bound(0.0, 1.0, 2.0, || "x".into());
+        assert_eq!(t.outcome.margin, (1.0 + abs) / (2.0 + abs));
+        for (value, bound) in [(f64::NAN, 1.0), (1.0, f64::NAN)] {
+            let mut t = Tracker::new(T2_UGB, &options);
+            t.bound(0.0, value, bound, || "x".into());
+            assert!(!t.outcome.holds && t.outcome.margin == f64::NEG_INFINITY);
+        }
+        let mut t = Tracker::new(T2_UGB, &options);
+        t.record(0.0, -rel, || "on the slack".into());
+        assert!(t.outcome.holds, "a margin of -rel is within the slack");
+        t.record(0.0, -rel * (1.0 + 1e-9), || "past it".into());
+        assert!(!t.outcome.holds);
+    }
+
+    /// The worst margin is kept with the first time it is attained and its detail; a tracker
+    /// with nothing recorded finishes with margin 1; `fail` is −∞ at its time, with its detail.
+    #[test]
+    fn the_worst_margin_is_the_first_attained() {
+        let options = CheckOptions::default();
+        let mut t = Tracker::new(T2_UGB, &options);
+        t.record(1.0, 0.5, || "first".into());
+        t.record(2.0, 0.5, || "tie".into());
+        t.record(3.0, 0.7, || "better".into());
+        assert_eq!((t.outcome.at, t.outcome.detail.as_str()), (1.0, "first"));
+        assert_eq!(t.finish().margin, 0.5);
+        assert_eq!(Tracker::new(T2_UGB, &options).finish().margin, 1.0);
+        let mut t = Tracker::new(T2_UGB, &options);
+        t.record(1.0, 0.5, || "fine".into());
+        t.fail(4.0, "broke".into());
+        let o = t.finish();
+        assert!(!o.holds && o.margin == f64::NEG_INFINITY);
+        assert_eq!((o.at, o.detail.as_str()), (4.0, "broke"));
+    }
+
+    /// `Trackers` finds each obligation's own tracker, and its worst margin is the minimum over
+    /// all of them.
+    #[test]
+    fn trackers_are_looked_up_by_id() {
+        let options = CheckOptions::default();
+        let mut set = Trackers::new(&[T2_UGAS, T2_UGB], &options);
+        assert_eq!(set.worst_margin(), f64::INFINITY);
+        set.get(T2_UGB).record(0.0, 0.25, || "ugb".into());
+        set.get(T2_UGAS).record(0.0, 0.75, || "ugas".into());
+        assert_eq!(set.worst_margin(), 0.25);
+        let outcomes = set.finish();
+        assert_eq!(
+            outcomes
+                .iter()
+                .map(|o| (o.id, o.margin))
+                .collect::<Vec<_>>(),
+            vec![(T2_UGAS, 0.75), (T2_UGB, 0.25)]
+        );
+    }
+
+    /// "By the horizon" is on the samples' grid: inside from a sample whose predecessor (the
+    /// last one outside) is before the horizon. One outside at the horizon itself, or after,
+    /// is late, and a late entry fails the convergence with its time.
+    #[test]
+    fn by_the_horizon_means_the_last_sample_outside_is_before_it() {
+        let options = CheckOptions::default();
+        let mut since = Since::default();
+        assert!(!since.by(f64::INFINITY), "never inside");
+        since.update(0.0, false);
+        since.update(3.0, false);
+        since.update(4.0, true);
+        assert!(since.by(3.5) && !since.by(3.0) && !since.by(2.0));
+        let mut from_start = Since::default();
+        from_start.update(0.0, true);
+        assert!(from_start.by(0.0));
+        let mut t = Tracker::new(T2_UGAS, &options);
+        convergence(&mut t, &since, 2.0, 10.0, true, "x");
+        let o = t.finish();
+        assert!(!o.holds && o.at == 4.0, "{o:?}");
+        assert!(o.detail.contains("after the derived horizon 2 s"), "{o:?}");
+        // Inside by the horizon: the slack left, (horizon − t)/horizon.
+        let mut t = Tracker::new(T2_UGAS, &options);
+        convergence(&mut t, &since, 8.0, 10.0, true, "x");
+        let o = t.finish();
+        assert!(o.holds && !o.inconclusive && o.margin == 0.5, "{o:?}");
+    }
+
     /// `T2.ugas`: a convergence with no finite horizon is inconclusive unless certified, and
     /// never a NaN margin.
     #[test]
