@@ -321,6 +321,34 @@ mod tests {
         convergence(&mut t, &since, 8.0, 10.0, true, "x");
         let o = t.finish();
         assert!(o.holds && !o.inconclusive && o.margin == 0.5, "{o:?}");
+        // A horizon of 0 (inside from the start): the whole slack, 1.
+        let mut t = Tracker::new(T2_UGAS, &options);
+        convergence(&mut t, &from_start, 0.0, 10.0, true, "x");
+        let o = t.finish();
+        assert!(o.holds && o.margin == 1.0, "{o:?}");
+    }
+
+    /// Never inside: inconclusive while the run ended before the horizon, failed once it
+    /// reached it (at the horizon itself too: the convergence was due there).
+    #[test]
+    fn never_inside_fails_from_the_horizon_on() {
+        let options = CheckOptions::default();
+        let mut outside = Since::default();
+        outside.update(0.0, false);
+        outside.update(3.0, false);
+        for (end, fails) in [(2.9, false), (3.0, true), (10.0, true)] {
+            let mut t = Tracker::new(T2_UGAS, &options);
+            convergence(&mut t, &outside, 3.0, end, false, "x");
+            let o = t.finish();
+            assert_eq!(
+                (o.holds, o.inconclusive),
+                (!fails, !fails),
+                "end {end}: {o:?}"
+            );
+            if fails {
+                assert!(o.margin == f64::NEG_INFINITY && o.at == end, "{o:?}");
+            }
+        }
     }
 
     /// `T2.ugas`: a convergence with no finite horizon is inconclusive unless certified, and
