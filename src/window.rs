@@ -922,6 +922,36 @@ mod tests {
         assert!((LN_MAX_STATE - f64::MAX.ln()).abs() == 0.0);
     }
 
+    /// `W.update`: ln w*(x) is the logarithm of w*(x) also where the product (a − w̄)(a + w̄)
+    /// is subnormal (a window of width 1e-160 and errors just past its opening error), and
+    /// where it overflows; there `ln_ceiling` takes the two logarithms separately.
+    #[test]
+    fn ln_ceiling_is_the_log_of_the_ceiling_where_the_product_is_not_normal() {
+        let w = AdaptiveWindow::new(WindowRole::Downstream, 0, 1e-160, 20.0, 5.0).unwrap();
+        let opening = 1e-160 * (2.0 * 4.0f64.ln()).sqrt();
+        let mut subnormal = 0;
+        for x in [
+            1.0001 * opening,
+            1.5 * opening,
+            3.0 * opening,
+            1e200,
+            f64::MAX,
+        ] {
+            let a = x / w.ceiling_divisor;
+            if !((a - 1e-160) * (a + 1e-160)).is_normal() {
+                subnormal += 1;
+            }
+            let (c, l) = (w.ceiling(x), w.ln_ceiling(x));
+            assert!(c > 0.0 && c.is_normal(), "x = {x}: w* = {c}");
+            assert!(
+                (l - c.ln()).abs() <= 4.0 * f64::EPSILON * l.abs(),
+                "x = {x}: {l} against ln {c} = {}",
+                c.ln()
+            );
+        }
+        assert!(subnormal >= 3, "{subnormal}");
+    }
+
     /// `W.update`: skipping the ceiling's `ln` where the limit cannot bind changes no bit:
     /// `advance_ln` equals the update with the limit always computed, over errors inside and
     /// outside the window, states far below, near and above the ceiling, and both signs of the
@@ -945,21 +975,44 @@ mod tests {
                 l
             }
         };
-        let mut checked = 0;
-        for x in [
+        // Errors where w*² is within a few ulps of 1 and of 2 (either side of a binade edge),
+        // where the bracket's slack is all that keeps the skip exact.
+        let mut xs = vec![
             0.0, 0.05, 0.3, 0.33, 0.34, 1.0, 3.0, -7.5, 1e3, 1e10, 1e160, 1e300,
-        ] {
+        ];
+        for square in [1.0f64, 2.0] {
+            let mut x = w.ceiling_divisor * (square + 0.04).sqrt();
+            x = f64::from_bits(x.to_bits() - 8);
+            for _ in 0..17 {
+                xs.push(x);
+                x = f64::from_bits(x.to_bits() + 1);
+            }
+        }
+        let mut checked = 0;
+        for x in xs {
             let c = w.ln_ceiling(x);
             let mut ls = vec![-1e4, -700.0, -30.0, -3.0, 0.0, 2.0, 700.0, LN_MAX_STATE];
             if c.is_finite() {
                 for d in [
-                    -1.0, -0.4, -1e-3, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-3, 0.4, 1.0,
+                    -1.0, -0.4, -1e-3, -1e-9, -1e-10, -1e-12, 0.0, 1e-12, 1e-10, 1e-9, 1e-3, 0.4,
+                    1.0,
                 ] {
                     ls.push(c + d);
                 }
             }
             for l in ls {
-                for e in [0.0, 0.1, 0.25, 0.2500001, 0.9, 1.0] {
+                // E within 4e-11 of c₃/c₂ = 1/4: rates of ±2e-10 that move ln|w| across the
+                // ceiling by less than the bracket's slack.
+                for e in [
+                    0.0,
+                    0.1,
+                    0.24999999999,
+                    0.25,
+                    0.25000000001,
+                    0.2500001,
+                    0.9,
+                    1.0,
+                ] {
                     for dt in [1e-3, 0.1, 1.0] {
                         let (got, want) = (w.advance_ln(x, l, e, dt), full(x, l, e, dt));
                         assert_eq!(got.to_bits(), want.to_bits(), "x {x} l {l} E {e} dt {dt}");

@@ -518,6 +518,50 @@ mod tests {
         }
     }
 
+    /// The sector slope bounds |v(x)| ≤ κ|x| for every x and is the smallest such κ (v's slope
+    /// at 0) for the tanh saturation and the linear gain, per joint; 0 without a global
+    /// controller. It bounds |ṡ| between samples.
+    #[test]
+    fn the_sector_slope_is_the_smallest_upper_slope() {
+        let tanh = GlobalSpec::Tanh {
+            bound: vec![2.0, 0.5].into(),
+            gain: vec![5.0, 3.0].into(),
+        }
+        .build(GlobalRole::Upstream, 2)
+        .unwrap();
+        let linear = GlobalSpec::Linear {
+            gain: vec![4.0, 0.25].into(),
+        }
+        .build(GlobalRole::Upstream, 2)
+        .unwrap();
+        for (g, slopes) in [(&tanh, [5.0, 3.0]), (&linear, [4.0, 0.25])] {
+            for (joint, slope) in slopes.into_iter().enumerate() {
+                assert_eq!(sector_slope(g, joint), slope);
+                for x in [1e-9, 0.01, 0.3, 1.0, 7.0, 1e6] {
+                    let v: f64 = crate::global::GlobalController::value(g, joint, x);
+                    assert!(
+                        v.abs() <= slope * x * (1.0 + 4.0 * f64::EPSILON),
+                        "joint {joint} x {x}"
+                    );
+                }
+                // The smallest: near 0 the ratio comes within 1e-6 of it.
+                let v: f64 = crate::global::GlobalController::value(g, joint, 1e-7);
+                assert!(v.abs() >= slope * 1e-7 * (1.0 - 1e-6), "joint {joint}");
+            }
+        }
+        assert_eq!(sector_slope(&Global::None(crate::global::NoGlobal), 1), 0.0);
+    }
+
+    /// The guaranteed decay coefficient min over E ∈ [floor, 1] of E·a + (1 − E)·β: at E = 1
+    /// (a) or at E = floor, whichever is smaller.
+    #[test]
+    fn the_blended_rate_is_the_worst_window_value() {
+        assert_eq!(blended_rate(2.0, 0.5, 0.25), 0.25 * 2.0 + 0.75 * 0.5);
+        assert_eq!(blended_rate(2.0, 3.0, 0.25), 2.0);
+        assert_eq!(blended_rate(2.0, 0.5, 1.0), 2.0);
+        assert_eq!(blended_rate(3.0, 0.0, 0.0), 0.0);
+    }
+
     /// `T2.ugas` (inside for good): a state deep inside the balls is confined there by the
     /// bounds derived from it; a state inside the balls whose derived bounds are not (|ξ̃| just
     /// below its tolerance, while the s still to come can push it out by up to L = A/μ) is not
