@@ -902,6 +902,13 @@ mod tests {
         assert!(WindowState::from_value(f64::INFINITY).is_none());
         let tiny = WindowState::from_ln(-3000.0, false).unwrap();
         assert_eq!(tiny.value(), 0.0);
+        // A negative state given by its logarithm keeps its sign, even where its value is 0.
+        for l in [-3000.0, -3.0, 0.0, LN_MAX_STATE] {
+            let s = WindowState::from_ln(l, true).unwrap();
+            assert!(s.is_negative() && s.ln_magnitude() == l, "ln|w| = {l}");
+        }
+        let v = WindowState::from_ln(-3.0, true).unwrap().value();
+        assert!((v + (-3.0f64).exp()).abs() <= f64::EPSILON * 0.05, "{v}");
         assert_eq!(tiny.ln_magnitude(), -3000.0);
         assert!(WindowState::from_ln(f64::NAN, false).is_none());
         assert!(WindowState::from_ln(LN_MAX_STATE * 1.0001, false).is_none());
