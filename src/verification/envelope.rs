@@ -480,7 +480,14 @@ mod tests {
     #[test]
     fn convolution_matches_its_closed_forms() {
         let exact = |l: f64, m: f64, t: f64| ((-m * t).exp() - (-l * t).exp()) / (l - m);
-        for (l, m, t) in [(2.0, 0.5, 3.0), (0.5, 2.0, 3.0), (1.0, 1.0 + 1e-9, 2.0)] {
+        for (l, m, t) in [
+            (2.0, 0.5, 3.0),
+            (0.5, 2.0, 3.0),
+            (1.0, 1.0 + 1e-9, 2.0),
+            // Equal rates: t e^{-λt}.
+            (1.0, 1.0, 2.0),
+            (4.0, 4.0, 0.5),
+        ] {
             let c = convolution(l, m, t);
             let e = if (l - m).abs() < 1e-6 {
                 t * (-l * t).exp()
