@@ -220,6 +220,11 @@ fn a_merge_of_other_campaigns_is_refused_with_2() {
             "the flags give constant SPD inertias, 1-3",
         ),
         (vec![missing, "--dof-max", "2"], "missing/report.json"),
+        // The seed is the shards' own, not a flag of the merge.
+        (
+            vec![&pa[..], "--dof-max", "2", "--seed", "5"],
+            "cannot be used with '--seed",
+        ),
     ] {
         let mut full = vec!["campaign", "--merge"];
         full.extend(args.iter().copied());

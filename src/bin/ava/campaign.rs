@@ -90,13 +90,15 @@ pub struct Args {
     #[arg(long)]
     pub fault: Option<String>,
     /// Merge the report.json of these shard folders (earlier `--out`s of one campaign) into
-    /// one campaign written into --out; runs no case.
+    /// one campaign written into --out; runs no case. The seed is the shards' own; the family
+    /// flags must give their family.
     #[arg(long, num_args = 1.., value_name = "SHARD_DIR",
-          conflicts_with_all = ["replay", "fault", "cases", "first_index", "budget", "threads"])]
+          conflicts_with_all = ["replay", "fault", "cases", "first_index", "seed", "budget", "threads"])]
     pub merge: Vec<PathBuf>,
 }
 
-/// The largest shard report read by --merge: a campaign's most cases (1e6) write about 40 MB.
+/// The largest shard report read by --merge: the merged report of the 100,000-case campaign
+/// of record is 8.4 MB, so one of a campaign's most cases (1e6) is about 50 MB.
 pub const MAX_REPORT_FILE_BYTES: usize = 1 << 28;
 
 fn fault(args: &Args) -> Result<Option<Fault>, CliError> {
