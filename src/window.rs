@@ -1008,8 +1008,8 @@ mod tests {
                 }
             }
             for l in ls {
-                // E within 4e-11 of c₃/c₂ = 1/4: rates of ±2e-10 that move ln|w| across the
-                // ceiling by less than the bracket's slack.
+                // E = c₃/c₂ ± 1e-11 = 1/4 ± 1e-11: rates of ∓2e-10 that move ln|w| across
+                // the ceiling by less than the bracket's slack.
                 for e in [
                     0.0,
                     0.1,
@@ -1028,7 +1028,7 @@ mod tests {
                 }
             }
         }
-        assert!(checked > 3000, "{checked}");
+        assert!(checked > 20_000, "{checked}");
     }
 
     /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.
