@@ -18,21 +18,30 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-#[test]
-fn a_small_campaign_writes_its_report() {
-    let dir = scratch("small");
-    let out = ava(&[
+/// `ava campaign` on cases first..first+cases of seed 5 (1-2 joints), one thread, into `out`.
+fn campaign(first: u64, cases: u64, out: &std::path::Path) -> Output {
+    ava(&[
         "campaign",
         "--cases",
-        "6",
+        &cases.to_string(),
+        "--first-index",
+        &first.to_string(),
         "--dof-max",
         "2",
         "--seed",
         "5",
+        "--threads",
+        "1",
         "--quiet",
         "--out",
-        dir.to_str().unwrap(),
-    ]);
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn a_small_campaign_writes_its_report() {
+    let dir = scratch("small");
+    let out = campaign(0, 6, &dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -114,25 +123,6 @@ fn bad_arguments_exit_with_2() {
         );
         assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: "));
     }
-}
-
-fn campaign(first: u64, cases: u64, out: &std::path::Path) -> Output {
-    ava(&[
-        "campaign",
-        "--cases",
-        &cases.to_string(),
-        "--first-index",
-        &first.to_string(),
-        "--dof-max",
-        "2",
-        "--seed",
-        "5",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ])
 }
 
 fn report_without_wall_time(dir: &std::path::Path) -> serde_json::Value {

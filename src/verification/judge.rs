@@ -217,6 +217,13 @@ mod tests {
     use super::*;
     use crate::obligation::{T2_UGAS, T2_UGB};
 
+    /// The outcome of `convergence` on a fresh `T2.ugas` tracker with the default options.
+    fn judged(since: &Since, horizon: f64, end: f64, certified: bool) -> Outcome {
+        let mut t = Tracker::new(T2_UGAS, &CheckOptions::default());
+        convergence(&mut t, since, horizon, end, certified, "x");
+        t.finish()
+    }
+
     /// `T2.ugb`: a bound of +∞ (no finite reach derived) holds for every finite value and is
     /// never a NaN margin; a NaN or infinite value fails it; a finite bound judges as before.
     #[test]
@@ -301,7 +308,6 @@ mod tests {
     /// is late, and a late entry fails the convergence with its time.
     #[test]
     fn by_the_horizon_means_the_last_sample_outside_is_before_it() {
-        let options = CheckOptions::default();
         let mut since = Since::default();
         assert!(!since.by(f64::INFINITY), "never inside");
         since.update(0.0, false);
@@ -311,20 +317,14 @@ mod tests {
         let mut from_start = Since::default();
         from_start.update(0.0, true);
         assert!(from_start.by(0.0));
-        let mut t = Tracker::new(T2_UGAS, &options);
-        convergence(&mut t, &since, 2.0, 10.0, true, "x");
-        let o = t.finish();
+        let o = judged(&since, 2.0, 10.0, true);
         assert!(!o.holds && o.at == 4.0, "{o:?}");
         assert!(o.detail.contains("after the derived horizon 2 s"), "{o:?}");
         // Inside by the horizon: the slack left, (horizon − t)/horizon.
-        let mut t = Tracker::new(T2_UGAS, &options);
-        convergence(&mut t, &since, 8.0, 10.0, true, "x");
-        let o = t.finish();
+        let o = judged(&since, 8.0, 10.0, true);
         assert!(o.holds && !o.inconclusive && o.margin == 0.5, "{o:?}");
         // A horizon of 0 (inside from the start): the whole slack, 1.
-        let mut t = Tracker::new(T2_UGAS, &options);
-        convergence(&mut t, &from_start, 0.0, 10.0, true, "x");
-        let o = t.finish();
+        let o = judged(&from_start, 0.0, 10.0, true);
         assert!(o.holds && o.margin == 1.0, "{o:?}");
     }
 
@@ -332,14 +332,11 @@ mod tests {
     /// reached it (at the horizon itself too: the convergence was due there).
     #[test]
     fn never_inside_fails_from_the_horizon_on() {
-        let options = CheckOptions::default();
         let mut outside = Since::default();
         outside.update(0.0, false);
         outside.update(3.0, false);
         for (end, fails) in [(2.9, false), (3.0, true), (10.0, true)] {
-            let mut t = Tracker::new(T2_UGAS, &options);
-            convergence(&mut t, &outside, 3.0, end, false, "x");
-            let o = t.finish();
+            let o = judged(&outside, 3.0, end, false);
             assert_eq!(
                 (o.holds, o.inconclusive),
                 (!fails, !fails),
@@ -355,29 +352,22 @@ mod tests {
     /// never a NaN margin.
     #[test]
     fn an_infinite_horizon_is_inconclusive_unless_certified() {
-        let options = CheckOptions::default();
         let mut since = Since::default();
         since.update(0.0, false);
         since.update(1.0, true);
         for (certified, inconclusive) in [(false, true), (true, false)] {
-            let mut t = Tracker::new(T2_UGAS, &options);
-            convergence(&mut t, &since, f64::INFINITY, 5.0, certified, "x");
-            let o = t.finish();
+            let o = judged(&since, f64::INFINITY, 5.0, certified);
             assert!(
                 o.holds && o.inconclusive == inconclusive && !o.margin.is_nan(),
                 "{o:?}"
             );
         }
-        let mut t = Tracker::new(T2_UGAS, &options);
-        convergence(&mut t, &Since::default(), f64::INFINITY, 5.0, false, "x");
-        let o = t.finish();
+        let o = judged(&Since::default(), f64::INFINITY, 5.0, false);
         assert!(o.holds && o.inconclusive, "{o:?}");
         // Inside before a finite horizon but stopped before it uncertified: inconclusive; at
         // or after the horizon: held.
         for (end, inconclusive) in [(2.0, true), (3.0, false)] {
-            let mut t = Tracker::new(T2_UGAS, &options);
-            convergence(&mut t, &since, 3.0, end, false, "x");
-            let o = t.finish();
+            let o = judged(&since, 3.0, end, false);
             assert!(o.holds && o.inconclusive == inconclusive, "{o:?}");
         }
     }
