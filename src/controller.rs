@@ -35,7 +35,10 @@ use std::fmt;
 pub const MAX_TIME_STEP: f64 = 1.0;
 
 /// Everything one evaluation of the law computes, per joint; overwritten by each call.
-#[derive(Clone, Debug, Default, PartialEq)]
+///
+/// `clone_from` reuses the buffers of its target: copying an output into one of the same
+/// number of joints allocates nothing.
+#[derive(Debug, Default, PartialEq)]
 pub struct ControlOutput {
     /// ξ̃ = ξ − ξ_d.
     pub xi_tilde: Vec<f64>,
@@ -63,6 +66,58 @@ pub struct ControlOutput {
     pub sigma_dot: Vec<f64>,
     /// ρ̇, (10b).
     pub rho_dot: Vec<f64>,
+}
+
+impl Clone for ControlOutput {
+    fn clone(&self) -> Self {
+        Self {
+            xi_tilde: self.xi_tilde.clone(),
+            e_sigma: self.e_sigma.clone(),
+            e_rho: self.e_rho.clone(),
+            v_g1: self.v_g1.clone(),
+            v_g2: self.v_g2.clone(),
+            s: self.s.clone(),
+            v_r: self.v_r.clone(),
+            a_r: self.a_r.clone(),
+            model_torque: self.model_torque.clone(),
+            feedback: self.feedback.clone(),
+            torque: self.torque.clone(),
+            sigma_dot: self.sigma_dot.clone(),
+            rho_dot: self.rho_dot.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        // Destructured, so that a field added to the struct cannot be forgotten here.
+        let Self {
+            xi_tilde,
+            e_sigma,
+            e_rho,
+            v_g1,
+            v_g2,
+            s,
+            v_r,
+            a_r,
+            model_torque,
+            feedback,
+            torque,
+            sigma_dot,
+            rho_dot,
+        } = self;
+        xi_tilde.clone_from(&source.xi_tilde);
+        e_sigma.clone_from(&source.e_sigma);
+        e_rho.clone_from(&source.e_rho);
+        v_g1.clone_from(&source.v_g1);
+        v_g2.clone_from(&source.v_g2);
+        s.clone_from(&source.s);
+        v_r.clone_from(&source.v_r);
+        a_r.clone_from(&source.a_r);
+        model_torque.clone_from(&source.model_torque);
+        feedback.clone_from(&source.feedback);
+        torque.clone_from(&source.torque);
+        sigma_dot.clone_from(&source.sigma_dot);
+        rho_dot.clone_from(&source.rho_dot);
+    }
 }
 
 impl ControlOutput {
@@ -171,6 +226,9 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     rho_ln: Vec<f64>,
     workspace: R::Workspace,
     out: ControlOutput,
+    /// Where [`UnitingController::evaluate_at`] holds σ and ρ while it evaluates at others.
+    held_sigma: Vec<f64>,
+    held_rho: Vec<f64>,
     /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
     energy: Vec<f64>,
     slope: Vec<f64>,
@@ -204,6 +262,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             rho,
             workspace,
             out: ControlOutput::zeros(n),
+            held_sigma: vec![0.0; n],
+            held_rho: vec![0.0; n],
             energy: vec![0.0; n],
             slope: vec![0.0; n],
             model,
@@ -316,6 +376,36 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         self.check_inputs(q, v, &desired)?;
         self.compute(q, v, &desired)?;
         Ok(&self.out)
+    }
+
+    /// The law at the window state (σ, ρ) instead of the controller's own: the output of
+    /// [`UnitingController::set_state`]`(σ, ρ)` followed by [`UnitingController::evaluate`],
+    /// bit for bit, but the controller's state is left as it was and no logarithm is taken
+    /// (the law reads σ and ρ by value). What an observer of a continuous loop evaluates at
+    /// every right-hand side, where the integrator carries σ and ρ. Allocates nothing.
+    ///
+    /// # Errors
+    /// As [`UnitingController::set_state`] and [`UnitingController::evaluate`]; the state is
+    /// unchanged either way.
+    pub fn evaluate_at(
+        &mut self,
+        sigma: &[f64],
+        rho: &[f64],
+        q: &[f64],
+        v: &[f64],
+        desired: Desired<'_>,
+    ) -> Result<&ControlOutput, ControlError> {
+        let n = self.dof();
+        check_window_state(Parameter::InitialSigma, sigma, n)?;
+        check_window_state(Parameter::InitialRho, rho, n)?;
+        std::mem::swap(&mut self.sigma, &mut self.held_sigma);
+        std::mem::swap(&mut self.rho, &mut self.held_rho);
+        self.sigma.copy_from_slice(sigma);
+        self.rho.copy_from_slice(rho);
+        let evaluated = self.evaluate(q, v, desired).map(|_| ());
+        std::mem::swap(&mut self.sigma, &mut self.held_sigma);
+        std::mem::swap(&mut self.rho, &mut self.held_rho);
+        evaluated.map(|()| &self.out)
     }
 
     /// One control period: evaluates the law as [`UnitingController::evaluate`], then advances

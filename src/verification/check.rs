@@ -2,12 +2,14 @@
 //! margin, so that a test asserts them and a campaign collects the worst margins.
 
 use super::closed_loop::{ClosedLoop, Law, UnforcedDownstream, UnforcedLaw};
+use super::dop853::{Dop853, Settings};
 use super::envelope::{CascadeStart, Confinement, Envelope, InertiaRange, sector_slope};
 use super::faults::Fault;
 use super::judge::{Inside, Since, Tracker, Trackers, convergence};
+use super::memo::MatrixMemo;
 use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};
 use crate::cascade::Downstream;
-use crate::controller::UnitingController;
+use crate::controller::{ControlOutput, UnitingController};
 use crate::desired::Trajectory;
 use crate::error::{Input, check_vector};
 use crate::global::{Global, NoGlobal};
@@ -20,22 +22,24 @@ use crate::obligation::{
 };
 use crate::params::UnitingGains;
 use differential_equations::ode::ODE;
-use differential_equations::prelude::*;
 use nalgebra::DMatrix;
 
-/// DOP853 at the options' tolerances (fewer steps than dopri5 at these tolerances).
-macro_rules! dop853 {
-    ($options:expr) => {
-        ExplicitRungeKutta::dop853()
-            .rtol($options.rtol)
-            .atol($options.atol)
-            .max_steps(10_000_000)
-            .h_max($options.max_step)
+/// DOP853 at the options' tolerances (fewer steps than dopri5 at these tolerances), with the
+/// step control of `differential-equations` 0.7 ([`Dop853`]).
+fn dop853(n: usize, options: &CheckOptions) -> Dop853 {
+    Dop853::new(
+        n,
+        Settings {
+            rtol: options.rtol,
+            atol: options.atol,
+            h_max: options.max_step,
             // An explicit first step: the solver's own guess scales with |y|, and at a chunk
             // restart on states of 1e-189 (a converged error) it was so small that the solver
             // stopped with "step size too small" (campaign seed 2026, case 13624).
-            .h0($options.max_step * 1e-3)
-    };
+            h0: options.max_step * 1e-3,
+            max_steps: 10_000_000,
+        },
+    )
 }
 
 /// The integration chunk (s): the solver restarts at its end, the stop rules are tested there.
@@ -50,13 +54,12 @@ const DIVERGED: f64 = -1e6;
 /// DOP853's error norm degenerates (from ξ̃ = 1.8e-160 it rejected every step: campaign seed
 /// 2026, case 37593); 0 is the equilibrium, and 1e-100 is ninety orders below the checks'
 /// slack, so no check can tell the difference.
-fn restart_state(mut y: Vec<f64>) -> Vec<f64> {
-    for v in &mut y {
+fn restart_state(y: &mut [f64]) {
+    for v in y {
         if v.abs() < 1e-100 {
             *v = 0.0;
         }
     }
-    y
 }
 
 /// Below this magnitude a derivative is integrated as 0 ([`Flushed`]).
@@ -102,31 +105,31 @@ fn integrate_in_chunks<S: ODE<f64, Vec<f64>>>(
     mut visit: impl FnMut(f64, &[f64]) -> Result<(), String>,
 ) -> Integrated {
     let mut t = 0.0;
+    let mut solver = dop853(y.len(), options);
     while let Some(stop) = stop_at(t) {
         let end = (t + CHUNK).min(stop).max(t + options.max_step);
-        let sol = match IVP::ode(&Flushed(system), t, end, y.clone())
-            .method(dop853!(options))
-            .solve()
-        {
-            Ok(sol) => sol,
-            Err(e) => {
-                let failure = format!("the integrator failed after t = {t} s: {e:?}");
+        // The whole chunk first, then its steps: a solver failure within the chunk is reported
+        // at the chunk's start, before any of its steps is judged.
+        if let Err(e) = solver.solve(&Flushed(system), t, end, &y) {
+            let failure = format!("the integrator failed after t = {t} s: {e:?}");
+            return Integrated {
+                reached: t,
+                failure: Some((t, failure)),
+            };
+        }
+        for (tk, yk) in solver.accepted() {
+            if let Err(what) = visit(tk, yk) {
                 return Integrated {
                     reached: t,
-                    failure: Some((t, failure)),
-                };
-            }
-        };
-        for (tk, yk) in sol.t.iter().zip(&sol.y).skip(1) {
-            if let Err(what) = visit(*tk, yk) {
-                return Integrated {
-                    reached: t,
-                    failure: Some((*tk, what)),
+                    failure: Some((tk, what)),
                 };
             }
         }
         t = end;
-        y = restart_state(sol.y.last().cloned().unwrap_or(y));
+        if let Some(last) = solver.last() {
+            y.copy_from_slice(last);
+        }
+        restart_state(&mut y);
     }
     Integrated {
         reached: t,
@@ -424,6 +427,11 @@ fn check_law<R: RobotModel>(
         range,
         mass,
         coriolis: DMatrix::zeros(n, n),
+        mdot: DMatrix::zeros(n, n),
+        range_memo: MatrixMemo::new(n),
+        mdot_memo: MatrixMemo::new(n),
+        out: ControlOutput::zeros(n),
+        law: ControlOutput::zeros(n),
         trackers: Trackers::new(&CLOSED_LOOP_OBLIGATIONS, options),
         sup_s: vec![0.0; n],
         since: [Since::default(), Since::default(), Since::default()],
@@ -582,6 +590,14 @@ struct SampleChecks<'a> {
     range: InertiaRange,
     mass: DMatrix<f64>,
     coriolis: DMatrix<f64>,
+    /// C + Cᵀ = Ṁ.
+    mdot: DMatrix<f64>,
+    /// M's eigenvalue range and |Ṁ|'s largest eigenvalue, kept while M (C) does not change.
+    range_memo: MatrixMemo<InertiaRange>,
+    mdot_memo: MatrixMemo<f64>,
+    /// The claimed controller's and the driving law's output at the sample.
+    out: ControlOutput,
+    law: ControlOutput,
     trackers: Trackers,
     /// sup |s_i| over the continuous path so far (the samples and the sampling term).
     sup_s: Vec<f64>,
@@ -643,25 +659,36 @@ impl SampleChecks<'_> {
         if !yk.iter().all(|v| v.is_finite()) {
             return Err("non-finite state".into());
         }
-        let Some(out) = closed.evaluate(tk, yk) else {
+        // The outputs into the sampler's buffers (taken for the call, given back at its end).
+        let mut out = std::mem::take(&mut self.out);
+        let mut law_out = std::mem::take(&mut self.law);
+        if closed.evaluate_into(tk, yk, &mut out).is_err() {
             return Err("the controller refused the state".into());
-        };
+        }
         let law = if closed.has_law() {
             closed
-                .law_output(tk, yk)
-                .map_err(|e| format!("the law refused the state: {e}"))?
+                .law_output_into(tk, yk, &mut law_out)
+                .map_err(|e| format!("the law refused the state: {e}"))?;
+            &law_out
         } else {
-            out.clone()
+            &out
         };
         if !law.torque.iter().all(|v| v.is_finite()) {
             return Err("non-finite torque".into());
         }
         closed.mass(yk, &mut self.mass);
         closed.coriolis(yk, &mut self.coriolis);
-        let here = InertiaRange::of(&self.mass);
+        let here = self.range_memo.get(&self.mass, InertiaRange::of);
         let mdot = {
-            let sym = &self.coriolis + self.coriolis.transpose();
-            sym.symmetric_eigenvalues().amax()
+            let (c, sym) = (&self.coriolis, &mut self.mdot);
+            self.mdot_memo.get(c, |c| {
+                for j in 0..n {
+                    for i in 0..n {
+                        sym[(i, j)] = c[(i, j)] + c[(j, i)];
+                    }
+                }
+                sym.symmetric_eigenvalues().amax()
+            })
         };
         // The range over the continuous path since the previous sample: |dλ/dt| ≤ |Ṁ| =
         // |C + Cᵀ| (Weyl), so over a step of length τ the eigenvalues stay within
@@ -751,7 +778,7 @@ impl SampleChecks<'_> {
         }
         // C.feedback-sector: (17) pointwise on the law's own output, sᵀv ≤ −sᵀE_ρH1 s within
         // the monitor's rounding tolerance: a check of the code, which any plant passes.
-        if let Ok(r) = upstream_report(&self.mass, &law, gains.damping(), options.rel_slack) {
+        if let Ok(r) = upstream_report(&self.mass, law, gains.damping(), options.rel_slack) {
             let scale = r.bound.abs() + r.rate.abs() + options.abs_slack;
             t.get(C_FEEDBACK_SECTOR)
                 .record(tk, (r.margin + r.tolerance) / scale, || {
@@ -786,22 +813,49 @@ impl SampleChecks<'_> {
                 within(out.xi_tilde[i].abs(), tol.error)
                     && within(sigma[i], tol.window * down[i].width())
             });
-        self.previous = Some(Previous {
-            t: tk,
-            storage: u,
-            dissipation,
-            s: out.s.clone(),
-            mdot,
-            coriolis: self.coriolis.norm(),
-            range: here,
-        });
-        self.last = Some(CascadeStart {
-            s: out.s.clone(),
-            rho: rho.iter().map(|x| x.max(0.0)).collect(),
-            xi_tilde: out.xi_tilde.clone(),
-            sigma: sigma.iter().map(|x| x.max(0.0)).collect(),
-            storage: u,
-        });
+        let coriolis = self.coriolis.norm();
+        match &mut self.previous {
+            // The last sample's buffers reused.
+            Some(p) => {
+                (p.t, p.storage, p.dissipation) = (tk, u, dissipation);
+                p.s.clone_from(&out.s);
+                (p.mdot, p.coriolis, p.range) = (mdot, coriolis, here);
+            }
+            None => {
+                self.previous = Some(Previous {
+                    t: tk,
+                    storage: u,
+                    dissipation,
+                    s: out.s.clone(),
+                    mdot,
+                    coriolis,
+                    range: here,
+                })
+            }
+        }
+        let at_zero = |to: &mut Vec<f64>, from: &[f64]| {
+            to.clear();
+            to.extend(from.iter().map(|x| x.max(0.0)));
+        };
+        match &mut self.last {
+            Some(l) => {
+                l.s.clone_from(&out.s);
+                at_zero(&mut l.rho, rho);
+                l.xi_tilde.clone_from(&out.xi_tilde);
+                at_zero(&mut l.sigma, sigma);
+                l.storage = u;
+            }
+            None => {
+                self.last = Some(CascadeStart {
+                    s: out.s.clone(),
+                    rho: rho.iter().map(|x| x.max(0.0)).collect(),
+                    xi_tilde: out.xi_tilde.clone(),
+                    sigma: sigma.iter().map(|x| x.max(0.0)).collect(),
+                    storage: u,
+                })
+            }
+        }
+        (self.out, self.law) = (out, law_out);
         Ok(Inside {
             all: inside,
             upstream: up_inside,

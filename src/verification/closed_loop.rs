@@ -11,6 +11,7 @@
 //! is what the checks judge: a plant-level claim about the claimed quantities, which a wrong
 //! loop can fail.
 
+use super::memo::same_bits;
 use crate::cascade::{Downstream, DownstreamState};
 use crate::controller::{ControlError, ControlOutput, UnitingController};
 use crate::desired::Desired;
@@ -18,18 +19,40 @@ use crate::desired::Trajectory;
 use crate::global::GlobalController;
 use crate::model::RobotModel;
 use differential_equations::ode::ODE;
-use nalgebra::{DMatrix, DVectorViewMut};
+use nalgebra::{Cholesky, DMatrix, DVectorViewMut, Dyn};
 use std::cell::RefCell;
 
 /// The scratch of one evaluation: M, C, g and the desired trajectory's sample.
 struct Scratch<W> {
     workspace: W,
     mass: DMatrix<f64>,
+    /// The Cholesky factor of the last M factored, and that M: a model whose M is constant (or
+    /// did not move) is factored once, with the same factor, hence the same bits.
+    factor: Option<Cholesky<f64, Dyn>>,
+    factored: DMatrix<f64>,
     coriolis: DMatrix<f64>,
     gravity: Vec<f64>,
     desired: [Vec<f64>; 3],
     /// σ, ρ clamped at 0.
     window_state: Vec<f64>,
+}
+
+impl<W> Scratch<W> {
+    /// The Cholesky factor of `self.mass`: the cached one when M is the last factored M bit for
+    /// bit, else a new one, factored in the old factor's storage (no allocation); `None` if M
+    /// is not positive definite.
+    fn factor_of_mass(&mut self) -> Option<&Cholesky<f64, Dyn>> {
+        if self.factor.is_none() || !same_bits(&self.mass, &self.factored) {
+            let mut storage = match self.factor.take() {
+                Some(old) => old.unpack(),
+                None => self.mass.clone(),
+            };
+            storage.copy_from(&self.mass);
+            self.factored.copy_from(&self.mass);
+            self.factor = storage.cholesky();
+        }
+        self.factor.as_ref()
+    }
 }
 
 /// The controller a closed loop runs, evaluated on the integrated state: the claimed
@@ -69,8 +92,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> Law
         rho: &[f64],
         desired: Desired<'_>,
     ) -> Result<&ControlOutput, ControlError> {
-        self.set_state(sigma, rho)?;
-        self.evaluate(q, v, desired)
+        self.evaluate_at(sigma, rho, q, v, desired)
     }
 }
 
@@ -95,6 +117,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
         let scratch = Scratch {
             workspace: controller.model().workspace(),
             mass: DMatrix::zeros(n, n),
+            factor: None,
+            factored: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             gravity: vec![0.0; n],
             desired: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -133,7 +157,9 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
         self.controller.borrow().dof()
     }
 
-    /// The controller (its σ, ρ are those of the last evaluation).
+    /// The claimed controller: its output is the last evaluation's; its own σ, ρ are the ones
+    /// it was built with (each evaluation is at the integrated state's σ, ρ,
+    /// [`UnitingController::evaluate_at`]).
     pub fn controller(&self) -> std::cell::Ref<'_, UnitingController<R, G1, G2>> {
         self.controller.borrow()
     }
@@ -158,6 +184,20 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
         self.with_output(t, y, |out| out.clone())
     }
 
+    /// As [`ClosedLoop::try_evaluate`], into `out` (its buffers reused: no allocation when it
+    /// has the loop's degrees of freedom).
+    ///
+    /// # Errors
+    /// As [`ClosedLoop::try_evaluate`]; `out` is then unchanged.
+    pub fn evaluate_into(
+        &self,
+        t: f64,
+        y: &[f64],
+        out: &mut ControlOutput,
+    ) -> Result<(), ControlError> {
+        self.with_output(t, y, |o| out.clone_from(o))
+    }
+
     /// Runs `f` on the controller's output at (t, y) without copying it (see
     /// [`ClosedLoop::evaluate`]).
     fn with_output<T>(
@@ -178,9 +218,14 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
             *w = x.max(0.0);
         }
         let mut c = self.controller.borrow_mut();
-        c.set_state(&window_state[..n], &window_state[n..])?;
-        c.evaluate(&y[..n], &y[n..2 * n], Desired::new(qd, vd, ad))
-            .map(f)
+        c.evaluate_at(
+            &window_state[..n],
+            &window_state[n..],
+            &y[..n],
+            &y[n..2 * n],
+            Desired::new(qd, vd, ad),
+        )
+        .map(f)
     }
 
     /// The output of the law that drives the plant at (t, y) (the claimed controller's, as
@@ -192,6 +237,22 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ClosedLoop<R, G1
         match &self.law {
             None => self.try_evaluate(t, y),
             Some(law) => self.with_law_output(law, t, y, |out| out.clone()),
+        }
+    }
+
+    /// As [`ClosedLoop::law_output`], into `out` (its buffers reused).
+    ///
+    /// # Errors
+    /// As [`ClosedLoop::law_output`]; `out` is then unchanged.
+    pub fn law_output_into(
+        &self,
+        t: f64,
+        y: &[f64],
+        out: &mut ControlOutput,
+    ) -> Result<(), ControlError> {
+        match &self.law {
+            None => self.evaluate_into(t, y, out),
+            Some(law) => self.with_law_output(law, t, y, |o| out.clone_from(o)),
         }
     }
 
@@ -331,22 +392,15 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> ODE<f64, Vec<f64
         model.do_mass_matrix(&mut s.workspace, q, &mut s.mass);
         model.do_coriolis_matrix(&mut s.workspace, q, v, &mut s.coriolis);
         model.do_gravity(&mut s.workspace, q, &mut s.gravity);
-        // ξ̈ = M⁻¹(u − C ξ̇ − g), the robot (4), by nalgebra's Cholesky (M is SPD), factored
-        // in the scratch matrix itself (taken and given back: no allocation).
+        // ξ̈ = M⁻¹(u − C ξ̇ − g), the robot (4), by nalgebra's Cholesky (M is SPD).
         for i in 0..n {
             let cv: f64 = (0..n).map(|j| s.coriolis[(i, j)] * v[j]).sum();
             dydt[n + i] -= s.gravity[i] + cv;
         }
-        match std::mem::take(&mut s.mass).cholesky() {
-            Some(llt) => {
-                llt.solve_mut(&mut DVectorViewMut::from_slice(&mut dydt[n..2 * n], n));
-                s.mass = llt.unpack();
-            }
-            None => {
-                // M is not positive definite: no acceleration to report (a refused state).
-                s.mass = DMatrix::zeros(n, n);
-                dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN);
-            }
+        match s.factor_of_mass() {
+            Some(llt) => llt.solve_mut(&mut DVectorViewMut::from_slice(&mut dydt[n..2 * n], n)),
+            // M is not positive definite: no acceleration to report (a refused state).
+            None => dydt[n..2 * n].iter_mut().for_each(|d| *d = f64::NAN),
         }
         dydt[..n].copy_from_slice(v);
     }

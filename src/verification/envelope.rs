@@ -79,7 +79,7 @@ pub struct InertiaRange {
 impl InertiaRange {
     /// The range of the symmetric matrix `m`'s eigenvalues.
     pub fn of(m: &nalgebra::DMatrix<f64>) -> Self {
-        let e = m.clone().symmetric_eigenvalues();
+        let e = m.symmetric_eigenvalues();
         Self {
             min: e.min(),
             max: e.max(),

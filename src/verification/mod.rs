@@ -29,10 +29,12 @@ pub mod campaign;
 pub mod case;
 pub mod check;
 pub mod closed_loop;
+mod dop853;
 pub mod envelope;
 pub mod faults;
 mod json_float;
 mod judge;
+mod memo;
 #[cfg(feature = "register")]
 pub mod register;
 pub mod report;
