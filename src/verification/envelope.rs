@@ -763,4 +763,104 @@ mod tests {
         assert!((env.error(0, 0.0) - 3.0).abs() < 1e-15);
         assert!(env.sigma(1, 0.0) >= 1.0 && env.rho(0, 0.0) >= 0.5);
     }
+
+    /// What the derived quantities claim, each against an independent computation (the
+    /// mutation run of issue 11 found them pinned only by the closed-loop suites):
+    /// - U's envelope squares to s's: U(0)e^{−2μt} = λ_m·(A e^{−μt})²/2, A = √(2U(0)/λ_m);
+    /// - the tail is sup over τ ≥ t of (|ξ̃(0)| + Aτ)e^{−aτ}, a = min(λ, μ) (sampled densely),
+    ///   and dominates the error envelope;
+    /// - the tail's time is the first time the tail is ≤ the level (0 where it starts below);
+    /// - at the contraction radius the frozen window's rate c₂E − c₃ is the contraction rate:
+    ///   E = √(c₃/c₂) at state 0, where E(x, w) = exp(−x²/(2(w² + w̄²))) is smallest, and
+    ///   larger at any other state.
+    #[test]
+    fn the_derived_quantities_are_what_they_claim() {
+        let gains = GainSpec {
+            k1: [2.0, 0.7].into(),
+            k2: [10.0, 6.0].into(),
+            k3: [2.0, 1.5].into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: [0.1, 0.4].into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(2)
+        .unwrap();
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, 2)
+            .unwrap()
+        };
+        let start = CascadeStart {
+            s: vec![1.0, -2.0],
+            rho: vec![0.5, 0.0],
+            xi_tilde: vec![3.0, -0.01],
+            sigma: vec![0.2, 1.0],
+            storage: 0.5 * (1.0 + 4.0 * 2.0),
+        };
+        let range = InertiaRange { min: 1.5, max: 2.0 };
+        let env = Envelope::new(
+            &gains,
+            &g(GlobalRole::Downstream),
+            &g(GlobalRole::Upstream),
+            range,
+            &start,
+        );
+        let close = |a: f64, b: f64, rel: f64| (a - b).abs() <= rel * b.abs();
+        for t in [0.0, 0.3, 2.0, 11.0] {
+            let s = env.sliding(t);
+            assert!(
+                close(env.storage(t), range.min * s * s / 2.0, 1e-12),
+                "U at {t}"
+            );
+        }
+        assert!(env.storage(1.0) < env.storage(0.0));
+        for joint in 0..2 {
+            let a = env.error_rate[joint].min(env.sliding_rate);
+            let (x0, amp) = (env.error0[joint], env.sliding_radius);
+            let sup_from = |t: f64| {
+                (0..=20_000)
+                    .map(|k| t + k as f64 * (40.0 / a) / 20_000.0)
+                    .map(|tau| (x0 + amp * tau) * (-a * tau).exp())
+                    .fold(0.0, f64::max)
+            };
+            for t in [0.0, 0.5 / a, 1.0 / a, 3.0 / a] {
+                let tail = env.error_tail(joint, t);
+                assert!(
+                    close(tail, sup_from(t), 1e-6),
+                    "tail {joint} at {t}: {tail}"
+                );
+                assert!(
+                    tail >= env.error(joint, t) * (1.0 - 1e-12),
+                    "tail under the envelope"
+                );
+            }
+            for level in [0.5 * x0, 1e-3, 1e-6] {
+                let t = env.error_time(joint, level);
+                assert!(t > 0.0 && t.is_finite(), "time {joint} {level}: {t}");
+                assert!(env.error_tail(joint, t) <= level * (1.0 + 1e-9));
+                assert!(
+                    env.error_tail(joint, t * (1.0 - 1e-6)) > level,
+                    "not the first time"
+                );
+            }
+            assert_eq!(env.error_time(joint, 2.0 * env.error_tail(joint, 0.0)), 0.0);
+        }
+        for w in gains
+            .downstream_windows()
+            .iter()
+            .chain(gains.upstream_windows())
+        {
+            let c = contraction(w);
+            let (c2, c3) = (w.contraction_rate(), w.expansion_rate());
+            let e: f64 = w.value(c.radius, 0.0);
+            assert!(close(e, (c3 / c2).sqrt(), 1e-12), "E at the radius: {e}");
+            assert!(close(c.rate, c2 * e - c3, 1e-12), "the rate {}", c.rate);
+            assert!(w.value(c.radius, 0.5 * w.width()) > e);
+        }
+    }
 }
