@@ -850,6 +850,13 @@ mod tests {
             }
             assert_eq!(env.error_time(joint, 2.0 * env.error_tail(joint, 0.0)), 0.0);
         }
+        // No decay to bound by (a = 0): the tail is +∞ under a forcing A > 0, |ξ̃(0)| without.
+        let mut frozen = env.clone();
+        frozen.error_rate[0] = 0.0;
+        assert_eq!(frozen.error_tail(0, 1.0), f64::INFINITY);
+        assert_eq!(frozen.error_time(0, 1e-3), f64::INFINITY);
+        frozen.sliding_radius = 0.0;
+        assert_eq!(frozen.error_tail(0, 1.0), env.error0[0]);
         for w in gains
             .downstream_windows()
             .iter()
