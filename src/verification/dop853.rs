@@ -377,12 +377,20 @@ impl Dop853 {
         }
     }
 
-    /// The crate's checks of the interval and the first step, in its order.
+    /// The crate's checks of the interval and the first step, in its order, and one of its own: a
+    /// zero first step is refused (the crate would replace it by a guess of its own).
     fn validate(&self, t0: f64, tf: f64) -> Result<(), Failure> {
         let Settings { h_max, h0, .. } = self.settings;
         let bad = |msg: String| Err(Failure::BadInput(msg));
         if (tf - t0).signum() != 1.0 {
             return bad("Final time tf must be different from initial time t0.".into());
+        }
+        // (The crate computes a first step when h0 is 0; the checks always give one, so a zero
+        // one is refused here rather than integrated with h = 0 up to the step limit.)
+        if h0 == 0.0 {
+            return bad(format!(
+                "Invalid input: Initial step size ({h0:?}) cannot be zero"
+            ));
         }
         if h0.signum() != 1.0 {
             return bad(format!(
@@ -721,6 +729,14 @@ mod tests {
         assert_eq!(dop.accepted().count(), 7);
         let bad = ours(&mut dop, &Forced, 1.0, 1.0, &[1.2, -0.4, 2.0]).unwrap_err();
         assert!(bad.starts_with("Bad input"), "{bad}");
+        let zero = Settings {
+            h0: 0.0,
+            ..settings()
+        };
+        let err = Dop853::new(3, zero)
+            .solve(&Forced, 0.0, 1.0, &[1.2, -0.4, 2.0])
+            .unwrap_err();
+        assert!(format!("{err:?}").contains("cannot be zero"), "{err:?}");
         let too_long = Settings {
             h0: 0.5,
             ..settings()
