@@ -387,6 +387,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// # Errors
     /// As [`UnitingController::set_state`] and [`UnitingController::evaluate`]; the state is
     /// unchanged either way.
+    // obligation: C.no-alloc
+    // obligation: C.checked-door
     pub fn evaluate_at(
         &mut self,
         sigma: &[f64],

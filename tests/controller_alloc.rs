@@ -114,8 +114,8 @@ fn an_output_copies_into_its_buffers_without_allocating() {
 }
 
 /// `evaluate_at(σ, ρ, …)` is `set_state(σ, ρ)` then `evaluate(…)` bit for bit, leaves the
-/// controller's state (values and logarithms) as it was, also when it refuses its input, and
-/// allocates nothing.
+/// controller's state (values and logarithms) as it was, also when it refuses its input
+/// (`C.checked-door`), and allocates nothing (`C.no-alloc`).
 #[test]
 fn evaluate_at_is_set_state_then_evaluate_and_keeps_the_state() {
     let n = 3;

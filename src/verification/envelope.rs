@@ -766,13 +766,14 @@ mod tests {
 
     /// What the derived quantities claim, each against an independent computation (the
     /// mutation run of issue 11 found them pinned only by the closed-loop suites):
-    /// - U's envelope squares to s's: U(0)e^{−2μt} = λ_m·(A e^{−μt})²/2, A = √(2U(0)/λ_m);
-    /// - the tail is sup over τ ≥ t of (|ξ̃(0)| + Aτ)e^{−aτ}, a = min(λ, μ) (sampled densely),
-    ///   and dominates the error envelope;
-    /// - the tail's time is the first time the tail is ≤ the level (0 where it starts below);
-    /// - at the contraction radius the frozen window's rate c₂E − c₃ is the contraction rate:
-    ///   E = √(c₃/c₂) at state 0, where E(x, w) = exp(−x²/(2(w² + w̄²))) is smallest, and
-    ///   larger at any other state.
+    /// - `T2.rate-bound`: U's envelope squares to s's: U(0)e^{−2μt} = λ_m·(A e^{−μt})²/2,
+    ///   A = √(2U(0)/λ_m);
+    /// - `L1.error-envelope`: the tail is sup over τ ≥ t of (|ξ̃(0)| + Aτ)e^{−aτ}, a = min(λ, μ)
+    ///   (sampled densely), and dominates the error envelope;
+    /// - `T2.horizon`: the tail's time (the onset of σ's decay) is the first time the tail is ≤
+    ///   the level (0 where it starts below); at the contraction radius the frozen window's
+    ///   rate c₂E − c₃ is the contraction rate: E = √(c₃/c₂) at state 0, where
+    ///   E(x, w) = exp(−x²/(2(w² + w̄²))) is smallest, and larger at any other state.
     #[test]
     fn the_derived_quantities_are_what_they_claim() {
         let gains = GainSpec {
