@@ -53,6 +53,7 @@ pub mod kernels;
 pub mod lyapunov;
 pub mod model;
 pub mod obligation;
+mod parallel;
 pub mod params;
 pub mod rng;
 pub mod sim;

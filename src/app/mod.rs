@@ -16,9 +16,11 @@
 //!
 //! Nothing in the library below uses this module.
 
+mod background_sink;
 pub mod campaign_report;
 pub mod cost;
 pub mod experiments;
+mod float_text;
 pub mod gains;
 pub mod output;
 pub mod robots;

@@ -22,6 +22,7 @@
 //!   says so. [`Replaced`] says which happened.
 //! - A run that fails drops its staging folder: the previous results stay as they were.
 
+pub use super::background_sink::BackgroundSink;
 use crate::dynamics::TreeModel;
 use crate::sim::{Sample, SampleSink, SimResult};
 use plotters::prelude::*;
@@ -373,9 +374,14 @@ pub fn csv_header(names: &[String]) -> String {
 }
 
 /// Writes `trajectory.csv` sample by sample, as the run goes (a [`SampleSink`]).
+///
+/// The header goes through the `csv` crate (joint names may need quotes); the numbers never
+/// do, so each line is written as it is, each number as the shortest text that reads back to
+/// its bits, in the notation of `{:?}` (`app::float_text`).
 pub struct CsvSink<W: std::io::Write> {
-    writer: csv::Writer<W>,
-    field: String,
+    out: W,
+    line: Vec<u8>,
+    digits: ryu::Buffer,
 }
 
 impl<W: std::io::Write> CsvSink<W> {
@@ -383,42 +389,40 @@ impl<W: std::io::Write> CsvSink<W> {
     ///
     /// # Errors
     /// If writing the header fails.
-    pub fn new(out: W, names: &[String]) -> std::io::Result<Self> {
-        let mut writer = csv::WriterBuilder::new().from_writer(out);
-        writer
+    pub fn new(mut out: W, names: &[String]) -> std::io::Result<Self> {
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header
             .write_record(csv_header_fields(names))
             .map_err(std::io::Error::other)?;
+        let header = header
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.error().to_string()))?;
+        out.write_all(&header)?;
         Ok(Self {
-            writer,
-            field: String::new(),
+            out,
+            line: Vec::new(),
+            digits: ryu::Buffer::new(),
         })
     }
 
-    fn number(&mut self, v: f64) -> std::io::Result<()> {
-        use std::fmt::Write as _;
-        self.field.clear();
-        // Shortest round-trip form, with an exponent for tiny and huge magnitudes (Display
-        // would print 1e-60 as sixty zeros).
-        let _ = write!(self.field, "{v:?}");
-        self.writer
-            .write_field(&self.field)
-            .map_err(std::io::Error::other)
+    fn number(&mut self, v: f64) {
+        super::float_text::push_shortest(&mut self.line, v, &mut self.digits);
     }
 
     /// Flushes and returns the writer.
     ///
     /// # Errors
     /// If flushing fails.
-    pub fn finish(self) -> std::io::Result<W> {
-        self.writer
-            .into_inner()
-            .map_err(|e| std::io::Error::other(e.error().to_string()))
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
 impl<W: std::io::Write> SampleSink for CsvSink<W> {
     fn record(&mut self, x: &Sample) -> std::io::Result<()> {
-        self.number(x.t)?;
+        self.line.clear();
+        self.number(x.t);
         for group in [
             &x.q,
             &x.v,
@@ -431,13 +435,14 @@ impl<W: std::io::Write> SampleSink for CsvSink<W> {
             &x.applied,
         ] {
             for v in group.iter() {
-                self.number(*v)?;
+                self.line.push(b',');
+                self.number(*v);
             }
         }
-        self.number(x.storage)?;
-        self.writer
-            .write_record(None::<&[u8]>)
-            .map_err(std::io::Error::other)
+        self.line.push(b',');
+        self.number(x.storage);
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 }
 
@@ -460,17 +465,20 @@ pub fn joint_names(model: &TreeModel) -> Vec<String> {
     model.joint_names().map(str::to_owned).collect()
 }
 
-/// Opens `trajectory.csv` in `dir` for streaming.
+/// Opens `trajectory.csv` in `dir` for streaming, written on a thread of its own
+/// ([`BackgroundSink`]); `finish` it, then the [`CsvSink`] it returns.
 ///
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn trajectory_sink(
     dir: &OutputDir,
     names: &[String],
-) -> Result<CsvSink<BufWriter<File>>, OutputError> {
+) -> Result<BackgroundSink<CsvSink<BufWriter<File>>>, OutputError> {
     let path = dir.path().join("trajectory.csv");
     let file = dir.create("trajectory.csv")?;
-    CsvSink::new(BufWriter::new(file), names).map_err(|e| OutputError::io(&path, &e))
+    CsvSink::new(BufWriter::new(file), names)
+        .and_then(BackgroundSink::new)
+        .map_err(|e| OutputError::io(&path, &e))
 }
 
 /// Writes `summary.json` and the figures `positions.svg`, `windows_state.svg` (σ, ρ),
@@ -531,11 +539,18 @@ pub fn write_summary_and_figures(
             )]],
         ),
     ];
-    for (file, caption, groups) in figures {
-        let path = dir.path().join(file);
-        let mut svg = String::new();
-        plot(&mut svg, &format!("{title}: {caption}"), &groups)
-            .map_err(|e| OutputError::other(&path, e))?;
+    // Drawn side by side (independent), written in order: the first failure in that order is
+    // the one reported, after the figures before it are written, as one by one.
+    let drawn =
+        crate::parallel::in_order(figures.len(), crate::parallel::available_threads(), |k| {
+            let (_, caption, groups) = &figures[k];
+            let mut svg = String::new();
+            plot(&mut svg, &format!("{title}: {caption}"), groups)
+                .map(|()| svg)
+                .map_err(|e| e.to_string())
+        });
+    for ((file, _, _), svg) in figures.iter().zip(drawn) {
+        let svg = svg.map_err(|e| OutputError::other(&dir.path().join(file), e))?;
         dir.write(file, svg.as_bytes())?;
     }
     Ok(())
@@ -642,4 +657,57 @@ fn plot(
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A line of `trajectory.csv` is the sample's numbers in the header's order, each as
+    /// `{:?}` writes it (the specials, the exponent range, a negative zero), comma-separated,
+    /// after a header quoted where a name needs it.
+    #[test]
+    fn a_csv_line_is_the_samples_numbers_as_debug_writes_them() {
+        let names = vec!["a,b".to_owned(), "c".to_owned()];
+        let values = [
+            0.5,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            3.3e-5,
+            1e16,
+            5e-324,
+            -123.456,
+            1.0,
+        ];
+        let pair = |k: usize| vec![values[k % 10], values[(k + 3) % 10]];
+        let sample = Sample {
+            t: 0.001,
+            q: pair(0),
+            v: pair(1),
+            q_d: pair(2),
+            sigma: pair(3),
+            rho: pair(4),
+            e_sigma: pair(5),
+            e_rho: pair(6),
+            commanded: pair(7),
+            applied: pair(8),
+            storage: 7e-7,
+        };
+        let text = csv(&[sample.clone(), sample.clone()], &names);
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some(csv_header(&names).as_str()));
+        assert!(csv_header(&names).starts_with("t,\"q_a,b\",q_c,"));
+        let mut expected = vec![format!("{:?}", sample.t)];
+        for k in 0..9 {
+            expected.extend(pair(k).iter().map(|v| format!("{v:?}")));
+        }
+        expected.push(format!("{:?}", sample.storage));
+        let expected = expected.join(",");
+        assert_eq!(lines.next(), Some(expected.as_str()));
+        assert_eq!(lines.next(), Some(expected.as_str()));
+        assert_eq!(lines.next(), None);
+        assert!(text.ends_with('\n'));
+    }
 }

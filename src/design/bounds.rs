@@ -317,7 +317,10 @@ impl<'a> Evaluator<'a> {
     ) -> Result<(), DesignError> {
         self.evaluations += 1;
         let needs = |f: fn(&Objective) -> bool| objectives.iter().any(f);
-        self.model.do_mass_matrix(&mut self.ws, q, &mut self.mass);
+        // A refinement of |gᵢ| alone needs no M.
+        if needs(|o| !matches!(o, Objective::Gravity(_))) {
+            self.model.do_mass_matrix(&mut self.ws, q, &mut self.mass);
+        }
         if needs(|o| matches!(o, Objective::Gravity(_))) {
             self.model.do_gravity(&mut self.ws, q, &mut self.gravity);
         }
@@ -449,30 +452,61 @@ fn refine(
     Ok((q, best))
 }
 
+/// Per objective the largest value found and where, then the evaluations made.
+pub(crate) type Searched = (Vec<(f64, Vec<f64>)>, usize);
+
+/// The sample's points evaluated by one job: few enough jobs that an evaluator per job costs
+/// nothing, enough that two threads share the work evenly.
+const POINTS_PER_JOB: usize = 256;
+
 /// The maxima of `objectives` over the box: the best of a Latin-hypercube sample, each refined
-/// from its `starts` best samples. Returns (value, where) per objective.
+/// from its `starts` best samples. Returns (value, where) per objective and the evaluations
+/// made. The sample's evaluations and the refinements are independent jobs, run on `threads`
+/// threads; the result is the same for any number (`search_is_the_same_on_any_number_of_threads`).
 pub(crate) fn search(
-    eval: &mut Evaluator<'_>,
+    model: &TreeModel,
+    scale: Option<&[f64]>,
     ranges: &[JointRange],
     objectives: &[Objective],
     options: &SearchOptions,
-) -> Result<Vec<(f64, Vec<f64>)>, DesignError> {
+    threads: usize,
+) -> Result<Searched, DesignError> {
     let points = latin_hypercube(ranges, options.samples, options.seed);
     let k = objectives.len();
-    let mut values = vec![0.0; points.len() * k];
-    for (p, row) in points.iter().zip(values.chunks_mut(k)) {
-        eval.values(p, objectives, row)?;
+    let parts: Vec<&[Vec<f64>]> = points.chunks(POINTS_PER_JOB).collect();
+    let sampled = crate::parallel::in_order(parts.len(), threads, |j| {
+        let mut eval = Evaluator::new(model, scale);
+        let mut values = vec![0.0; parts[j].len() * k];
+        for (p, row) in parts[j].iter().zip(values.chunks_mut(k)) {
+            eval.values(p, objectives, row)?;
+        }
+        Ok::<_, DesignError>((values, eval.evaluations))
+    });
+    let mut values = Vec::with_capacity(points.len() * k);
+    let mut evaluations = 0;
+    for part in sampled {
+        let (v, e) = part?;
+        values.extend(v);
+        evaluations += e;
     }
-    let mut out = Vec::with_capacity(k);
+    // The starts of each objective, in the order the sequential search chose them: each sort
+    // is stable and starts from the previous objective's order, which breaks the ties.
     let mut order: Vec<usize> = (0..points.len()).collect();
-    for (o, &objective) in objectives.iter().enumerate() {
-        order.sort_by(|&a, &b| values[b * k + o].total_cmp(&values[a * k + o]));
-        let mut best = (values[order[0] * k + o], points[order[0]].clone());
-        for &s in order.iter().take(options.starts) {
+    let starts: Vec<Vec<usize>> = (0..k)
+        .map(|o| {
+            order.sort_by(|&a, &b| values[b * k + o].total_cmp(&values[a * k + o]));
+            order.iter().take(options.starts).copied().collect()
+        })
+        .collect();
+    let refined = crate::parallel::in_order(k, threads, |o| {
+        let mut eval = Evaluator::new(model, scale);
+        let first = starts[o][0];
+        let mut best = (values[first * k + o], points[first].clone());
+        for &s in &starts[o] {
             let (q, v) = refine(
-                eval,
+                &mut eval,
                 ranges,
-                objective,
+                objectives[o],
                 &points[s],
                 values[s * k + o],
                 options.evaluations_per_start,
@@ -481,9 +515,15 @@ pub(crate) fn search(
                 best = (v, q);
             }
         }
+        Ok::<_, DesignError>((best, eval.evaluations))
+    });
+    let mut out = Vec::with_capacity(k);
+    for r in refined {
+        let (best, e) = r?;
         out.push(best);
+        evaluations += e;
     }
-    Ok(out)
+    Ok((out, evaluations))
 }
 
 /// The bounds of M(q) and g(q) over the box of the joint limits (see the module
@@ -511,8 +551,14 @@ pub fn workspace_bounds(
         Objective::Condition,
     ]);
     objectives.extend((0..n).map(Objective::Gravity));
-    let mut eval = Evaluator::new(model, None);
-    let found = search(&mut eval, &ranges, &objectives, options)?;
+    let (found, evaluations) = search(
+        model,
+        None,
+        &ranges,
+        &objectives,
+        options,
+        crate::parallel::available_threads(),
+    )?;
     let extreme = |k: usize, sign: f64| Extreme {
         value: sign * found[k].0,
         at: found[k].1.clone(),
@@ -531,7 +577,7 @@ pub fn workspace_bounds(
         gravity: (0..n).map(|i| extreme(2 * n + 3 + i, 1.0)).collect(),
         ranges,
         options: *options,
-        evaluations: eval.evaluations,
+        evaluations,
     })
 }
 
@@ -564,8 +610,14 @@ pub fn largest_damped_rate(
             condition: "finite and > 0",
         });
     }
-    let mut eval = Evaluator::new(model, Some(damping));
-    let found = search(&mut eval, ranges, &[Objective::ScaledEigenMin], options)?;
+    let (found, _) = search(
+        model,
+        Some(damping),
+        ranges,
+        &[Objective::ScaledEigenMin],
+        options,
+        crate::parallel::available_threads(),
+    )?;
     let (v, at) = found.into_iter().next().expect("one objective");
     Ok(Extreme {
         value: 1.0 / (-v),
@@ -699,5 +751,42 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// The search's jobs are independent: one thread or several give the same extremes, the
+    /// same configurations and the same count of evaluations, bit for bit (the ur5, all
+    /// objectives of `workspace_bounds` and the scaled one of `largest_damped_rate`).
+    #[test]
+    fn search_is_the_same_on_any_number_of_threads() {
+        let model = TreeModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/reference/ur5_robot.urdf"
+        ))
+        .unwrap();
+        let n = model.dof();
+        let ranges = joint_ranges(&model).unwrap();
+        let options = SearchOptions {
+            samples: 700,
+            evaluations_per_start: 150,
+            ..SearchOptions::default()
+        };
+        let mut objectives: Vec<Objective> = (0..n).map(Objective::DiagonalMin).collect();
+        objectives.extend([Objective::EigenMin, Objective::Condition]);
+        objectives.extend((0..n).map(Objective::Gravity));
+        let damping: Vec<f64> = (1..=n).map(|i| i as f64).collect();
+        for (scale, objectives) in [
+            (None, &objectives[..]),
+            (Some(&damping[..]), &[Objective::ScaledEigenMin][..]),
+        ] {
+            let one = search(&model, scale, &ranges, objectives, &options, 1).unwrap();
+            for threads in [2, 3, 5] {
+                let many = search(&model, scale, &ranges, objectives, &options, threads).unwrap();
+                assert_eq!(one.1, many.1, "evaluations, {threads} threads");
+                for ((a, qa), (b, qb)) in one.0.iter().zip(&many.0) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{threads} threads");
+                    assert!(qa.iter().zip(qb).all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+            }
+        }
     }
 }

@@ -39,7 +39,10 @@ pub fn kept_samples(dof: usize) -> usize {
 }
 
 /// One recorded sample (per-joint vectors; NaN where the controller has no such quantity).
-#[derive(Clone, Debug, PartialEq)]
+///
+/// `clone_from` reuses the target's vectors (a sink that keeps copies allocates nothing once
+/// its copies have the right lengths).
+#[derive(Debug, PartialEq)]
 pub struct Sample {
     /// The time of the sample (s).
     pub t: f64,
@@ -63,6 +66,40 @@ pub struct Sample {
     pub applied: Vec<f64>,
     /// U = ½ sᵀ M s (NaN without a Lyapunov function).
     pub storage: f64,
+}
+
+impl Clone for Sample {
+    fn clone(&self) -> Self {
+        let mut copy = Self {
+            t: 0.0,
+            q: Vec::new(),
+            v: Vec::new(),
+            q_d: Vec::new(),
+            sigma: Vec::new(),
+            rho: Vec::new(),
+            e_sigma: Vec::new(),
+            e_rho: Vec::new(),
+            commanded: Vec::new(),
+            applied: Vec::new(),
+            storage: 0.0,
+        };
+        copy.clone_from(self);
+        copy
+    }
+
+    fn clone_from(&mut self, x: &Self) {
+        self.t = x.t;
+        self.q.clone_from(&x.q);
+        self.v.clone_from(&x.v);
+        self.q_d.clone_from(&x.q_d);
+        self.sigma.clone_from(&x.sigma);
+        self.rho.clone_from(&x.rho);
+        self.e_sigma.clone_from(&x.e_sigma);
+        self.e_rho.clone_from(&x.e_rho);
+        self.commanded.clone_from(&x.commanded);
+        self.applied.clone_from(&x.applied);
+        self.storage = x.storage;
+    }
 }
 
 /// The Lyapunov monitors along the run.
@@ -301,7 +338,6 @@ impl Recorder {
     ) -> std::io::Result<()> {
         let n = self.n;
         let tel = ctrl.telemetry();
-        let get = |x: Option<&[f64]>| x.map_or_else(|| vec![f64::NAN; n], <[f64]>::to_vec);
         let storage = lyap.map_or(f64::NAN, |l| l.upstream.value);
         self.lyapunov(lyap, tel.s, commanded, clipped, self.period);
         // A period counts as saturated when the torque held over it, the previous sample's, was
@@ -318,19 +354,38 @@ impl Recorder {
         }
         self.held_clipped.copy_from_slice(clipped);
         self.held_any = clipped.iter().any(|c| *c);
-        let sample = Sample {
+        // The previous sample's vectors are refilled: no allocation per sample.
+        let mut sample = self.last.take().unwrap_or_else(|| Sample {
             t,
-            q: q.to_vec(),
-            v: v.to_vec(),
-            q_d: qd.to_vec(),
-            sigma: get(tel.sigma),
-            rho: get(tel.rho),
-            e_sigma: get(tel.e_sigma),
-            e_rho: get(tel.e_rho),
-            commanded: commanded.to_vec(),
-            applied: applied.to_vec(),
+            q: Vec::with_capacity(n),
+            v: Vec::with_capacity(n),
+            q_d: Vec::with_capacity(n),
+            sigma: Vec::with_capacity(n),
+            rho: Vec::with_capacity(n),
+            e_sigma: Vec::with_capacity(n),
+            e_rho: Vec::with_capacity(n),
+            commanded: Vec::with_capacity(n),
+            applied: Vec::with_capacity(n),
             storage,
+        });
+        let fill = |to: &mut Vec<f64>, from: Option<&[f64]>| {
+            to.clear();
+            match from {
+                Some(x) => to.extend_from_slice(x),
+                None => to.resize(n, f64::NAN),
+            }
         };
+        sample.t = t;
+        fill(&mut sample.q, Some(q));
+        fill(&mut sample.v, Some(v));
+        fill(&mut sample.q_d, Some(qd));
+        fill(&mut sample.sigma, tel.sigma);
+        fill(&mut sample.rho, tel.rho);
+        fill(&mut sample.e_sigma, tel.e_sigma);
+        fill(&mut sample.e_rho, tel.e_rho);
+        fill(&mut sample.commanded, Some(commanded));
+        fill(&mut sample.applied, Some(applied));
+        sample.storage = storage;
         for j in 0..n {
             self.sigma_max[j] = nan_max(self.sigma_max[j], sample.sigma[j]);
             self.rho_max[j] = nan_max(self.rho_max[j], sample.rho[j]);

@@ -83,13 +83,15 @@ impl Scenario {
             }),
             e => ScenarioError::Run(e),
         })?;
-        sink.finish().map_err(|e| {
-            ScenarioError::Output(output::OutputError {
-                path: dir.target().join("trajectory.csv"),
-                kind: e.kind(),
-                message: e.to_string(),
-            })
-        })?;
+        sink.finish()
+            .and_then(output::CsvSink::finish)
+            .map_err(|e| {
+                ScenarioError::Output(output::OutputError {
+                    path: dir.target().join("trajectory.csv"),
+                    kind: e.kind(),
+                    message: e.to_string(),
+                })
+            })?;
         result.summary.gains = gains;
         output::write_summary_and_figures(dir, self.name(), &result, &names)?;
         Ok(result)
