@@ -785,4 +785,222 @@ mod tests {
         let s = nalgebra::DVector::from_column_slice(&[1.1, 0.7]);
         assert!((s.transpose() * &c * &s)[0] < -1.0);
     }
+
+    fn ur5() -> crate::dynamics::TreeModel {
+        crate::dynamics::TreeModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/reference/ur5_robot.urdf"
+        ))
+        .unwrap()
+    }
+
+    fn same_bits(a: &[f64], b: &[f64]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// Each wrong model is its formula on a tree (the ur5, where C and g are not zero): M and C
+    /// times the factor, C + αI, C − β(|v|²I − vvᵀ), g = 0, the rest the plant's bit for bit,
+    /// and the passivity torque g′ + M′a_r + C′v_r of the wrong matrices.
+    #[test]
+    fn each_faulty_model_is_its_formula() {
+        let model = ur5();
+        let n = model.dof();
+        let mut ws = model.workspace();
+        let q = [0.3, -1.1, 0.8, -0.4, 1.9, 0.2];
+        let v = [0.5, -0.7, 1.3, 0.2, -0.9, 0.4];
+        let (v_r, a_r) = (
+            [0.1, 0.6, -0.3, 0.8, 0.2, -0.5],
+            [1.5, -0.4, 0.9, -1.2, 0.3, 0.7],
+        );
+        let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n), vec![0.0; n]);
+        model.do_mass_matrix(&mut ws, &q, &mut m);
+        model.do_coriolis_matrix(&mut ws, &q, &v, &mut c);
+        model.do_gravity(&mut ws, &q, &mut g);
+        let speed2: f64 = v.iter().map(|x| x * x).sum();
+        let vv = nalgebra::DVector::from_column_slice(&v);
+        let non_skew =
+            |beta: f64| &c - (DMatrix::identity(n, n) * speed2 - &vv * vv.transpose()) * beta;
+        let faults: [(ModelFault, DMatrix<f64>, DMatrix<f64>, Vec<f64>); 5] = [
+            (
+                ModelFault::InertiaScaled(1.2),
+                &m * 1.2,
+                &c * 1.2,
+                g.clone(),
+            ),
+            (
+                ModelFault::InertiaScaled(0.8),
+                &m * 0.8,
+                &c * 0.8,
+                g.clone(),
+            ),
+            (
+                ModelFault::CoriolisPlusIdentity(0.7),
+                m.clone(),
+                &c + DMatrix::identity(n, n) * 0.7,
+                g.clone(),
+            ),
+            (
+                ModelFault::CoriolisNonSkew(0.3),
+                m.clone(),
+                non_skew(0.3),
+                g.clone(),
+            ),
+            (
+                ModelFault::GravityMissing,
+                m.clone(),
+                c.clone(),
+                vec![0.0; n],
+            ),
+        ];
+        for (fault, m2, c2, g2) in faults {
+            let wrong = FaultyModel::new(model.clone(), fault);
+            let mut ws2 = wrong.workspace();
+            let (mut m3, mut c3, mut g3) =
+                (DMatrix::zeros(n, n), DMatrix::zeros(n, n), vec![0.0; n]);
+            wrong.do_mass_matrix(&mut ws2, &q, &mut m3);
+            wrong.do_coriolis_matrix(&mut ws2, &q, &v, &mut c3);
+            wrong.do_gravity(&mut ws2, &q, &mut g3);
+            assert!(same_bits(m3.as_slice(), m2.as_slice()), "{fault:?}: M");
+            assert!(
+                (&c3 - &c2).amax() <= 1e-15 * c2.amax().max(1.0),
+                "{fault:?}: C"
+            );
+            assert!(same_bits(&g3, &g2), "{fault:?}: g");
+            let expected = &m2 * nalgebra::DVector::from_column_slice(&a_r)
+                + &c2 * nalgebra::DVector::from_column_slice(&v_r)
+                + nalgebra::DVector::from_column_slice(&g2);
+            let mut torque = vec![0.0; n];
+            wrong.do_passivity_torque(&mut ws2, &q, &v, &v_r, &a_r, &mut torque);
+            for i in 0..n {
+                assert!(
+                    (torque[i] - expected[i]).abs() <= 1e-12 * expected.amax().max(1.0),
+                    "{fault:?}: torque {i}: {} against {}",
+                    torque[i],
+                    expected[i]
+                );
+            }
+        }
+    }
+
+    /// The catalogue's model faults are of the size of the case: α times the largest H1, β
+    /// times the largest eigenvalue of M(0): the law of `Fault::law` is the controller on
+    /// that faulty model, bit for bit. The printed (7) on a tree: v_r − ξ̇_d, a_r − ξ̈_d, and
+    /// the torque without M ξ̈_d + C ξ̇_d.
+    #[test]
+    fn the_catalogue_scales_its_faults_and_the_printed_7_drops_the_feedforward() {
+        let model = ur5();
+        let n = model.dof();
+        let spec = GainSpec {
+            h1: [30.0, 25.0, 12.0, 4.0, 4.0, 0.5].into(),
+            ..crate::params::GainSpec {
+                k1: 10.0.into(),
+                k2: 20.0.into(),
+                k3: 5.0.into(),
+                h1: 30.0.into(),
+                h2: 10.0.into(),
+                h3: 2.0.into(),
+                sigma_bar: 0.1.into(),
+                rho_bar: 0.5.into(),
+            }
+        };
+        let gains = spec.validate(n).unwrap();
+        let g = |role, b: f64, k: f64| {
+            GlobalSpec::Tanh {
+                bound: b.into(),
+                gain: k.into(),
+            }
+            .build(role, n)
+            .unwrap()
+        };
+        let (g1, g2) = (
+            g(GlobalRole::Downstream, 1.0, 2.0),
+            g(GlobalRole::Upstream, 40.0, 30.0),
+        );
+        let q = [0.3, -1.1, 0.8, -0.4, 1.9, 0.2];
+        let v = [0.5, -0.7, 1.3, 0.2, -0.9, 0.4];
+        let (qd, vd, ad) = (
+            [0.1; 6],
+            [0.4, -0.3, 0.2, 0.6, -0.5, 0.1],
+            [1.0, 2.0, -1.0, 0.5, 0.3, -2.0],
+        );
+        let (sigma, rho) = ([0.05; 6], [0.2; 6]);
+        let desired = Desired::new(&qd, &vd, &ad);
+        let mut m0 = DMatrix::zeros(n, n);
+        model.do_mass_matrix(&mut model.workspace(), &[0.0; 6], &mut m0);
+        let largest = m0.symmetric_eigenvalues().max();
+        for (fault, by_hand) in [
+            (
+                Fault::CoriolisPlusIdentity { alpha: 1.0 },
+                ModelFault::CoriolisPlusIdentity(30.0),
+            ),
+            (
+                Fault::CoriolisNonSkew { beta: 1.0 },
+                ModelFault::CoriolisNonSkew(largest),
+            ),
+        ] {
+            let mut law = fault.law(&model, &gains, &g1, &g2).unwrap().unwrap();
+            let mut hand = UnitingController::new(
+                FaultyModel::new(model.clone(), by_hand),
+                &gains,
+                g1.clone(),
+                g2.clone(),
+            )
+            .unwrap();
+            let a = law.output(&q, &v, &sigma, &rho, desired).unwrap().clone();
+            let b = Law::output(&mut hand, &q, &v, &sigma, &rho, desired).unwrap();
+            assert!(same_bits(&a.torque, &b.torque), "{}", fault.name());
+        }
+        let mut claimed =
+            UnitingController::new(model.clone(), &gains, g1.clone(), g2.clone()).unwrap();
+        let right = Law::output(&mut claimed, &q, &v, &sigma, &rho, desired)
+            .unwrap()
+            .clone();
+        let mut printed = Fault::PrintedReferenceVelocity
+            .law(&model, &gains, &g1, &g2)
+            .unwrap()
+            .unwrap();
+        let out = printed.output(&q, &v, &sigma, &rho, desired).unwrap();
+        let mut ws = model.workspace();
+        let (mut m, mut c) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        model.do_mass_matrix(&mut ws, &q, &mut m);
+        model.do_coriolis_matrix(&mut ws, &q, &v, &mut c);
+        let feedforward = &m * nalgebra::DVector::from_column_slice(&ad)
+            + &c * nalgebra::DVector::from_column_slice(&vd);
+        for j in 0..n {
+            assert!((out.v_r[j] - (right.v_r[j] - vd[j])).abs() <= 1e-14);
+            assert!((out.a_r[j] - (right.a_r[j] - ad[j])).abs() <= 1e-13);
+            let expected = right.torque[j] - feedforward[j];
+            assert!(
+                (out.torque[j] - expected).abs() <= 1e-11 * right.torque[j].abs().max(1.0),
+                "joint {j}: {} against {expected}",
+                out.torque[j]
+            );
+        }
+    }
+
+    /// The flipped global controller is −v with slope −v′ and the inner one's size; the
+    /// names tell the two inertia faults apart; a fault's error says what failed.
+    #[test]
+    fn flipped_names_and_errors_are_what_they_say() {
+        let (_, _, g1, _) = parts();
+        let flipped = Flipped(g1.clone());
+        for x in [-2.0, -0.3, 0.0, 0.7, 5.0] {
+            let (value, slope) = flipped.value_and_slope(1, x);
+            let (inner_value, inner_slope) = g1.value_and_slope(1, x);
+            assert_eq!(value.to_bits(), (-inner_value).to_bits());
+            assert_eq!(slope.to_bits(), (-inner_slope).to_bits());
+            assert_eq!(flipped.slope(0, x).to_bits(), (-g1.slope(0, x)).to_bits());
+        }
+        assert_eq!(flipped.dof(), Some(2));
+        assert_eq!(Fault::InertiaScaled { factor: 0.8 }.name(), "m-low");
+        assert_eq!(Fault::InertiaScaled { factor: 1.2 }.name(), "m-high");
+        let refused = GainSpec {
+            k1: (-1.0).into(),
+            ..spec_of(&parts().1)
+        }
+        .validate(2)
+        .unwrap_err();
+        let e = FaultError::Param(refused.clone());
+        assert_eq!(e.to_string(), format!("wrong law: {refused}"));
+    }
 }
