@@ -820,7 +820,8 @@ mod tests {
         let vv = nalgebra::DVector::from_column_slice(&v);
         let non_skew =
             |beta: f64| &c - (DMatrix::identity(n, n) * speed2 - &vv * vv.transpose()) * beta;
-        let faults: [(ModelFault, DMatrix<f64>, DMatrix<f64>, Vec<f64>); 5] = [
+        // (the fault, its M, its C, its g)
+        let faults = [
             (
                 ModelFault::InertiaScaled(1.2),
                 &m * 1.2,
