@@ -8,6 +8,7 @@ use super::faults::Fault;
 use super::judge::{Inside, Since, Tracker, Trackers, convergence};
 use super::memo::MatrixMemo;
 use super::report::{CaseReport, CheckError, CheckOptions, InitialCondition, Outcome};
+use super::sampling;
 use crate::cascade::Downstream;
 use crate::controller::{ControlOutput, UnitingController};
 use crate::desired::Trajectory;
@@ -695,22 +696,10 @@ impl SampleChecks<'_> {
         // ½τ·max|Ṁ| of the mean of their end values (the sampling term; |Ṁ| at the ends).
         let path = match &self.previous {
             None => here,
-            Some(p) => {
-                let widen = 0.5 * (tk - p.t) * mdot.max(p.mdot);
-                let min = 0.5 * (here.min + p.range.min) - widen;
-                InertiaRange {
-                    min: if min > 0.0 {
-                        min
-                    } else {
-                        0.5 * here.min.min(p.range.min)
-                    },
-                    max: 0.5 * (here.max + p.range.max) + widen,
-                }
-            }
+            Some(p) => sampling::path_range(here, p.range, tk - p.t, mdot.max(p.mdot)),
         };
-        let path = path.union(here);
-        if path.min < self.range.min || path.max > self.range.max {
-            self.range = self.range.union(path);
+        if let Some(range) = sampling::widened(self.range, path) {
+            self.range = range;
             self.env = Envelope::new(gains, self.g1, self.g2, self.range, self.start);
         }
         let (env, t) = (&self.env, &mut self.trackers);
@@ -743,11 +732,12 @@ impl SampleChecks<'_> {
                 .bound(tk, u + (dissipation - p.dissipation), p.storage, || {
                     "U + the dissipation of the step against U at the step's start".into()
                 });
-            let reach = (2.0 * p.storage / self.range.min).sqrt();
-            let rate = (self.coriolis.norm().max(p.coriolis) + slope) * reach / self.range.min;
+            let coriolis = self.coriolis.norm().max(p.coriolis);
+            let (reach, rate) = sampling::sliding_reach(p.storage, self.range.min, coriolis, slope);
             for i in 0..n {
-                let excursion = 0.5 * (out.s[i].abs() + p.s[i].abs() + (tk - p.t) * rate);
-                self.sup_s[i] = self.sup_s[i].max(excursion.min(reach));
+                let excursion =
+                    sampling::step_excursion(out.s[i].abs(), p.s[i].abs(), tk - p.t, rate, reach);
+                self.sup_s[i] = self.sup_s[i].max(excursion);
             }
         }
         for i in 0..n {

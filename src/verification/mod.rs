@@ -38,6 +38,7 @@ mod memo;
 #[cfg(feature = "register")]
 pub mod register;
 pub mod report;
+mod sampling;
 #[cfg(feature = "strategies")]
 pub mod strategies;
 
