@@ -16,6 +16,7 @@
 //! | 0 | [`error`] | typed errors of the checked entry points: which input, parameter, joint, inequality |
 //! | 0 | [`obligation`] | the proof obligations' IDs as constants |
 //! | 0 | [`rng`] | a seeded deterministic generator for reproducible inputs |
+//! | 0 | `parallel` | independent jobs on the machine's cores, results in job order (the gain design's search, a run's figures) |
 //! | 0 | [`kernels`] | exp and tanh with certified error bounds (`proofs/fp/`), scalar, batched and dual; the monitors' derived rounding tolerance |
 //! | 1 | [`window`] | the adaptive Gaussian window (3), (5) and its adaptation law, for σ and ρ |
 //! | 2 | [`params`] | validated gains: every hypothesis of Theorems 1 and 2 holds by construction |
