@@ -3,7 +3,8 @@
 //! step.
 //!
 //! The samples are copied into batches that go to the writer's thread and come back empty to
-//! be refilled: once the first batches exist, recording allocates nothing. The inner sink sees
+//! be refilled (a new batch is made only when none has come back yet), so a run allocates a
+//! few batches, not nine vectors a sample. The inner sink sees
 //! the same samples in the same order as it would on the simulation's thread, so its output is
 //! the same byte for byte. An error of the inner sink stops its thread; the next
 //! [`SampleSink::record`] or [`BackgroundSink::finish`] returns that error.

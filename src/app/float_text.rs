@@ -6,8 +6,9 @@
 //! third of `ava simulate`'s time. Ryu finds the same shortest digits in about a quarter of
 //! that. The two differ in notation only for 1e-5 ≤ |x| < 1e-4 (Ryu writes `0.00001`, Rust
 //! `1e-5`), which is rewritten here; and in digits only where two shortest strings are
-//! equally close to the value (Ryu ends in an even digit, Rust rounds the half up), which both
-//! read back to the same bits: the text differs from `{:?}` there by one in its last digit.
+//! equally close to the value, where the two may pick different ones: both read back to the
+//! same bits, and the text differs from `{:?}` there by one in its last digit
+//! (`a_tie_reads_back_to_the_same_bits`).
 
 /// Appends the text of `v` to `out` (see the module documentation); `digits` is scratch.
 pub(crate) fn push_shortest(out: &mut Vec<u8>, v: f64, digits: &mut ryu::Buffer) {

@@ -393,7 +393,11 @@ impl Recorder {
         }
         self.last_recorded = self.count.is_multiple_of(self.options.record_every.max(1));
         if self.last_recorded {
-            sink.record(&sample)?;
+            if let Err(e) = sink.record(&sample) {
+                // The record stays whole: the sample is the last one pushed.
+                self.last = Some(sample);
+                return Err(e);
+            }
             if self.recorded.is_multiple_of(self.stride) {
                 if self.samples.len() >= self.capacity {
                     // Thin evenly: keep every second sample, and from now on every 2·stride-th.
