@@ -1,9 +1,9 @@
 //! The closed loop's vector field on a tree model (the ur5), against independent computations:
 //! the plant is the robot (4), solved by ABA instead of the loop's M, C, g and kept Cholesky
 //! factor; the kept factor follows M from state to state (a fresh loop gives the same bits);
-//! a wrong law of the catalogue sees the integrated state's σ, ρ clamped at 0. These are the
-//! parts of `verification::closed_loop` that the checks do not pin: a wrong plant or a stale
-//! factor still converges on most cases (issue 11's mutation run, stage 2).
+//! a wrong law of the catalogue sees the integrated state's σ, ρ clamped at 0. The last two
+//! no check pins: a stale factor on a tree, or a wrong law fed the wrong window state, still
+//! gives the verdicts the suites test (issue 11's mutation run, stage 2, and its review).
 
 mod common;
 
