@@ -891,20 +891,19 @@ mod tests {
     fn the_catalogue_scales_its_faults_and_the_printed_7_drops_the_feedforward() {
         let model = ur5();
         let n = model.dof();
-        let spec = GainSpec {
+        // H1 differs per joint, so that "the largest H1" is not any H1.
+        let gains = GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
             h1: [30.0, 25.0, 12.0, 4.0, 4.0, 0.5].into(),
-            ..crate::params::GainSpec {
-                k1: 10.0.into(),
-                k2: 20.0.into(),
-                k3: 5.0.into(),
-                h1: 30.0.into(),
-                h2: 10.0.into(),
-                h3: 2.0.into(),
-                sigma_bar: 0.1.into(),
-                rho_bar: 0.5.into(),
-            }
-        };
-        let gains = spec.validate(n).unwrap();
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(n)
+        .unwrap();
         let g = |role, b: f64, k: f64| {
             GlobalSpec::Tanh {
                 bound: b.into(),
