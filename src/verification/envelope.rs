@@ -590,12 +590,12 @@ mod tests {
         let none = Global::None(crate::global::NoGlobal);
         let tol = Tolerances::default();
         let within = |x: f64, level: f64| x <= level;
-        let confines = |s: f64, xi: f64| {
+        let confines_windows = |s: f64, xi: f64, sigma: f64, rho: f64| {
             let start = CascadeStart {
                 s: vec![s],
-                rho: vec![0.0],
+                rho: vec![rho],
                 xi_tilde: vec![xi],
-                sigma: vec![0.0],
+                sigma: vec![sigma],
                 storage: 0.5 * s * s,
             };
             Envelope::new(
@@ -607,6 +607,7 @@ mod tests {
             )
             .confines(&tol, &gains, within)
         };
+        let confines = |s: f64, xi: f64| confines_windows(s, xi, 0.0, 0.0);
         let deep = confines(0.0, 1e-9);
         assert!(deep.all && deep.upstream && deep.rho, "{deep:?}");
         // A = 1e-7, L = A/μ ≥ 1e-7/3: X = 0.99e-6 + L > 1e-6.
@@ -614,6 +615,19 @@ mod tests {
         assert!(!edge.all && edge.upstream && edge.rho, "{edge:?}");
         let out = confines(2e-6, 0.0);
         assert!(!out.all && !out.upstream, "{out:?}");
+        // The windows' levels are the tolerance times each window's width: ρ̄ = 0.5 gives
+        // 5e-7, σ̄ = 0.1 gives 1e-7 (a level of tol/width or tol + width would let these in).
+        let rho_in = confines_windows(0.0, 1e-9, 0.0, 4e-7);
+        assert!(rho_in.all && rho_in.rho, "{rho_in:?}");
+        let rho_out = confines_windows(0.0, 1e-9, 0.0, 1e-6);
+        assert!(
+            !rho_out.rho && !rho_out.upstream && !rho_out.all,
+            "{rho_out:?}"
+        );
+        let sigma_in = confines_windows(0.0, 1e-9, 0.9e-7, 0.0);
+        assert!(sigma_in.all, "{sigma_in:?}");
+        let sigma_out = confines_windows(0.0, 1e-9, 1e-6, 0.0);
+        assert!(sigma_out.upstream && !sigma_out.all, "{sigma_out:?}");
     }
 
     /// `T2.horizon`: with no global controller (β = 0) and a window whose floor e underflows

@@ -769,6 +769,31 @@ mod tests {
             assert!((out.torque[j] - right.torque[j]).abs() <= 1e-12 * right.torque[j].abs());
             assert!((out.a_r[j] - right.a_r[j]).abs() <= 1e-12 * right.a_r[j].abs().max(1.0));
         }
+        // The composed law's other outputs are the claimed law's too (ξ̃ = q − q_d first: the
+        // checks read it for the error envelope).
+        for (what, a, b) in [
+            ("xi_tilde", &out.xi_tilde, &right.xi_tilde),
+            ("e_sigma", &out.e_sigma, &right.e_sigma),
+            ("v_g1", &out.v_g1, &right.v_g1),
+            ("s", &out.s, &right.s),
+            ("v_r", &out.v_r, &right.v_r),
+            ("sigma_dot", &out.sigma_dot, &right.sigma_dot),
+            ("e_rho", &out.e_rho, &right.e_rho),
+            ("v_g2", &out.v_g2, &right.v_g2),
+            ("feedback", &out.feedback, &right.feedback),
+            ("rho_dot", &out.rho_dot, &right.rho_dot),
+            ("model_torque", &out.model_torque, &right.model_torque),
+        ] {
+            for j in 0..2 {
+                assert!(
+                    (a[j] - b[j]).abs() <= 1e-12 * b[j].abs().max(1.0),
+                    "{what}[{j}]: {} against {}",
+                    a[j],
+                    b[j]
+                );
+            }
+        }
+        assert_eq!(out.xi_tilde.as_slice(), &[q[0] - qd[0], q[1] - qd[1]]);
     }
 
     /// The non-skew Coriolis fault keeps C(q, v)v (the inverse dynamics) but not the matrix.
@@ -975,6 +1000,14 @@ mod tests {
                 "joint {j}: {} against {expected}",
                 out.torque[j]
             );
+            // The model's part alone drops the same feedforward (the feedback is unchanged).
+            let model_part = right.model_torque[j] - feedforward[j];
+            assert!(
+                (out.model_torque[j] - model_part).abs()
+                    <= 1e-11 * right.model_torque[j].abs().max(1.0),
+                "joint {j}: model torque {} against {model_part}",
+                out.model_torque[j]
+            );
         }
     }
 
@@ -1002,5 +1035,111 @@ mod tests {
         .unwrap_err();
         let e = FaultError::Param(refused.clone());
         assert_eq!(e.to_string(), format!("wrong law: {refused}"));
+    }
+
+    /// `LateTorque` is its inner controller in everything (name aside) but the sampled torque,
+    /// which is the inner one's of the previous period (zero over the first).
+    #[test]
+    fn late_torque_is_its_inner_controller_one_sample_late() {
+        use std::cell::Cell;
+        use std::rc::Rc;
+        /// A controller whose every answer says which call produced it.
+        struct Spy {
+            state: [f64; 3],
+            steps: f64,
+            restarts: Rc<Cell<usize>>,
+        }
+        impl Controller for Spy {
+            fn name(&self) -> &str {
+                "spy"
+            }
+            fn dof(&self) -> usize {
+                2
+            }
+            fn state_len(&self) -> usize {
+                3
+            }
+            fn state(&self, x: &mut [f64]) {
+                x.copy_from_slice(&self.state);
+            }
+            fn set_state(&mut self, x: &[f64]) -> Result<(), ControlError> {
+                if x.len() != 3 {
+                    return Err(ControlError::DofMismatch(DofMismatch {
+                        what: "state",
+                        expected: 3,
+                        found: x.len(),
+                    }));
+                }
+                self.state.copy_from_slice(x);
+                Ok(())
+            }
+            fn evaluate(
+                &mut self,
+                t: f64,
+                q: &[f64],
+                v: &[f64],
+                _: Desired<'_>,
+                torque: &mut [f64],
+                state_rate: &mut [f64],
+            ) -> Result<(), ControlError> {
+                torque.copy_from_slice(&[t + q[0], v[1]]);
+                state_rate.copy_from_slice(&[1.0, 2.0, 3.0]);
+                Ok(())
+            }
+            fn step(
+                &mut self,
+                _: f64,
+                _: &[f64],
+                _: &[f64],
+                _: Desired<'_>,
+                _: f64,
+                torque: &mut [f64],
+            ) -> Result<(), ControlError> {
+                self.steps += 1.0;
+                torque.copy_from_slice(&[self.steps, -self.steps]);
+                Ok(())
+            }
+            fn restart_monitors(&mut self) {
+                self.restarts.set(self.restarts.get() + 1);
+            }
+        }
+        let restarts = Rc::new(Cell::new(0));
+        let mut late = LateTorque::new(Box::new(Spy {
+            state: [0.0; 3],
+            steps: 0.0,
+            restarts: Rc::clone(&restarts),
+        }));
+        assert_eq!(late.name(), "late-torque");
+        assert_eq!((late.dof(), late.state_len()), (2, 3));
+        late.set_state(&[0.5, 0.25, 4.0]).unwrap();
+        let mut x = [0.0; 3];
+        late.state(&mut x);
+        assert_eq!(x, [0.5, 0.25, 4.0]);
+        assert!(matches!(
+            late.set_state(&[1.0]),
+            Err(ControlError::DofMismatch(DofMismatch { found: 1, .. }))
+        ));
+        let (qd, vd, ad) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        let desired = Desired::new(&qd, &vd, &ad);
+        let (mut torque, mut rate) = ([9.0; 2], [0.0; 3]);
+        late.evaluate(
+            2.0,
+            &[0.5, 1.0],
+            &[3.0, -7.0],
+            desired,
+            &mut torque,
+            &mut rate,
+        )
+        .unwrap();
+        assert_eq!((torque, rate), ([2.5, -7.0], [1.0, 2.0, 3.0]));
+        let mut seen = Vec::new();
+        for k in 0..3 {
+            late.step(k as f64, &[0.0; 2], &[0.0; 2], desired, 1e-3, &mut torque)
+                .unwrap();
+            seen.push(torque);
+        }
+        assert_eq!(seen, [[0.0, 0.0], [1.0, -1.0], [2.0, -2.0]]);
+        late.restart_monitors();
+        assert_eq!(restarts.get(), 1);
     }
 }
