@@ -853,3 +853,123 @@ impl SampleChecks<'_> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::global::{GlobalRole, GlobalSpec};
+    use crate::model::ConstantInertia;
+    use crate::params::GainSpec;
+    use crate::verification::faults::{FaultyModel, ModelFault};
+
+    /// "Within" is x ≤ level·(1 + rel) + abs: the slack's edge is in, the next float is out.
+    #[test]
+    fn within_is_the_level_up_to_the_relative_and_absolute_slack() {
+        let options = CheckOptions::default();
+        let within = within(&options);
+        for level in [0.0, 1e-9, 2.0, 3e5] {
+            let edge = level * (1.0 + options.rel_slack) + options.abs_slack;
+            assert!(within(edge, level), "{level}");
+            assert!(!within(edge.next_up(), level), "{level}");
+        }
+    }
+
+    /// States below 1e-100 restart as 0, the rest (1e-100 itself included) as they were; rates
+    /// below 1e-100 are integrated as 0, the rest as they are.
+    #[test]
+    fn negligible_states_and_rates_are_flushed_to_zero_and_nothing_else() {
+        let mut y = [1e-101, -1e-101, 1e-100, -1e-100, 5e-324, 0.3, -2.0];
+        restart_state(&mut y);
+        assert_eq!(y, [0.0, 0.0, 1e-100, -1e-100, 0.0, 0.3, -2.0]);
+        struct Rates;
+        impl ODE<f64, Vec<f64>> for Rates {
+            fn diff(&self, _: f64, _: &Vec<f64>, dydt: &mut Vec<f64>) {
+                dydt.copy_from_slice(&[1e-101, -1e-101, 1e-100, -1e-100, 0.3]);
+            }
+        }
+        let mut rates = vec![0.0; 5];
+        Flushed(&Rates).diff(0.0, &vec![0.0; 5], &mut rates);
+        assert_eq!(rates, [0.0, 0.0, 1e-100, -1e-100, 0.3]);
+    }
+
+    /// A chunk is at least one maximal step long: a stop closer than that is passed by the
+    /// integration (ẏ = −y here), which reports the end of the step it took.
+    #[test]
+    fn a_chunk_is_at_least_one_maximal_step() {
+        struct Decay;
+        impl ODE<f64, Vec<f64>> for Decay {
+            fn diff(&self, _: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+                dydt[0] = -y[0];
+            }
+        }
+        let options = CheckOptions::default();
+        let mut last = 0.0;
+        let run = integrate_in_chunks(
+            &Decay,
+            vec![1.0],
+            &options,
+            |t| (t == 0.0).then_some(0.25 * options.max_step),
+            |t, y| {
+                last = t;
+                assert!((y[0] - (-t).exp()).abs() < 1e-9, "{t}: {}", y[0]);
+                Ok(())
+            },
+        );
+        assert!(run.failure.is_none());
+        assert_eq!(run.reached, options.max_step);
+        assert_eq!(last, options.max_step);
+    }
+
+    /// A plant whose M(q(0)) is not positive definite (here zero, or negative definite) is
+    /// refused before anything is integrated, with the eigenvalue range that fails. (A NaN in
+    /// M makes the law's torque NaN first: `ControlError::NonFiniteOutput`.)
+    #[test]
+    fn a_mass_matrix_that_is_not_positive_definite_is_refused() {
+        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
+        let model = ConstantInertia::new(m, vec![0.0; 2]).unwrap();
+        let gains = GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 30.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(2)
+        .unwrap();
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, 2)
+            .unwrap()
+        };
+        let (g1, g2) = (g(GlobalRole::Downstream), g(GlobalRole::Upstream));
+        let initial = InitialCondition {
+            error: vec![0.5, -0.2],
+            velocity: vec![0.0; 2],
+            sigma: vec![0.0; 2],
+            rho: vec![0.0; 2],
+        };
+        let hold = Trajectory::Hold {
+            position: vec![0.0; 2],
+        };
+        let options = CheckOptions::default();
+        let check = |factor: f64| {
+            let plant = FaultyModel::new(model.clone(), ModelFault::InertiaScaled(factor));
+            check_closed_loop(plant, &gains, &g1, &g2, &initial, &hold, &options)
+        };
+        assert!(check(1.0).is_ok());
+        for factor in [0.0, -1.0] {
+            match check(factor) {
+                Err(CheckError::NotPositiveDefinite { min, max }) => {
+                    assert!(!(min > 0.0 && max.is_finite()), "{factor}: {min}, {max}");
+                }
+                other => panic!("{factor}: {other:?}"),
+            }
+        }
+    }
+}
