@@ -54,7 +54,9 @@ const DIVERGED: f64 = -1e6;
 /// in magnitude set to 0. A converged state decays towards the origin's subnormal range, where
 /// DOP853's error norm degenerates (from ξ̃ = 1.8e-160 it rejected every step: campaign seed
 /// 2026, case 37593); 0 is the equilibrium, and 1e-100 is ninety orders below the checks'
-/// slack, so no check can tell the difference.
+/// slack, so no check can tell the difference. Since [`Flushed`], that case passes without
+/// this restart too (the rates there are below 1e-100 as well): a second guard, kept because
+/// the campaign of record ran with it.
 fn restart_state(y: &mut [f64]) {
     for v in y {
         if v.abs() < 1e-100 {
@@ -920,6 +922,106 @@ mod tests {
         assert_eq!(last, options.max_step);
     }
 
+    /// The closed loop is inside its tolerances once σ is below tol·σ̄ (the window's level),
+    /// not before: from ξ̃ = 1e-9 at rest, ρ = 0 and σ(0) = 10·tol·σ̄, s and ξ̃ are inside at
+    /// once and σ decays at about K2 − K3 (E ≈ 1 there), entering at ln 10/(K2 − K3).
+    #[test]
+    fn the_closed_loop_converges_when_sigma_enters_its_level() {
+        let m = DMatrix::from_row_slice(1, 1, &[2.0]);
+        let model = ConstantInertia::new(m, vec![0.0]).unwrap();
+        let gains = one_joint_gains();
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, 1)
+            .unwrap()
+        };
+        let options = CheckOptions::default();
+        let level = options.tolerances.window * 0.1;
+        let initial = InitialCondition {
+            error: vec![1e-9],
+            velocity: vec![0.0],
+            sigma: vec![10.0 * level],
+            rho: vec![0.0],
+        };
+        let hold = Trajectory::Hold {
+            position: vec![0.0],
+        };
+        let report = check_closed_loop(
+            model,
+            &gains,
+            &g(GlobalRole::Downstream),
+            &g(GlobalRole::Upstream),
+            &initial,
+            &hold,
+            &options,
+        )
+        .unwrap();
+        assert!(report.holds(), "{report:?}");
+        let entered = report.convergence_time.unwrap();
+        let expected = 10f64.ln() / (20.0 - 5.0);
+        assert!(
+            entered >= expected && entered <= expected + options.max_step,
+            "entered at {entered} s, expected {expected} s to a step"
+        );
+    }
+
+    /// Inside at the end of a budget that ends before the horizon, but not confined there by
+    /// the bounds derived from that state, is inconclusive, not held: with M = diag(100, 1)
+    /// and s = (5e-7, 0), |s| is inside 1e-6 but A = √(sᵀMs/λ_min) = 5e-6 is not.
+    #[test]
+    fn inside_at_the_budget_but_not_confined_is_inconclusive() {
+        let m = DMatrix::from_row_slice(2, 2, &[100.0, 0.0, 0.0, 1.0]);
+        let model = ConstantInertia::new(m, vec![0.0; 2]).unwrap();
+        let gains = GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 30.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(2)
+        .unwrap();
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, 2)
+            .unwrap()
+        };
+        let options = CheckOptions {
+            max_time: 0.1,
+            ..CheckOptions::default()
+        };
+        let initial = InitialCondition {
+            error: vec![0.0; 2],
+            velocity: vec![5e-7, 0.0],
+            sigma: vec![0.0; 2],
+            rho: vec![0.0; 2],
+        };
+        let hold = Trajectory::Hold {
+            position: vec![0.0; 2],
+        };
+        let report = check_closed_loop(
+            model,
+            &gains,
+            &g(GlobalRole::Downstream),
+            &g(GlobalRole::Upstream),
+            &initial,
+            &hold,
+            &options,
+        )
+        .unwrap();
+        let upstream = report.outcome(T2_UPSTREAM_UGAS.as_str()).unwrap();
+        assert!(upstream.holds && upstream.inconclusive, "{upstream:?}");
+    }
+
     /// A plant whose M(q(0)) is not positive definite (here zero, or negative definite) is
     /// refused before anything is integrated, with the eigenvalue range that fails. (A NaN in
     /// M makes the law's torque NaN first: `ControlError::NonFiniteOutput`.)
@@ -962,7 +1064,15 @@ mod tests {
             let plant = FaultyModel::new(model.clone(), ModelFault::InertiaScaled(factor));
             check_closed_loop(plant, &gains, &g1, &g2, &initial, &hold, &options)
         };
-        assert!(check(1.0).is_ok());
+        // The right plant is checked, at least one sample per maximal step.
+        let report = check(1.0).unwrap();
+        assert!(report.simulated > 0.0);
+        assert!(
+            report.samples as f64 >= report.simulated / options.max_step,
+            "{} samples over {} s",
+            report.samples,
+            report.simulated
+        );
         for factor in [0.0, -1.0] {
             match check(factor) {
                 Err(CheckError::NotPositiveDefinite { min, max }) => {
@@ -971,5 +1081,73 @@ mod tests {
                 other => panic!("{factor}: {other:?}"),
             }
         }
+    }
+
+    fn one_joint_gains() -> UnitingGains {
+        GainSpec {
+            k1: 10.0.into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 30.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(1)
+        .unwrap()
+    }
+
+    /// Lemma 2's check enters the ball when σ is below tol·σ̄ (the window's level), not
+    /// before: from ξ̃ = 1e-9 and σ(0) = 10·tol·σ̄ the error is inside at once and σ decays at
+    /// about K2 − K3 (E ≈ 1 there), so it enters at ln 10/(K2 − K3) = 0.15 s, to a step.
+    #[test]
+    fn the_unforced_downstream_is_inside_once_sigma_is_below_its_level() {
+        let gains = one_joint_gains();
+        let g1 = GlobalSpec::Tanh {
+            bound: 1.0.into(),
+            gain: 2.0.into(),
+        }
+        .build(GlobalRole::Downstream, 1)
+        .unwrap();
+        let options = CheckOptions::default();
+        let level = options.tolerances.window * 0.1;
+        let (outcome, since) =
+            check_unforced_downstream(&gains, &g1, &[1e-9], &[10.0 * level], &options).unwrap();
+        assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
+        let entered = since.unwrap();
+        let expected = 10f64.ln() / (20.0 - 5.0);
+        assert!(
+            entered >= expected && entered <= expected + options.max_step,
+            "entered at {entered} s, expected {expected} s to a step"
+        );
+    }
+
+    /// A non-finite state of the unforced field fails Lemma 2's check by name, even where only
+    /// one of ξ̃, σ is non-finite. DOP853 rejects a step whose stages are not finite (a NaN
+    /// rate fails the check as the integrator's failure), but it accepts a step whose state
+    /// overflows from finite rates, its error scale being infinite there: σ̇ = 1e307
+    /// reaches σ = +∞ after about 18 s of maximal steps.
+    #[test]
+    fn a_non_finite_unforced_state_fails_by_name() {
+        struct Rate(f64);
+        impl ODE<f64, Vec<f64>> for Rate {
+            fn diff(&self, _: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+                dydt[0] = -y[0];
+                dydt[1] = self.0;
+            }
+        }
+        let gains = one_joint_gains();
+        let g1 = GlobalSpec::None.build(GlobalRole::Downstream, 1).unwrap();
+        let options = CheckOptions::default();
+        let (overflow, _) = unforced(&Rate(1e307), &gains, &g1, &[0.5], &[0.01], &options);
+        assert!(!overflow.holds, "{overflow:?}");
+        assert!(
+            overflow.detail.contains("non-finite state at joint 0"),
+            "{overflow:?}"
+        );
+        let (nan, _) = unforced(&Rate(f64::NAN), &gains, &g1, &[0.5], &[0.01], &options);
+        assert!(!nan.holds && nan.at == 0.0, "{nan:?}");
+        assert!(nan.detail.contains("the integrator failed"), "{nan:?}");
     }
 }

@@ -171,3 +171,48 @@ impl std::error::Error for CheckError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error;
+
+    /// A setup error says "case setup" and keeps its cause as its source; the harness's own
+    /// errors (a wrong law that cannot run, an M that is not positive definite) have none.
+    #[test]
+    fn a_setup_error_keeps_its_cause() {
+        let refused = crate::params::GainSpec {
+            k1: (-1.0).into(),
+            k2: 20.0.into(),
+            k3: 5.0.into(),
+            h1: 30.0.into(),
+            h2: 10.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: 0.1.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(1)
+        .unwrap_err();
+        let param = CheckError::Param(refused.clone());
+        assert_eq!(param.to_string(), format!("case setup: {refused}"));
+        assert_eq!(param.source().unwrap().to_string(), refused.to_string());
+        let dof = DofMismatch {
+            what: "gains",
+            expected: 2,
+            found: 3,
+        };
+        let mismatch = CheckError::Dof(dof);
+        assert_eq!(mismatch.source().unwrap().to_string(), dof.to_string());
+        let fault = CheckError::Fault("late-torque has no continuous-time law".into());
+        assert!(fault.source().is_none());
+        let not_pd = CheckError::NotPositiveDefinite {
+            min: -1.0,
+            max: 2.0,
+        };
+        assert!(not_pd.source().is_none());
+        assert_eq!(
+            not_pd.to_string(),
+            "case setup: M(q0) is not positive definite: eigenvalues in [-1, 2]"
+        );
+    }
+}

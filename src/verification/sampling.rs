@@ -96,6 +96,12 @@ mod tests {
             path_range(range(1.0, 4.0), range(2.0, 3.0), 1.0, 5.0),
             range(0.5, 6.0)
         );
+        // The stand-in is half the smaller minimum (0.25 here), not its inverse's half: with
+        // a minimum of 1, as above, the two agree.
+        assert_eq!(
+            path_range(range(2.0, 4.0), range(0.5, 3.0), 1.0, 5.0),
+            range(0.25, 6.0)
+        );
     }
 
     /// A path inside the range, edges included, leaves the envelope; one leaving it on either
