@@ -929,15 +929,6 @@ mod tests {
     fn the_closed_loop_converges_when_sigma_enters_its_level() {
         let m = DMatrix::from_row_slice(1, 1, &[2.0]);
         let model = ConstantInertia::new(m, vec![0.0]).unwrap();
-        let gains = one_joint_gains();
-        let g = |role| {
-            GlobalSpec::Tanh {
-                bound: 1.0.into(),
-                gain: 2.0.into(),
-            }
-            .build(role, 1)
-            .unwrap()
-        };
         let options = CheckOptions::default();
         let level = options.tolerances.window * 0.1;
         let initial = InitialCondition {
@@ -946,19 +937,7 @@ mod tests {
             sigma: vec![10.0 * level],
             rho: vec![0.0],
         };
-        let hold = Trajectory::Hold {
-            position: vec![0.0],
-        };
-        let report = check_closed_loop(
-            model,
-            &gains,
-            &g(GlobalRole::Downstream),
-            &g(GlobalRole::Upstream),
-            &initial,
-            &hold,
-            &options,
-        )
-        .unwrap();
+        let report = check_hold(model, &initial, &options).unwrap();
         assert!(report.holds(), "{report:?}");
         let entered = report.convergence_time.unwrap();
         let expected = 10f64.ln() / (20.0 - 5.0);
@@ -975,26 +954,6 @@ mod tests {
     fn inside_at_the_budget_but_not_confined_is_inconclusive() {
         let m = DMatrix::from_row_slice(2, 2, &[100.0, 0.0, 0.0, 1.0]);
         let model = ConstantInertia::new(m, vec![0.0; 2]).unwrap();
-        let gains = GainSpec {
-            k1: 10.0.into(),
-            k2: 20.0.into(),
-            k3: 5.0.into(),
-            h1: 30.0.into(),
-            h2: 10.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.1.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(2)
-        .unwrap();
-        let g = |role| {
-            GlobalSpec::Tanh {
-                bound: 1.0.into(),
-                gain: 2.0.into(),
-            }
-            .build(role, 2)
-            .unwrap()
-        };
         let options = CheckOptions {
             max_time: 0.1,
             ..CheckOptions::default()
@@ -1005,19 +964,7 @@ mod tests {
             sigma: vec![0.0; 2],
             rho: vec![0.0; 2],
         };
-        let hold = Trajectory::Hold {
-            position: vec![0.0; 2],
-        };
-        let report = check_closed_loop(
-            model,
-            &gains,
-            &g(GlobalRole::Downstream),
-            &g(GlobalRole::Upstream),
-            &initial,
-            &hold,
-            &options,
-        )
-        .unwrap();
+        let report = check_hold(model, &initial, &options).unwrap();
         let upstream = report.outcome(T2_UPSTREAM_UGAS.as_str()).unwrap();
         assert!(upstream.holds && upstream.inconclusive, "{upstream:?}");
     }
@@ -1029,40 +976,16 @@ mod tests {
     fn a_mass_matrix_that_is_not_positive_definite_is_refused() {
         let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
         let model = ConstantInertia::new(m, vec![0.0; 2]).unwrap();
-        let gains = GainSpec {
-            k1: 10.0.into(),
-            k2: 20.0.into(),
-            k3: 5.0.into(),
-            h1: 30.0.into(),
-            h2: 10.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.1.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(2)
-        .unwrap();
-        let g = |role| {
-            GlobalSpec::Tanh {
-                bound: 1.0.into(),
-                gain: 2.0.into(),
-            }
-            .build(role, 2)
-            .unwrap()
-        };
-        let (g1, g2) = (g(GlobalRole::Downstream), g(GlobalRole::Upstream));
         let initial = InitialCondition {
             error: vec![0.5, -0.2],
             velocity: vec![0.0; 2],
             sigma: vec![0.0; 2],
             rho: vec![0.0; 2],
         };
-        let hold = Trajectory::Hold {
-            position: vec![0.0; 2],
-        };
         let options = CheckOptions::default();
         let check = |factor: f64| {
             let plant = FaultyModel::new(model.clone(), ModelFault::InertiaScaled(factor));
-            check_closed_loop(plant, &gains, &g1, &g2, &initial, &hold, &options)
+            check_hold(plant, &initial, &options)
         };
         // The right plant is checked, at least one sample per maximal step.
         let report = check(1.0).unwrap();
@@ -1083,7 +1006,8 @@ mod tests {
         }
     }
 
-    fn one_joint_gains() -> UnitingGains {
+    /// The gains of these tests on `n` joints (K2 − K3 = 15, σ̄ = 0.1, ρ̄ = 0.5).
+    fn gains(n: usize) -> UnitingGains {
         GainSpec {
             k1: 10.0.into(),
             k2: 20.0.into(),
@@ -1094,8 +1018,35 @@ mod tests {
             sigma_bar: 0.1.into(),
             rho_bar: 0.5.into(),
         }
-        .validate(1)
+        .validate(n)
         .unwrap()
+    }
+
+    /// tanh saturations of bound 1 and slope 2, downstream and upstream.
+    fn globals(n: usize) -> (Global, Global) {
+        let g = |role| {
+            GlobalSpec::Tanh {
+                bound: 1.0.into(),
+                gain: 2.0.into(),
+            }
+            .build(role, n)
+            .unwrap()
+        };
+        (g(GlobalRole::Downstream), g(GlobalRole::Upstream))
+    }
+
+    /// `check_closed_loop` of `plant` with [`gains`] and [`globals`], holding q_d = 0.
+    fn check_hold<R: RobotModel>(
+        plant: R,
+        initial: &InitialCondition,
+        options: &CheckOptions,
+    ) -> Result<CaseReport, CheckError> {
+        let n = plant.dof();
+        let (g1, g2) = globals(n);
+        let hold = Trajectory::Hold {
+            position: vec![0.0; n],
+        };
+        check_closed_loop(plant, &gains(n), &g1, &g2, initial, &hold, options)
     }
 
     /// Lemma 2's check enters the ball when σ is below tol·σ̄ (the window's level), not
@@ -1103,13 +1054,8 @@ mod tests {
     /// about K2 − K3 (E ≈ 1 there), so it enters at ln 10/(K2 − K3) = 0.15 s, to a step.
     #[test]
     fn the_unforced_downstream_is_inside_once_sigma_is_below_its_level() {
-        let gains = one_joint_gains();
-        let g1 = GlobalSpec::Tanh {
-            bound: 1.0.into(),
-            gain: 2.0.into(),
-        }
-        .build(GlobalRole::Downstream, 1)
-        .unwrap();
+        let gains = gains(1);
+        let (g1, _) = globals(1);
         let options = CheckOptions::default();
         let level = options.tolerances.window * 0.1;
         let (outcome, since) =
@@ -1137,7 +1083,7 @@ mod tests {
                 dydt[1] = self.0;
             }
         }
-        let gains = one_joint_gains();
+        let gains = gains(1);
         let g1 = GlobalSpec::None.build(GlobalRole::Downstream, 1).unwrap();
         let options = CheckOptions::default();
         let (overflow, _) = unforced(&Rate(1e307), &gains, &g1, &[0.5], &[0.01], &options);
