@@ -13,7 +13,8 @@
 use crate::cascade::{Downstream, Upstream};
 pub use crate::desired::Desired;
 use crate::error::{
-    DofMismatch, Input, StateError, check_dof, check_limit, check_time_step, check_vector,
+    DofMismatch, Input, StateError, all_finite_together, check_dof, check_limit, check_time_step,
+    check_vector,
 };
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
@@ -22,6 +23,9 @@ use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
 use crate::window::{LN_MAX_STATE, state_ln, state_value};
 use std::fmt;
+
+mod lanes;
+use lanes::{DownstreamInputs, DownstreamOutputs, LaneGains};
 
 /// The longest control period [`UnitingController::step`] accepts (s).
 ///
@@ -232,6 +236,8 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
     energy: Vec<f64>,
     slope: Vec<f64>,
+    /// The gains of `downstream` and `upstream` one array per quantity, for the lane passes.
+    lanes: LaneGains,
 }
 
 impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingController<R, G1, G2> {
@@ -253,7 +259,14 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             .collect();
         let rho: Vec<f64> = gains.upstream_windows().iter().map(|w| w.width()).collect();
         let workspace = model.workspace();
+        let lanes = LaneGains::new(
+            downstream.local_gain(),
+            downstream.windows(),
+            upstream.damping(),
+            upstream.windows(),
+        );
         Ok(Self {
+            lanes,
             downstream,
             upstream,
             sigma_ln: sigma.iter().map(|x| state_ln(*x)).collect(),
@@ -436,12 +449,18 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         check_limit(Input::TimeStep, dt, MAX_TIME_STEP)?;
         self.check_inputs(q, v, &desired)?;
         self.compute(q, v, &desired)?;
-        let (down, up) = (self.downstream.windows(), self.upstream.windows());
+        let n = self.sigma.len();
+        let (down, up) = (
+            &self.downstream.windows()[..n],
+            &self.upstream.windows()[..n],
+        );
         let o = &self.out;
-        for j in 0..self.sigma.len() {
-            self.sigma_ln[j] =
-                down[j].advance_ln(o.xi_tilde[j], self.sigma_ln[j], o.e_sigma[j], dt);
-            self.rho_ln[j] = up[j].advance_ln(o.s[j], self.rho_ln[j], o.e_rho[j], dt);
+        let (xi_tilde, e_sigma, s, e_rho) =
+            (&o.xi_tilde[..n], &o.e_sigma[..n], &o.s[..n], &o.e_rho[..n]);
+        let (sigma_ln, rho_ln) = (&mut self.sigma_ln[..n], &mut self.rho_ln[..n]);
+        for j in 0..n {
+            sigma_ln[j] = down[j].advance_ln(xi_tilde[j], sigma_ln[j], e_sigma[j], dt);
+            rho_ln[j] = up[j].advance_ln(s[j], rho_ln[j], e_rho[j], dt);
         }
         // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
         // `state_value` per joint.
@@ -454,6 +473,10 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
 
     fn check_inputs(&self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), StateError> {
         let n = self.dof();
+        // One pass over all five; the first failure named in this order only if there is one.
+        if all_finite_together([q, v, d.position, d.velocity, d.acceleration], n) {
+            return Ok(());
+        }
         check_vector(Input::Position, q, n)?;
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::DesiredPosition, d.position, n)?;
@@ -463,14 +486,105 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
 
     /// The law on checked inputs; writes `self.out` (and the scratch) only.
     ///
-    /// The transcendental functions run in batched passes over the joint arrays (the certified
-    /// kernels of [`crate::kernels`], vectorizable), the per-joint algebra between them:
-    /// ξ̃ and −V_σ; E_σ = exp(−V_σ); (v_g1, v_g1′); the downstream terms (6), (7), ξ̈_r, σ̇ and
-    /// −V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇. Bit for bit the per-joint
-    /// [`Downstream::terms`] and [`Upstream::terms`] (`tests/cascade_identity.rs`).
+    /// The law in lane passes over the joint arrays (the certified kernels of
+    /// [`crate::kernels`] and the algebra between them, each a loop that vectorizes), or joint
+    /// by joint where a window's spread is not a normal number; then the fused model torque and
+    /// the output checks. Either way bit for bit the per-joint [`Downstream::terms`] and
+    /// [`Upstream::terms`] (`tests/controller_batched.rs`, `tests/cascade_identity.rs`).
     // obligation: F.exp
     // obligation: F.tanh
     fn compute(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), ControlError> {
+        if !self.law_in_lanes(q, v, d) {
+            self.law_per_joint(q, v, d);
+        }
+        let n = self.sigma.len();
+        let (q, v) = (&q[..n], &v[..n]);
+        let out = &mut self.out;
+        // Overflow in the law would reach the model as a non-finite reference. Each group in
+        // one pass; named, in this order, only where it fails.
+        if !all_finite_together([&out.v_r, &out.a_r], n) {
+            check_output(Input::ReferenceVelocity, &out.v_r)?;
+            check_output(Input::ReferenceAcceleration, &out.a_r)?;
+        }
+        self.model.do_passivity_torque(
+            &mut self.workspace,
+            q,
+            v,
+            &out.v_r,
+            &out.a_r,
+            &mut out.model_torque,
+        );
+        for j in 0..self.sigma.len() {
+            // (8): u = M ξ̈_r + C ξ̇_r + g + v.
+            out.torque[j] = out.model_torque[j] + out.feedback[j];
+        }
+        if !all_finite_together([&out.torque, &out.sigma_dot, &out.rho_dot], n) {
+            check_output(Input::Torque, &out.torque)?;
+            check_output(Input::Sigma, &out.sigma_dot)?;
+            check_output(Input::Rho, &out.rho_dot)?;
+        }
+        Ok(())
+    }
+
+    /// The law (6)–(10) in lane passes ([`lanes`]): ξ̃ and −V_σ; E_σ = exp(−V_σ); (v_g1,
+    /// v_g1′); the downstream terms and −V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
+    /// False, with the outputs partly written, where a window spread is not a normal number.
+    fn law_in_lanes(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> bool {
+        let n = self.sigma.len();
+        let (sigma, rho) = (&self.sigma[..n], &self.rho[..n]);
+        let out = &mut self.out;
+        if !self.lanes.downstream_energies(
+            [q, d.position, sigma],
+            &mut out.xi_tilde[..n],
+            &mut self.energy[..n],
+            &mut out.e_sigma[..n],
+        ) {
+            return false;
+        }
+        kernels::exp_in_place(&mut out.e_sigma[..n]);
+        self.downstream.global().values_and_slopes(
+            &out.xi_tilde[..n],
+            &mut out.v_g1[..n],
+            &mut self.slope[..n],
+        );
+        let input = DownstreamInputs {
+            v,
+            desired_velocity: d.velocity,
+            desired_acceleration: d.acceleration,
+            sigma,
+            rho,
+            xi_tilde: &out.xi_tilde,
+            energy: &self.energy,
+            e_sigma: &out.e_sigma,
+            v_g1: &out.v_g1,
+            slope: &self.slope,
+        };
+        let mut output = DownstreamOutputs {
+            s: &mut out.s[..n],
+            v_r: &mut out.v_r[..n],
+            a_r: &mut out.a_r[..n],
+            sigma_dot: &mut out.sigma_dot[..n],
+            neg_rho_energy: &mut out.e_rho[..n],
+        };
+        if !self.lanes.downstream_terms(&input, &mut output) {
+            return false;
+        }
+        kernels::exp_in_place(&mut out.e_rho[..n]);
+        self.upstream
+            .global()
+            .values(&out.s[..n], &mut out.v_g2[..n]);
+        self.lanes.upstream_terms(
+            [&out.s, rho, &out.e_rho, &out.v_g2],
+            &mut out.feedback[..n],
+            &mut out.rho_dot[..n],
+        );
+        true
+    }
+
+    /// The law (6)–(10) joint by joint, through the windows' full `energy` and `partials`
+    /// (with their rescaled branch): the path for a spread w̄² + w² that is not normal, which
+    /// the lanes leave out.
+    fn law_per_joint(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) {
         let n = self.sigma.len();
         // Every array re-sliced to n: the loops below then index without bounds checks.
         let (q, v) = (&q[..n], &v[..n]);
@@ -521,25 +635,6 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             feedback[j] = up.feedback;
             rho_dot[j] = up.rho_rate;
         }
-        // Overflow in the law would reach the model as a non-finite reference.
-        check_output(Input::ReferenceVelocity, &out.v_r)?;
-        check_output(Input::ReferenceAcceleration, &out.a_r)?;
-        self.model.do_passivity_torque(
-            &mut self.workspace,
-            q,
-            v,
-            &out.v_r,
-            &out.a_r,
-            &mut out.model_torque,
-        );
-        for j in 0..self.sigma.len() {
-            // (8): u = M ξ̈_r + C ξ̇_r + g + v.
-            out.torque[j] = out.model_torque[j] + out.feedback[j];
-        }
-        check_output(Input::Torque, &out.torque)?;
-        check_output(Input::Sigma, &out.sigma_dot)?;
-        check_output(Input::Rho, &out.rho_dot)?;
-        Ok(())
     }
 }
 

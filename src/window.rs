@@ -84,6 +84,42 @@ pub struct WindowValue {
     pub d_state: f64,
 }
 
+/// V = x²/(2s) from the spread s = w̄² + w² where s is a normal number: the common branch of
+/// [`AdaptiveWindow::energy`], shared with the control step's lane passes
+/// (`controller::lanes`), so that (3)/(5) is written once.
+#[inline(always)]
+pub(crate) fn energy_in_spread<D: DualNum<Primitive = f64> + Copy>(error: D, spread: D) -> D {
+    error * error / (spread * 2.0)
+}
+
+/// The adaptation law (c₃ − c₂E)·w with explicit rates: the body of [`AdaptiveWindow::rate`].
+#[inline(always)]
+pub(crate) fn rate_with<D: DualNum<Primitive = f64> + Copy>(
+    value: D,
+    contraction: f64,
+    expansion: f64,
+    state: D,
+) -> D {
+    (-value * contraction + expansion) * state
+}
+
+/// (∂E/∂x, ∂E/∂w) from the spread s = w̄² + w² where s is a normal number and E > 0: the
+/// common branch of [`AdaptiveWindow::partials`] (the quotients built from 2V, not from s²).
+#[inline(always)]
+pub(crate) fn partials_in_spread(
+    error: f64,
+    state: f64,
+    energy: f64,
+    value: f64,
+    spread: f64,
+) -> (f64, f64) {
+    let inverse = spread.recip();
+    (
+        -value * error * inverse,
+        value * (2.0 * energy) * (state * inverse),
+    )
+}
+
 impl AdaptiveWindow {
     /// A window for `joint` of the subsystem `role`.
     ///
@@ -226,7 +262,7 @@ impl AdaptiveWindow {
     pub fn energy<D: DualNum<Primitive = f64> + Copy>(&self, error: D, state: D) -> D {
         let spread = state * state + self.width * self.width;
         if spread.re().is_normal() {
-            error * error / (spread * 2.0)
+            energy_in_spread(error, spread)
         } else {
             let scale = state.re().abs().max(self.width);
             let (x, w) = (error / scale, state / scale);
@@ -250,7 +286,7 @@ impl AdaptiveWindow {
     // obligation: W.rate
     // obligation: L3.asymptotic-gain
     pub fn rate<D: DualNum<Primitive = f64> + Copy>(&self, value: D, state: D) -> D {
-        (-value * self.contraction + self.expansion) * state
+        rate_with(value, self.contraction, self.expansion, state)
     }
 
     /// V, E and ∂E/∂x, ∂E/∂w at (x, w), for the closed form of ξ̈_r.
@@ -281,11 +317,7 @@ impl AdaptiveWindow {
         // quotients are built from 2V to avoid squaring w̄² + w² (which may overflow).
         let spread = self.width * self.width + state * state;
         let (d_error, d_state) = if spread.is_normal() {
-            let inverse = spread.recip();
-            (
-                -value * error * inverse,
-                value * (2.0 * energy) * (state * inverse),
-            )
+            partials_in_spread(error, state, energy, value, spread)
         } else {
             let scale = state.abs().max(self.width);
             let s = (self.width / scale).powi(2) + (state / scale).powi(2);

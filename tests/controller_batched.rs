@@ -160,3 +160,70 @@ fn batched_saturations_are_the_per_joint_calls() {
         }
     }
 }
+
+/// `C.law`, `W.window`: where a spread w̄² + w² overflows at one joint, the step takes the
+/// windows' rescaled branch for every joint and is still the per-joint law bit for bit; the
+/// lane passes alone would give V = ∞/∞ = NaN there. Each window's spread alone and both:
+/// σ and the error of 1e200 (then s ≈ 1e201 too), with ρ as usual or also 1e200; ρ and the
+/// velocity error of 1e200 with σ and the error as usual.
+#[test]
+fn the_windows_rescaled_branch_is_the_per_joint_law() {
+    let m = DMatrix::from_fn(N, N, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
+    let model = ConstantInertia::new(m, vec![0.5; N]).unwrap();
+    let gains = spec().validate(N).unwrap();
+    let mut rng = SplitMix(0x5CA1E);
+    for (g1, g2) in globals() {
+        let down = Downstream::new(&gains, g1.clone()).unwrap();
+        let up = Upstream::new(&gains, g2.clone()).unwrap();
+        let mut ctrl = UnitingController::new(model.clone(), &gains, g1, g2).unwrap();
+        // (what it shows, joint, [error, σ, velocity error, ρ] where not as usual)
+        let huge = Some(1e200);
+        for (case, joint, [error, state, rate, rho_state]) in [
+            ("both spreads", 0, [huge, huge, None, huge]),
+            ("σ's spread", 3, [huge, huge, None, None]),
+            ("σ's spread", N - 1, [huge, huge, None, None]),
+            ("ρ's spread", 2, [None, None, huge, huge]),
+            ("ρ's spread", N - 1, [None, None, huge, huge]),
+            // Not rare: V_σ = ∞, E_σ = 0, whose partials are 0, not 0·∞.
+            ("E = 0 at V = ∞", 1, [Some(1e160), None, None, None]),
+        ] {
+            let (qd, vd, ad) = (rng.vector(N, 1.0), rng.vector(N, 1.0), rng.vector(N, 2.0));
+            let mut q: Vec<f64> = qd.iter().map(|x| x + 0.1 * rng.symmetric()).collect();
+            let mut v: Vec<f64> = vd.iter().map(|x| x + 0.1 * rng.symmetric()).collect();
+            let mut sigma: Vec<f64> = (0..N).map(|_| rng.unit() * 0.5).collect();
+            let mut rho: Vec<f64> = (0..N).map(|_| rng.unit() * 2.0).collect();
+            if let Some(e) = error {
+                q[joint] = qd[joint] + e;
+            }
+            if let Some(e) = rate {
+                v[joint] = vd[joint] + e;
+            }
+            sigma[joint] = state.unwrap_or(sigma[joint]);
+            rho[joint] = rho_state.unwrap_or(rho[joint]);
+            ctrl.set_state(&sigma, &rho).unwrap();
+            let out = ctrl
+                .evaluate(&q, &v, Desired::new(&qd, &vd, &ad))
+                .unwrap()
+                .clone();
+            for j in 0..N {
+                let e = q[j] - qd[j];
+                let d = down.terms(j, e, v[j] - vd[j], sigma[j], vd[j], ad[j]);
+                let u = up.terms(j, d.sliding, rho[j]);
+                for (batched, single) in [
+                    (out.e_sigma[j], d.window),
+                    (out.a_r[j], d.reference_acceleration),
+                    (out.sigma_dot[j], d.sigma_rate),
+                    (out.e_rho[j], u.window),
+                    (out.feedback[j], u.feedback),
+                    (out.rho_dot[j], u.rho_rate),
+                ] {
+                    assert_eq!(
+                        batched.to_bits(),
+                        single.to_bits(),
+                        "{case} at joint {joint}: joint {j}"
+                    );
+                }
+            }
+        }
+    }
+}

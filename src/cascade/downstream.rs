@@ -6,7 +6,7 @@ use super::sliding::SlidingVariable;
 use crate::error::{DofMismatch, Input, StateError, check_dof, check_length, check_vector};
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
-use crate::window::{AdaptiveWindow, WindowValue};
+use crate::window::{AdaptiveWindow, WindowValue, rate_with};
 use num_dual::DualNum;
 
 /// The downstream law: local gain K1, the σ windows (σ̄, K2, K3) and the global controller
@@ -56,8 +56,44 @@ pub struct DownstreamTerms {
 }
 
 /// ∂w/∂σ = −∂E/∂σ · (K1 ξ̃ + v_g1), from ∂E/∂σ: the one place of this partial.
+#[inline(always)]
 fn drift_sigma_slope(d_window_d_sigma: f64, k1: f64, error: f64, global: f64) -> f64 {
     -d_window_d_sigma * (k1 * error + global)
+}
+
+/// [`Downstream::terms_with`] with the joint's gains [K1, K2, K3] given: the one place of
+/// (6), (7), ξ̈_r and (10d) on the control path, shared with the control step's lane passes
+/// (`controller::lanes`). Branch-free, so that a loop over joints vectorizes.
+#[inline(always)]
+pub(crate) fn terms_at(
+    [k1, contraction, expansion]: [f64; 3],
+    inputs: [f64; 5],
+    ev: WindowValue,
+    global: f64,
+    global_slope: f64,
+) -> DownstreamTerms {
+    let [
+        error,
+        error_rate,
+        sigma,
+        desired_velocity,
+        desired_acceleration,
+    ] = inputs;
+    let drift = blend(ev.value, k1, error, global);
+    let sigma_rate = rate_with(ev.value, contraction, expansion, sigma);
+    let d_drift_d_error = -k1 * (ev.value + error * ev.d_error) - ev.d_error * global
+        + (1.0 - ev.value) * global_slope;
+    let d_drift_d_sigma = drift_sigma_slope(ev.d_state, k1, error, global);
+    DownstreamTerms {
+        window: ev.value,
+        global,
+        sliding: error_rate - drift,
+        reference_velocity: desired_velocity + drift,
+        reference_acceleration: desired_acceleration
+            + d_drift_d_error * error_rate
+            + d_drift_d_sigma * sigma_rate,
+        sigma_rate,
+    }
 }
 
 impl<G1: GlobalController> Downstream<G1> {
@@ -189,30 +225,18 @@ impl<G1: GlobalController> Downstream<G1> {
         global: f64,
         global_slope: f64,
     ) -> DownstreamTerms {
-        let [
-            error,
-            error_rate,
-            sigma,
-            desired_velocity,
-            desired_acceleration,
-        ] = inputs;
-        let k1 = self.local_gain[joint];
         let window = &self.windows[joint];
-        let drift = blend(ev.value, k1, error, global);
-        let sigma_rate = window.rate(ev.value, sigma);
-        let d_drift_d_error = -k1 * (ev.value + error * ev.d_error) - ev.d_error * global
-            + (1.0 - ev.value) * global_slope;
-        let d_drift_d_sigma = drift_sigma_slope(ev.d_state, k1, error, global);
-        DownstreamTerms {
-            window: ev.value,
+        terms_at(
+            [
+                self.local_gain[joint],
+                window.contraction_rate(),
+                window.expansion_rate(),
+            ],
+            inputs,
+            ev,
             global,
-            sliding: error_rate - drift,
-            reference_velocity: desired_velocity + drift,
-            reference_acceleration: desired_acceleration
-                + d_drift_d_error * error_rate
-                + d_drift_d_sigma * sigma_rate,
-            sigma_rate,
-        }
+            global_slope,
+        )
     }
 
     /// ∂w/∂σ = −∂E/∂σ · (K1 ξ̃ + v_g1) at one joint, the coefficient of σ̇ in ξ̈_r (as

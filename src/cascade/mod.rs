@@ -52,7 +52,9 @@ mod upstream;
 
 pub use blend::blend;
 pub use composition::{Cascade, CascadeState};
+pub(crate) use downstream::terms_at as downstream_terms_at;
 pub use downstream::{Downstream, DownstreamState, DownstreamTerms};
 pub use error::CascadeError;
 pub use sliding::SlidingVariable;
+pub(crate) use upstream::terms_at as upstream_terms_at;
 pub use upstream::{Upstream, UpstreamState, UpstreamTerms};

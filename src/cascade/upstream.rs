@@ -8,7 +8,7 @@ use crate::error::{
 };
 use crate::global::GlobalController;
 use crate::params::UnitingGains;
-use crate::window::AdaptiveWindow;
+use crate::window::{AdaptiveWindow, rate_with};
 use nalgebra::{DMatrix, DVector};
 
 /// The upstream law: damping H1, the ρ windows (ρ̄, H2, H3) and the global controller v_g2,
@@ -57,6 +57,25 @@ pub struct UpstreamTerms {
     pub feedback: f64,
     /// ρ̇ = (H3 − H2 E_ρ) ρ, equation (10b).
     pub rho_rate: f64,
+}
+
+/// [`Upstream::terms_with`] with the joint's gains [H1, H2, H3] given: the one place of (9)
+/// and (10b) on the control path, shared with the control step's lane passes
+/// (`controller::lanes`). Branch-free.
+#[inline(always)]
+pub(crate) fn terms_at(
+    [h1, contraction, expansion]: [f64; 3],
+    s: f64,
+    rho: f64,
+    value: f64,
+    global: f64,
+) -> UpstreamTerms {
+    UpstreamTerms {
+        window: value,
+        global,
+        feedback: blend(value, h1, s, global),
+        rho_rate: rate_with(value, contraction, expansion, rho),
+    }
 }
 
 impl<G2: GlobalController> Upstream<G2> {
@@ -117,12 +136,17 @@ impl<G2: GlobalController> Upstream<G2> {
         global: f64,
     ) -> UpstreamTerms {
         let window = &self.windows[joint];
-        UpstreamTerms {
-            window: value,
+        terms_at(
+            [
+                self.damping[joint],
+                window.contraction_rate(),
+                window.expansion_rate(),
+            ],
+            s,
+            rho,
+            value,
             global,
-            feedback: blend(value, self.damping[joint], s, global),
-            rho_rate: window.rate(value, rho),
-        }
+        )
     }
 
     /// The vector field (10a)–(10b): M ṡ = −(C + E_ρ H1) s + (I − E_ρ) v_g2(s),

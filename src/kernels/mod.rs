@@ -39,9 +39,10 @@
 //!   [`tanh_in_place`] and [`tanh_sech2_in_place`].
 //! - `UnitingController::compute`/`step`: one pass per kernel over the joint arrays instead of
 //!   one call per joint: −V_σ into `out.e_sigma`, [`exp_in_place`]; the downstream saturation
-//!   (values and slopes); the per-joint algebra of (6), (7), ξ̈_r and −V_ρ into `out.e_rho`,
-//!   [`exp_in_place`]; the upstream saturation; the feedback (9); after the update of ln σ,
-//!   ln ρ, [`exp_in_place`] over them. Bit for bit the per-joint calls.
+//!   (values and slopes); the algebra of (6), (7), ξ̈_r and −V_ρ into `out.e_rho` (a lane
+//!   pass, `controller::lanes`), [`exp_in_place`]; the upstream saturation; the feedback (9);
+//!   after the update of ln σ, ln ρ, [`exp_in_place`] over them. Bit for bit the per-joint
+//!   calls.
 //! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
 //!   wanted, a user slack on top).
 
