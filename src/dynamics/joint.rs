@@ -32,17 +32,6 @@ pub(crate) enum Axis<T> {
 }
 
 impl<T: Scalar> Axis<T> {
-    /// The index of the coordinate axis, `None` for a general one.
-    #[inline(always)]
-    fn coordinate(&self) -> Option<usize> {
-        match self {
-            Axis::X => Some(0),
-            Axis::Y => Some(1),
-            Axis::Z => Some(2),
-            Axis::General(_) => None,
-        }
-    }
-
     pub(crate) fn classify(u: &Vector3<T>) -> Self {
         let (o, z) = (T::one(), T::zero());
         if *u == Vector3::new(o, z, z) {
@@ -174,14 +163,9 @@ impl<T: Scalar> Joint<T> {
     /// `m + S q̇`, touching only the part the joint moves.
     #[inline(always)]
     pub(crate) fn add_motion(&self, mut m: Motion<T>, qd: T) -> Motion<T> {
-        let part = match self.kind {
-            JointKind::Revolute => &mut m.angular,
-            JointKind::Prismatic => &mut m.linear,
-        };
-        match self.axis_kind.coordinate() {
-            // A coordinate axis: one addition (the products with its zeros only add ±0).
-            Some(c) => part[c] += qd,
-            None => *part += self.axis * qd,
+        match self.kind {
+            JointKind::Revolute => m.angular += self.axis * qd,
+            JointKind::Prismatic => m.linear += self.axis * qd,
         }
         m
     }
@@ -193,22 +177,9 @@ impl<T: Scalar> Joint<T> {
     pub(crate) fn cross_subspace(&self, z: &Motion<T>) -> Motion<T> {
         match self.kind {
             JointKind::Revolute => {
-                Motion::new(self.cross_axis(&z.linear), self.cross_axis(&z.angular))
+                Motion::new(z.linear.cross(&self.axis), z.angular.cross(&self.axis))
             }
-            JointKind::Prismatic => Motion::new(self.cross_axis(&z.angular), Vector3::zeros()),
-        }
-    }
-
-    /// `x × u`; for a coordinate axis a permutation with one sign, no products (the same
-    /// value as the general cross product but for the signs of zeros).
-    #[inline(always)]
-    fn cross_axis(&self, x: &Vector3<T>) -> Vector3<T> {
-        let zero = T::zero();
-        match self.axis_kind {
-            Axis::X => Vector3::new(zero, x.z, -x.y),
-            Axis::Y => Vector3::new(-x.z, zero, x.x),
-            Axis::Z => Vector3::new(x.y, -x.x, zero),
-            Axis::General(_) => x.cross(&self.axis),
+            JointKind::Prismatic => Motion::new(z.angular.cross(&self.axis), Vector3::zeros()),
         }
     }
 
@@ -216,17 +187,12 @@ impl<T: Scalar> Joint<T> {
     /// or `[m u; h × u]` (prismatic).
     #[inline(always)]
     pub(crate) fn inertia_subspace(&self, i: &Inertia<T>) -> Force<T> {
-        match (self.kind, self.axis_kind.coordinate()) {
-            // u × h = −(h × u), and I_O u is I_O's column of the axis.
-            (JointKind::Revolute, Some(c)) => Force::new(
-                -self.cross_axis(&i.first_moment),
-                i.rotational.column(c).into_owned(),
-            ),
-            (JointKind::Revolute, None) => {
+        match self.kind {
+            JointKind::Revolute => {
                 Force::new(self.axis.cross(&i.first_moment), i.rotational * self.axis)
             }
-            (JointKind::Prismatic, _) => {
-                Force::new(self.axis * i.mass, self.cross_axis(&i.first_moment))
+            JointKind::Prismatic => {
+                Force::new(self.axis * i.mass, i.first_moment.cross(&self.axis))
             }
         }
     }
@@ -234,13 +200,9 @@ impl<T: Scalar> Joint<T> {
     /// `Sᵀ f`: the generalized force of a spatial force.
     #[inline(always)]
     pub(crate) fn project(&self, f: &Force<T>) -> T {
-        let part = match self.kind {
-            JointKind::Revolute => &f.angular,
-            JointKind::Prismatic => &f.linear,
-        };
-        match self.axis_kind.coordinate() {
-            Some(c) => part[c],
-            None => self.axis.dot(part),
+        match self.kind {
+            JointKind::Revolute => self.axis.dot(&f.angular),
+            JointKind::Prismatic => self.axis.dot(&f.linear),
         }
     }
 }
@@ -258,64 +220,6 @@ impl Joint<f64> {
             placement: self.placement.cast(),
             inertia: self.inertia.cast(),
             limits: self.limits,
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rng::SplitMix;
-    use nalgebra::Matrix3;
-
-    fn joint(kind: JointKind, axis: Vector3<f64>, axis_kind: Axis<f64>) -> Joint<f64> {
-        Joint {
-            name: "j".into(),
-            kind,
-            axis,
-            axis_kind,
-            parent: None,
-            placement: Transform::identity(),
-            inertia: Inertia {
-                mass: 2.5,
-                first_moment: Vector3::new(0.3, -0.7, 1.1),
-                rotational: Matrix3::new(2.0, 0.1, -0.2, 0.1, 3.0, 0.4, -0.2, 0.4, 5.0),
-            },
-            limits: JointLimits::default(),
-        }
-    }
-
-    /// The coordinate-axis forms of S q̇, z × S, I S and Sᵀ f are the general formulas' values
-    /// (as numbers: only the signs of zeros may differ), for both kinds and all three axes.
-    #[test]
-    fn coordinate_axes_give_the_general_values() {
-        let mut rng = SplitMix(0xA815);
-        let mut v3 = || Vector3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
-        for kind in [JointKind::Revolute, JointKind::Prismatic] {
-            for (axis, axis_kind) in [
-                (Vector3::x(), Axis::X),
-                (Vector3::y(), Axis::Y),
-                (Vector3::z(), Axis::Z),
-            ] {
-                assert_eq!(Axis::classify(&axis), axis_kind);
-                let fast = joint(kind, axis, axis_kind);
-                let general = joint(kind, axis, Axis::General(axis));
-                for _ in 0..20 {
-                    let (m, z, f) = (
-                        Motion::new(v3(), v3()),
-                        Motion::new(v3(), v3()),
-                        Force::new(v3(), v3()),
-                    );
-                    assert_eq!(fast.add_motion(m, 0.7), general.add_motion(m, 0.7));
-                    assert_eq!(fast.cross_subspace(&z), general.cross_subspace(&z));
-                    assert_eq!(fast.project(&f), general.project(&f));
-                }
-                let inertia = &fast.inertia;
-                assert_eq!(
-                    fast.inertia_subspace(inertia),
-                    general.inertia_subspace(inertia)
-                );
-            }
         }
     }
 }
