@@ -650,41 +650,10 @@ mod tests {
     fn the_closed_loop_integrates_as_with_the_crate() {
         use crate::controller::UnitingController;
         use crate::desired::Trajectory;
-        use crate::global::{GlobalRole, GlobalSpec};
-        use crate::model::ConstantInertia;
-        use crate::params::GainSpec;
         use crate::verification::closed_loop::ClosedLoop;
-        use nalgebra::DMatrix;
 
-        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
-        let model = ConstantInertia::new(m, vec![1.0, -2.0]).unwrap();
-        let gains = GainSpec {
-            k1: 10.0.into(),
-            k2: 20.0.into(),
-            k3: 5.0.into(),
-            h1: 30.0.into(),
-            h2: 10.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: [0.1, 0.2].into(),
-            rho_bar: [0.5, 4.0].into(),
-        }
-        .validate(2)
-        .unwrap();
-        let g = |role, b: f64, k: f64| {
-            GlobalSpec::Tanh {
-                bound: b.into(),
-                gain: k.into(),
-            }
-            .build(role, 2)
-            .unwrap()
-        };
-        let controller = UnitingController::new(
-            model,
-            &gains,
-            g(GlobalRole::Downstream, 1.0, 2.0),
-            g(GlobalRole::Upstream, 20.0, 5.0),
-        )
-        .unwrap();
+        let (model, gains, g1, g2) = crate::verification::fixtures::two_joint_parts();
+        let controller = UnitingController::new(model, &gains, g1, g2).unwrap();
         let trajectory = Trajectory::Sinusoid {
             center: vec![0.2, -0.1],
             amplitude: vec![0.5, 0.3],

@@ -476,6 +476,23 @@ mod tests {
     use crate::global::{GlobalRole, GlobalSpec};
     use crate::params::GainSpec;
 
+    /// The gains of these tests (K2 = 10, K3 = 2, H1 = 3, H2 = 8, H3 = 2, ρ̄ = 0.5) with K1 and σ̄
+    /// given, on `n` joints.
+    fn gains(k1: f64, sigma_bar: f64, n: usize) -> UnitingGains {
+        GainSpec {
+            k1: k1.into(),
+            k2: 10.0.into(),
+            k3: 2.0.into(),
+            h1: 3.0.into(),
+            h2: 8.0.into(),
+            h3: 2.0.into(),
+            sigma_bar: sigma_bar.into(),
+            rho_bar: 0.5.into(),
+        }
+        .validate(n)
+        .unwrap()
+    }
+
     /// `L1.error-envelope`: the convolution integral of the envelope against its closed forms.
     #[test]
     fn convolution_matches_its_closed_forms() {
@@ -575,18 +592,7 @@ mod tests {
     /// certified, though the upstream is; and an |s| above its tolerance confines nothing.
     #[test]
     fn confinement_needs_the_derived_bounds_inside_the_balls() {
-        let gains = GainSpec {
-            k1: 2.0.into(),
-            k2: 10.0.into(),
-            k3: 2.0.into(),
-            h1: 3.0.into(),
-            h2: 8.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.1.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(1)
-        .unwrap();
+        let gains = gains(2.0, 0.1, 1);
         let none = Global::None(crate::global::NoGlobal);
         let tol = Tolerances::default();
         let within = |x: f64, level: f64| x <= level;
@@ -637,18 +643,7 @@ mod tests {
     /// is finite, and none is NaN.
     #[test]
     fn no_decay_means_no_finite_horizon_not_nan() {
-        let gains = GainSpec {
-            k1: 2.0.into(),
-            k2: 10.0.into(),
-            k3: 2.0.into(),
-            h1: 3.0.into(),
-            h2: 8.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.01.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(1)
-        .unwrap();
+        let gains = gains(2.0, 0.01, 1);
         let none = Global::None(crate::global::NoGlobal);
         for s in [0.0, 1.0] {
             let start = CascadeStart {
@@ -682,18 +677,7 @@ mod tests {
     /// its bound), where it used to start at t = 0 (NaN tail, bisection to 0).
     #[test]
     fn a_subnormal_error_rate_never_starts_the_window_decay() {
-        let gains = GainSpec {
-            k1: 1.0.into(),
-            k2: 10.0.into(),
-            k3: 2.0.into(),
-            h1: 3.0.into(),
-            h2: 8.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.1.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(1)
-        .unwrap();
+        let gains = gains(1.0, 0.1, 1);
         let none = Global::None(crate::global::NoGlobal);
         let start = CascadeStart {
             s: vec![1e-3],
@@ -721,18 +705,7 @@ mod tests {
     /// `T2.horizon`: at the horizons every bound is below its tolerance.
     #[test]
     fn horizons_put_every_bound_below_its_tolerance() {
-        let gains = GainSpec {
-            k1: 2.0.into(),
-            k2: 10.0.into(),
-            k3: 2.0.into(),
-            h1: 3.0.into(),
-            h2: 8.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: 0.1.into(),
-            rho_bar: 0.5.into(),
-        }
-        .validate(2)
-        .unwrap();
+        let gains = gains(2.0, 0.1, 2);
         let g = |role| {
             GlobalSpec::Tanh {
                 bound: 1.0.into(),

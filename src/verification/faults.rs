@@ -674,34 +674,7 @@ mod tests {
     use crate::model::ConstantInertia;
 
     fn parts() -> (ConstantInertia, UnitingGains, Global, Global) {
-        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
-        let model = ConstantInertia::new(m, vec![1.0, -2.0]).unwrap();
-        let gains = GainSpec {
-            k1: 10.0.into(),
-            k2: 20.0.into(),
-            k3: 5.0.into(),
-            h1: 30.0.into(),
-            h2: 10.0.into(),
-            h3: 2.0.into(),
-            sigma_bar: [0.1, 0.2].into(),
-            rho_bar: [0.5, 4.0].into(),
-        }
-        .validate(2)
-        .unwrap();
-        let g = |role, b: f64, k: f64| {
-            GlobalSpec::Tanh {
-                bound: b.into(),
-                gain: k.into(),
-            }
-            .build(role, 2)
-            .unwrap()
-        };
-        (
-            model,
-            gains,
-            g(GlobalRole::Downstream, 1.0, 2.0),
-            g(GlobalRole::Upstream, 20.0, 5.0),
-        )
+        crate::verification::fixtures::two_joint_parts()
     }
 
     /// Every wrong law differs from the claimed one where it must (each is the fault it

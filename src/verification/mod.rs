@@ -32,6 +32,8 @@ pub mod closed_loop;
 mod dop853;
 pub mod envelope;
 pub mod faults;
+#[cfg(test)]
+mod fixtures;
 mod json_float;
 mod judge;
 mod memo;
