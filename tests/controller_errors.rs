@@ -257,3 +257,29 @@ proptest! {
         }
     }
 }
+
+/// `C.checked-door`: an overflow is named by the first quantity it reaches, in the order of
+/// the law (ξ̇_r, then ξ̈_r before the model; then u), with its joint, and the state is kept.
+/// ξ̃ = 1e300 overflows the linear v_g1 = −1e10·ξ̃ in ξ̇_r; ξ̃̇ = 1e308 overflows ξ̈_r ≈ −K1·ξ̃̇
+/// alone; ξ̃̇ = 1.5e307 leaves ξ̈_r ≈ −1.5e308 finite and overflows u = 2·ξ̈_r + ….
+#[test]
+fn an_overflow_names_the_quantity_it_reaches_first() {
+    let zero = [0.0; 3];
+    for (q, v, quantity, joint) in [
+        ([1e300, 0.0, 0.0], zero, Input::ReferenceVelocity, 0),
+        (zero, [0.0, 1e308, 0.0], Input::ReferenceAcceleration, 1),
+        (zero, [0.0, 0.0, 1.5e307], Input::Torque, 2),
+    ] {
+        let mut c = controller(1e10);
+        let before = state_bits(&c);
+        let err = c
+            .step(&q, &v, Desired::new(&zero, &zero, &zero), 1e-3)
+            .unwrap_err();
+        assert_eq!(
+            err,
+            ControlError::NonFiniteOutput { quantity, joint },
+            "{q:?}, {v:?}"
+        );
+        assert_eq!(state_bits(&c), before);
+    }
+}
