@@ -236,7 +236,8 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
     energy: Vec<f64>,
     slope: Vec<f64>,
-    /// The gains of `downstream` and `upstream` one array per quantity, for the lane passes.
+    /// The gains of `downstream` and `upstream` in flat arrays over the joints, for the lane
+    /// passes.
     lanes: LaneGains,
 }
 

@@ -1,5 +1,6 @@
-//! The law's per-joint algebra as passes over the joint arrays, with the gains laid out one
-//! array per quantity, so that each pass is a branch-free loop the compiler vectorizes.
+//! The law's per-joint algebra as passes over the joint arrays, with the gains in flat arrays
+//! over the joints ([K1, K2, K3] and σ̄², [H1, H2, H3] and ρ̄² per joint), so that each pass is a
+//! branch-free loop the compiler vectorizes.
 //!
 //! Each pass calls the very functions of the per-joint law ([`energy_in_spread`],
 //! [`partials_in_spread`], the cascade's `terms_at`), so that every equation is still written
@@ -12,7 +13,8 @@
 use crate::cascade::{DownstreamTerms, UpstreamTerms, downstream_terms_at, upstream_terms_at};
 use crate::window::{AdaptiveWindow, WindowValue, energy_in_spread, partials_in_spread};
 
-/// The law's gains, one array per quantity (the per-joint structs hold them joint by joint).
+/// The law's gains in flat arrays over the joints (the per-joint windows hold them with the
+/// rest of their state). A separate array for each of K1, K2, K3 measured no faster.
 #[derive(Clone, Debug)]
 pub(super) struct LaneGains {
     /// [K1, K2, K3] per joint.
