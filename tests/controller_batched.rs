@@ -161,7 +161,7 @@ fn batched_saturations_are_the_per_joint_calls() {
     }
 }
 
-/// `C.law`, `W.window`: where a spread w̄² + w² overflows at one joint, the step takes the
+/// `C.law`, `W.window`: where a spread w̄² + w² overflows at one joint, `evaluate` takes the
 /// windows' rescaled branch for every joint and is still the per-joint law bit for bit; the
 /// lane passes alone would give V = ∞/∞ = NaN there. Each window's spread alone and both:
 /// σ and the error of 1e200 (then s ≈ 1e201 too), with ρ as usual or also 1e200; ρ and the
