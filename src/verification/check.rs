@@ -940,11 +940,7 @@ mod tests {
         let report = check_hold(model, &initial, &options).unwrap();
         assert!(report.holds(), "{report:?}");
         let entered = report.convergence_time.unwrap();
-        let expected = 10f64.ln() / (20.0 - 5.0);
-        assert!(
-            entered >= expected && entered <= expected + options.max_step,
-            "entered at {entered} s, expected {expected} s to a step"
-        );
+        entered_after_the_contraction(entered, options.max_step);
     }
 
     /// Inside at the end of a budget that ends before the horizon, but not confined there by
@@ -1006,6 +1002,16 @@ mod tests {
         }
     }
 
+    /// σ started at 10·tol·σ̄ falls below tol·σ̄ after ln 10/(K2 − K3) with these gains: the
+    /// time "inside" was entered, to one step of `max_step`.
+    fn entered_after_the_contraction(entered: f64, max_step: f64) {
+        let expected = 10f64.ln() / (20.0 - 5.0);
+        assert!(
+            entered >= expected && entered <= expected + max_step,
+            "entered at {entered} s, expected {expected} s to a step"
+        );
+    }
+
     /// The gains of these tests on `n` joints (K2 − K3 = 15, σ̄ = 0.1, ρ̄ = 0.5).
     fn gains(n: usize) -> UnitingGains {
         GainSpec {
@@ -1062,11 +1068,7 @@ mod tests {
             check_unforced_downstream(&gains, &g1, &[1e-9], &[10.0 * level], &options).unwrap();
         assert!(outcome.holds && !outcome.inconclusive, "{outcome:?}");
         let entered = since.unwrap();
-        let expected = 10f64.ln() / (20.0 - 5.0);
-        assert!(
-            entered >= expected && entered <= expected + options.max_step,
-            "entered at {entered} s, expected {expected} s to a step"
-        );
+        entered_after_the_contraction(entered, options.max_step);
     }
 
     /// A non-finite state of the unforced field fails Lemma 2's check by name, even where only
