@@ -498,16 +498,9 @@ pub fn write_summary_and_figures(
         serde_json::to_string_pretty(&result.summary).map_err(|e| OutputError::other(&path, e))?;
     dir.write("summary.json", (json + "\n").as_bytes())?;
     let s = &result.samples;
-    let n = names.len();
-    let per = |f: fn(&Sample) -> &Vec<f64>, label: &str| -> Lines {
-        (0..n)
-            .map(|j| {
-                (
-                    format!("{label} {}", names[j]),
-                    s.iter().map(|x| (x.t, f(x)[j])).collect(),
-                )
-            })
-            .collect()
+    let per = |f: fn(&Sample) -> &[f64], label: &str| -> Lines {
+        let labels = names.iter().map(|name| format!("{label} {name}")).collect();
+        Line::thinned(labels, s, f)
     };
     let figures: [(&str, &str, Vec<Lines>); 5] = [
         (
@@ -533,10 +526,9 @@ pub fn write_summary_and_figures(
         (
             "storage.svg",
             "U = 1/2 s^T M s",
-            vec![vec![(
-                "U".to_owned(),
-                s.iter().map(|x| (x.t, x.storage)).collect(),
-            )]],
+            vec![Line::thinned(vec!["U".to_owned()], s, |x| {
+                std::slice::from_ref(&x.storage)
+            })],
         ),
     ];
     // Drawn side by side (independent), written in order: the first failure in that order is
@@ -575,11 +567,72 @@ pub fn write_all(
     out.commit()
 }
 
-/// Named lines of (t, value) points.
-type Lines = Vec<(String, Vec<(f64, f64)>)>;
+/// One figure's group of lines (drawn in one style).
+type Lines = Vec<Line>;
 
 /// At most this many points per line (the figures thin the record evenly).
 const MAX_POINTS: usize = 2000;
+
+/// A named line of (t, value) points as a figure draws it: thinned to every `stride`-th sample
+/// and the last (at most [`MAX_POINTS`] + 1), without the non-finite values, and the extent of
+/// the whole line (t over every sample, the value over the finite ones), so that the axes
+/// span every sample, thinned or not.
+struct Line {
+    label: String,
+    points: Vec<(f64, f64)>,
+    extent: Extent,
+}
+
+/// (t_min, t_max, value_min, value_max) of a line; ±∞ where there is none.
+type Extent = (f64, f64, f64, f64);
+
+impl Line {
+    /// One line per label, line j of `values(sample)[j]`, in one pass over the samples (the
+    /// record is not copied whole, and each sample's values are read together).
+    fn thinned(labels: Vec<String>, samples: &[Sample], values: fn(&Sample) -> &[f64]) -> Lines {
+        let stride = samples.len().div_ceil(MAX_POINTS).max(1);
+        let none: Extent = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        let mut lines: Lines = labels
+            .into_iter()
+            .map(|label| Line {
+                label,
+                points: Vec::with_capacity(samples.len() / stride + 2),
+                extent: none,
+            })
+            .collect();
+        let mut until_kept = 0;
+        for sample in samples {
+            let kept = until_kept == 0;
+            until_kept = if kept { stride - 1 } else { until_kept - 1 };
+            for (line, &y) in lines.iter_mut().zip(values(sample)) {
+                let (x0, x1, y0, y1) = &mut line.extent;
+                *x0 = x0.min(sample.t);
+                *x1 = x1.max(sample.t);
+                if y.is_finite() {
+                    *y0 = y0.min(y);
+                    *y1 = y1.max(y);
+                    if kept {
+                        line.points.push((sample.t, y));
+                    }
+                }
+            }
+        }
+        // The last sample closes each line, also where the stride already took it.
+        if let Some(last) = samples.last() {
+            for (line, &y) in lines.iter_mut().zip(values(last)) {
+                if y.is_finite() {
+                    line.points.push((last.t, y));
+                }
+            }
+        }
+        lines
+    }
+}
 
 /// Draws line groups (first group solid, second dashed, same colour per index) into an SVG.
 fn plot(
@@ -594,13 +647,12 @@ fn plot(
         f64::NEG_INFINITY,
     );
     // The time axis spans the whole run, also where a quantity is absent (NaN).
-    for (x, y) in groups.iter().flatten().flat_map(|(_, pts)| pts.iter()) {
-        x0 = x0.min(*x);
-        x1 = x1.max(*x);
-        if y.is_finite() {
-            y0 = y0.min(*y);
-            y1 = y1.max(*y);
-        }
+    for line in groups.iter().flatten() {
+        let (lx0, lx1, ly0, ly1) = line.extent;
+        x0 = x0.min(lx0);
+        x1 = x1.max(lx1);
+        y0 = y0.min(ly0);
+        y1 = y1.max(ly1);
     }
     let root = SVGBackend::with_string(svg, (1000, 600)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -626,19 +678,12 @@ fn plot(
         .label_style(("sans-serif", 13))
         .draw()?;
     for (g, group) in groups.iter().enumerate() {
-        for (i, (label, pts)) in group.iter().enumerate() {
+        for (i, Line { label, points, .. }) in group.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
-            let stride = pts.len().div_ceil(MAX_POINTS).max(1);
-            let thinned: Vec<(f64, f64)> = pts
-                .iter()
-                .step_by(stride)
-                .chain(pts.last())
-                .filter(|(_, y)| y.is_finite())
-                .copied()
-                .collect();
-            if thinned.is_empty() {
+            if points.is_empty() {
                 continue;
             }
+            let thinned = points.iter().copied();
             if g == 0 {
                 chart
                     .draw_series(LineSeries::new(thinned, color.stroke_width(2)))?
@@ -662,6 +707,83 @@ fn plot(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The figures' lines as they were drawn before `Line::thinned` (the whole record copied
+    /// per line, then thinned): every `stride`-th point and the last, the non-finite values
+    /// left out, the axes over every point.
+    fn thinned_by_copy(pts: &[(f64, f64)]) -> (Vec<(f64, f64)>, Extent) {
+        let mut extent = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (x, y) in pts {
+            extent.0 = extent.0.min(*x);
+            extent.1 = extent.1.max(*x);
+            if y.is_finite() {
+                extent.2 = extent.2.min(*y);
+                extent.3 = extent.3.max(*y);
+            }
+        }
+        let stride = pts.len().div_ceil(MAX_POINTS).max(1);
+        let kept = pts
+            .iter()
+            .step_by(stride)
+            .chain(pts.last())
+            .filter(|(_, y)| y.is_finite())
+            .copied()
+            .collect();
+        (kept, extent)
+    }
+
+    /// `Line::thinned` keeps, per joint, exactly the points and the extent of the copy-then-thin
+    /// it replaced, on records below, at and above `MAX_POINTS` (strides 1, 1, 2, 3), with NaN
+    /// and ±∞ values (left out, but their times still on the axis), a last sample the stride
+    /// takes too (drawn twice, as before), and a joint with no finite value at all.
+    #[test]
+    fn thinned_lines_are_the_thinned_copies() {
+        let sample = |k: usize| {
+            let t = k as f64 * 1e-3;
+            let v = |o: f64| {
+                let special = match k % 97 {
+                    5 => f64::NAN,
+                    11 => f64::INFINITY,
+                    13 => f64::NEG_INFINITY,
+                    _ => (t * 3.0 + o).sin(),
+                };
+                vec![special, f64::NAN, -(t + o)]
+            };
+            Sample {
+                t,
+                q: v(0.1),
+                v: v(0.2),
+                q_d: v(0.3),
+                sigma: v(0.4),
+                rho: v(0.5),
+                e_sigma: v(0.6),
+                e_rho: v(0.7),
+                commanded: v(0.8),
+                applied: v(0.9),
+                storage: t,
+            }
+        };
+        for len in [1, 7, MAX_POINTS, MAX_POINTS + 1, 3 * MAX_POINTS - 2, 4001] {
+            let samples: Vec<Sample> = (0..len).map(sample).collect();
+            let labels = (0..3).map(|j| format!("q {j}")).collect();
+            let lines = Line::thinned(labels, &samples, |x| &x.q);
+            assert_eq!(lines.len(), 3);
+            for (j, line) in lines.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = samples.iter().map(|x| (x.t, x.q[j])).collect();
+                let (kept, extent) = thinned_by_copy(&pts);
+                assert_eq!(line.label, format!("q {j}"));
+                assert_eq!(line.points, kept, "len {len}, joint {j}");
+                assert_eq!(line.extent, extent, "len {len}, joint {j}");
+            }
+            assert!(lines[1].points.is_empty());
+            assert_eq!(lines[1].extent.2, f64::INFINITY);
+        }
+    }
 
     /// A line of `trajectory.csv` is the sample's numbers in the header's order, each as
     /// `{:?}` writes it (the specials, the exponent range, a negative zero), comma-separated,
