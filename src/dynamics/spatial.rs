@@ -46,6 +46,28 @@ pub fn skew<T: Scalar>(x: &Vector3<T>) -> Matrix3<T> {
     Matrix3::new(z, -x.z, x.y, x.z, z, -x.x, -x.y, x.x, z)
 }
 
+/// `A [p]×`: row i is `aᵢ × p` (aᵢ the i-th row of A, as a vector), since
+/// `aᵢᵀ (p × y) = (aᵢ × p) · y`. Each entry is the two nonzero terms of the 3×3 product with
+/// [`skew`]`(p)`, in the order that product sums them, so the values are the same (but for the
+/// sign of a zero entry).
+#[inline(always)]
+pub(crate) fn mul_skew<T: Scalar>(a: &Matrix3<T>, p: &Vector3<T>) -> Matrix3<T> {
+    let row = |i: usize| Vector3::new(a[(i, 0)], a[(i, 1)], a[(i, 2)]).cross(p);
+    let (r0, r1, r2) = (row(0), row(1), row(2));
+    Matrix3::new(r0.x, r0.y, r0.z, r1.x, r1.y, r1.z, r2.x, r2.y, r2.z)
+}
+
+/// `[p]× B`: column j is `p × bⱼ`; as [`mul_skew`], the values of the 3×3 product with
+/// [`skew`]`(p)` without its zero terms.
+#[inline(always)]
+pub(crate) fn skew_mul<T: Scalar>(p: &Vector3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    Matrix3::from_columns(&[
+        p.cross(&b.column(0)),
+        p.cross(&b.column(1)),
+        p.cross(&b.column(2)),
+    ])
+}
+
 /// A spatial motion vector `[linear; angular]` (a twist or a spatial acceleration).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion<T> {
@@ -469,6 +491,9 @@ impl<T: Scalar> ArticulatedInertia<T> {
     /// The articulated inertia expressed in `b`, expressed in `a` with `x = aMb`:
     /// `X* IA X⁻¹`. With `P = [p]×` and the blocks first rotated (`R · Rᵀ`):
     /// `A' = A`, `B' = B − A P`, `C' = C + P B − Bᵀ P − P A P`.
+    ///
+    /// The products with P are cross products ([`mul_skew`], [`skew_mul`]): the same value as
+    /// the 3×3 products with the skew matrix, entry for entry, without the terms that are 0.
     #[inline(always)]
     pub fn act(&self, x: &Transform<T>) -> Self {
         let r = &x.rotation;
@@ -476,13 +501,13 @@ impl<T: Scalar> ArticulatedInertia<T> {
         let a = r * self.ll * rt;
         let b = r * self.la * rt;
         let cc = r * self.aa * rt;
-        let p = skew(&x.translation);
-        let ap = a * p;
-        let pb = p * b;
+        let p = &x.translation;
+        let ap = mul_skew(&a, p);
+        let pb = skew_mul(p, &b);
         Self {
             ll: a,
             la: b - ap,
-            aa: cc + pb + pb.transpose() - p * ap,
+            aa: cc + pb + pb.transpose() - skew_mul(p, &ap),
         }
     }
 }
@@ -527,6 +552,23 @@ mod tests {
 
     fn xf() -> Transform<f64> {
         Transform::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -1.1, 2.0])
+    }
+
+    /// The cross-product forms of the products with [p]× give the values of the 3×3 products
+    /// with `skew(p)`, entry for entry (`==`, so up to the sign of a zero), on seeded random
+    /// matrices over several magnitudes: `act` is the same articulated inertia as before it
+    /// used them. A sign or an index wrong in either fails here.
+    #[test]
+    fn skew_products_are_the_matrix_products() {
+        let mut rng = crate::rng::SplitMix(11);
+        for scale in [1e-3, 1.0, 7.5, 1e4] {
+            for _ in 0..200 {
+                let a = Matrix3::from_fn(|_, _| scale * (2.0 * rng.unit() - 1.0));
+                let p = Vector3::from_fn(|_, _| 2.0 * rng.unit() - 1.0);
+                assert_eq!(mul_skew(&a, &p), a * skew(&p), "{a} {p}");
+                assert_eq!(skew_mul(&p, &a), skew(&p) * a, "{a} {p}");
+            }
+        }
     }
 
     #[test]
