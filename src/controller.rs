@@ -465,10 +465,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         }
         // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
         // `state_value` per joint.
-        self.sigma.copy_from_slice(&self.sigma_ln);
-        kernels::exp_in_place(&mut self.sigma);
-        self.rho.copy_from_slice(&self.rho_ln);
-        kernels::exp_in_place(&mut self.rho);
+        kernels::exp_slice(&self.sigma_ln, &mut self.sigma);
+        kernels::exp_slice(&self.rho_ln, &mut self.rho);
         Ok(&self.out)
     }
 
