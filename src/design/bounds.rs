@@ -498,29 +498,37 @@ pub(crate) fn search(
             order.iter().take(options.starts).copied().collect()
         })
         .collect();
-    let refined = crate::parallel::in_order(k, threads, |o| {
+    // One job per refinement (objective, start), not per objective: a search of one objective
+    // (`largest_damped_rate`) then uses both cores, and an expensive objective's starts are
+    // shared out. Each refinement is a function of its start alone, so the result is the same.
+    let jobs: Vec<(usize, usize)> = (0..k)
+        .flat_map(|o| starts[o].iter().map(move |&s| (o, s)))
+        .collect();
+    let refined = crate::parallel::in_order(jobs.len(), threads, |i| {
+        let (o, s) = jobs[i];
         let mut eval = Evaluator::new(model, scale);
-        let first = starts[o][0];
-        let mut best = (values[first * k + o], points[first].clone());
-        for &s in &starts[o] {
-            let (q, v) = refine(
-                &mut eval,
-                ranges,
-                objectives[o],
-                &points[s],
-                values[s * k + o],
-                options.evaluations_per_start,
-            )?;
-            if v > best.0 {
-                best = (v, q);
-            }
-        }
-        Ok::<_, DesignError>((best, eval.evaluations))
+        let (q, v) = refine(
+            &mut eval,
+            ranges,
+            objectives[o],
+            &points[s],
+            values[s * k + o],
+            options.evaluations_per_start,
+        )?;
+        Ok::<_, DesignError>((v, q, eval.evaluations))
     });
-    let mut out = Vec::with_capacity(k);
-    for r in refined {
-        let (best, e) = r?;
-        out.push(best);
+    // Per objective, the best of its starts in their order (the first wins a tie), from the
+    // best sampled value: the first error in the order of the jobs is the search's.
+    let mut out: Vec<(f64, Vec<f64>)> = starts
+        .iter()
+        .enumerate()
+        .map(|(o, st)| (values[st[0] * k + o], points[st[0]].clone()))
+        .collect();
+    for (&(o, _), r) in jobs.iter().zip(refined) {
+        let (v, q, e) = r?;
+        if v > out[o].0 {
+            out[o] = (v, q);
+        }
         evaluations += e;
     }
     Ok((out, evaluations))
@@ -751,6 +759,75 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// One job per (objective, start) gives what the sequential search gave: per objective,
+    /// the best sampled value refined from each start in turn, kept where a start improves on
+    /// it strictly. The oracle is that sequence written out (one evaluator per objective, the
+    /// starts in order), on the ur5 with three starts, bit for bit, with the same evaluations.
+    #[test]
+    fn refinements_as_jobs_are_the_sequential_search() {
+        let model = TreeModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/reference/ur5_robot.urdf"
+        ))
+        .unwrap();
+        let n = model.dof();
+        let ranges = joint_ranges(&model).unwrap();
+        let options = SearchOptions {
+            samples: 500,
+            starts: 3,
+            evaluations_per_start: 120,
+            ..SearchOptions::default()
+        };
+        let mut objectives: Vec<Objective> = (0..n).map(Objective::DiagonalMax).collect();
+        objectives.extend([
+            Objective::EigenMin,
+            Objective::EigenMax,
+            Objective::Condition,
+        ]);
+        let k = objectives.len();
+        // The sequential search.
+        let points = latin_hypercube(&ranges, options.samples, options.seed);
+        let mut eval = Evaluator::new(&model, None);
+        let mut values = vec![0.0; points.len() * k];
+        for (p, row) in points.iter().zip(values.chunks_mut(k)) {
+            eval.values(p, &objectives, row).unwrap();
+        }
+        let mut evaluations = eval.evaluations;
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        let mut expected = Vec::new();
+        for (o, &objective) in objectives.iter().enumerate() {
+            order.sort_by(|&a, &b| values[b * k + o].total_cmp(&values[a * k + o]));
+            let starts = &order[..options.starts];
+            let mut eval = Evaluator::new(&model, None);
+            let mut best = (values[starts[0] * k + o], points[starts[0]].clone());
+            for &s in starts {
+                let (q, v) = refine(
+                    &mut eval,
+                    &ranges,
+                    objective,
+                    &points[s],
+                    values[s * k + o],
+                    options.evaluations_per_start,
+                )
+                .unwrap();
+                if v > best.0 {
+                    best = (v, q);
+                }
+            }
+            evaluations += eval.evaluations;
+            expected.push(best);
+        }
+        for threads in [1, 2] {
+            let (found, count) =
+                search(&model, None, &ranges, &objectives, &options, threads).unwrap();
+            assert_eq!(count, evaluations, "{threads} threads");
+            for ((a, qa), (b, qb)) in found.iter().zip(&expected) {
+                assert_eq!(a.to_bits(), b.to_bits(), "{threads} threads");
+                assert!(qa.iter().zip(qb).all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+        }
     }
 
     /// The search's jobs are independent: one thread or several give the same extremes, the
