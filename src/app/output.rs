@@ -498,46 +498,59 @@ pub fn write_summary_and_figures(
         serde_json::to_string_pretty(&result.summary).map_err(|e| OutputError::other(&path, e))?;
     dir.write("summary.json", (json + "\n").as_bytes())?;
     let s = &result.samples;
-    let per = |f: fn(&Sample) -> &[f64], label: &str| -> Lines {
-        let labels = names.iter().map(|name| format!("{label} {name}")).collect();
-        Line::thinned(labels, s, f)
+    let per_joint = |label: &str| -> Vec<String> {
+        names.iter().map(|name| format!("{label} {name}")).collect()
     };
-    let figures: [(&str, &str, Vec<Lines>); 5] = [
+    let storage: Quantity = |x| std::slice::from_ref(&x.storage);
+    // Each figure's quantities (solid, then dashed) and labels: the lines are thinned inside
+    // the figure's job, so that the figures' passes over the record run side by side too.
+    let figures: [(&str, &str, Vec<QuantityLines>); 5] = [
         (
             "positions.svg",
             "joint positions q (solid) and desired q_d (dashed) [rad]",
-            vec![per(|x| &x.q, "q"), per(|x| &x.q_d, "q_d")],
+            vec![(|x| &x.q, per_joint("q")), (|x| &x.q_d, per_joint("q_d"))],
         ),
         (
             "windows_state.svg",
             "window states sigma [rad] (solid) and rho [rad/s] (dashed)",
-            vec![per(|x| &x.sigma, "sigma"), per(|x| &x.rho, "rho")],
+            vec![
+                (|x| &x.sigma, per_joint("sigma")),
+                (|x| &x.rho, per_joint("rho")),
+            ],
         ),
         (
             "windows.svg",
             "windows E_sigma (solid) and E_rho (dashed)",
-            vec![per(|x| &x.e_sigma, "E_sigma"), per(|x| &x.e_rho, "E_rho")],
+            vec![
+                (|x| &x.e_sigma, per_joint("E_sigma")),
+                (|x| &x.e_rho, per_joint("E_rho")),
+            ],
         ),
         (
             "torques.svg",
             "applied torque (solid) and commanded (dashed) [N m]",
-            vec![per(|x| &x.applied, "tau"), per(|x| &x.commanded, "tau_cmd")],
+            vec![
+                (|x| &x.applied, per_joint("tau")),
+                (|x| &x.commanded, per_joint("tau_cmd")),
+            ],
         ),
         (
             "storage.svg",
             "U = 1/2 s^T M s",
-            vec![Line::thinned(vec!["U".to_owned()], s, |x| {
-                std::slice::from_ref(&x.storage)
-            })],
+            vec![(storage, vec!["U".to_owned()])],
         ),
     ];
     // Drawn side by side (independent), written in order: the first failure in that order is
     // the one reported, after the figures before it are written, as one by one.
     let drawn =
         crate::parallel::in_order(figures.len(), crate::parallel::available_threads(), |k| {
-            let (_, caption, groups) = &figures[k];
+            let (_, caption, quantities) = &figures[k];
+            let groups: Vec<Lines> = quantities
+                .iter()
+                .map(|(values, labels)| Line::thinned(labels.clone(), s, *values))
+                .collect();
             let mut svg = String::new();
-            plot(&mut svg, &format!("{title}: {caption}"), groups)
+            plot(&mut svg, &format!("{title}: {caption}"), &groups)
                 .map(|()| svg)
                 .map_err(|e| e.to_string())
         });
@@ -570,6 +583,12 @@ pub fn write_all(
 /// One figure's group of lines (drawn in one style).
 type Lines = Vec<Line>;
 
+/// A sample's values of one quantity, one per line (per joint, or U alone).
+type Quantity = fn(&Sample) -> &[f64];
+
+/// A quantity and the labels of its lines: one group of a figure, before it is thinned.
+type QuantityLines = (Quantity, Vec<String>);
+
 /// At most this many points per line (the figures thin the record evenly).
 const MAX_POINTS: usize = 2000;
 
@@ -589,20 +608,20 @@ type Extent = (f64, f64, f64, f64);
 impl Line {
     /// One line per label, line j of `values(sample)[j]`, in one pass over the samples (the
     /// record is not copied whole, and each sample's values are read together).
-    fn thinned(labels: Vec<String>, samples: &[Sample], values: fn(&Sample) -> &[f64]) -> Lines {
+    fn thinned(labels: Vec<String>, samples: &[Sample], values: Quantity) -> Lines {
         let stride = samples.len().div_ceil(MAX_POINTS).max(1);
-        let none: Extent = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
+        // Every line spans the same times: their extent is taken once.
+        let (t0, t1) = samples
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(t0, t1), x| {
+                (t0.min(x.t), t1.max(x.t))
+            });
         let mut lines: Lines = labels
             .into_iter()
             .map(|label| Line {
                 label,
                 points: Vec::with_capacity(samples.len() / stride + 2),
-                extent: none,
+                extent: (t0, t1, f64::INFINITY, f64::NEG_INFINITY),
             })
             .collect();
         let mut until_kept = 0;
@@ -610,9 +629,7 @@ impl Line {
             let kept = until_kept == 0;
             until_kept = if kept { stride - 1 } else { until_kept - 1 };
             for (line, &y) in lines.iter_mut().zip(values(sample)) {
-                let (x0, x1, y0, y1) = &mut line.extent;
-                *x0 = x0.min(sample.t);
-                *x1 = x1.max(sample.t);
+                let (_, _, y0, y1) = &mut line.extent;
                 if y.is_finite() {
                     *y0 = y0.min(y);
                     *y1 = y1.max(y);
