@@ -755,7 +755,7 @@ mod tests {
     }
 
     /// `Line::thinned` keeps, per joint, exactly the points and the extent of the copy-then-thin
-    /// it replaced, on records below, at and above `MAX_POINTS` (strides 1, 1, 2, 3), with NaN
+    /// it replaced, on records below, at and above `MAX_POINTS` (strides 1 to 3), with NaN
     /// and ±∞ values (left out, but their times still on the axis), a last sample the stride
     /// takes too (drawn twice, as before), and a joint with no finite value at all.
     #[test]
