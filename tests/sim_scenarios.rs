@@ -274,3 +274,61 @@ fn mistyped_controller_values_name_the_key() {
     );
     assert!(e.contains("controller.gains.k1"), "{e}");
 }
+
+/// A run into a folder writes `summary.json` (the run's summary) and the five figures, each an
+/// SVG with the scenario's name in its caption and its solid quantity's lines in the legend
+/// (the dashed one's are not there), besides `trajectory.csv`.
+#[test]
+fn a_run_writes_its_summary_and_five_figures() {
+    let dir = std::env::temp_dir().join(format!("ava-sim-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = Scenario::from_toml(BASE, ".").unwrap();
+    let (r, _) = s.run_with(Some(&dir), false).unwrap();
+    let read = |file: &str| std::fs::read_to_string(dir.join(file)).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&read("summary.json")).unwrap();
+    assert_eq!(summary, serde_json::to_value(&r.summary).unwrap());
+    assert_eq!(
+        read("trajectory.csv").lines().count(),
+        1 + r.summary.samples
+    );
+    for (file, caption, solid, dashed) in [
+        (
+            "positions.svg",
+            "t: joint positions q",
+            "q joint1",
+            Some("q_d joint1"),
+        ),
+        (
+            "windows_state.svg",
+            "t: window states",
+            "sigma joint2",
+            Some("rho joint2"),
+        ),
+        (
+            "windows.svg",
+            "t: windows E_sigma",
+            "E_sigma joint1",
+            Some("E_rho joint1"),
+        ),
+        (
+            "torques.svg",
+            "t: applied torque",
+            "tau joint2",
+            Some("tau_cmd joint2"),
+        ),
+        ("storage.svg", "t: U = 1/2 s^T M s", "U", None),
+    ] {
+        let svg = read(file);
+        assert!(svg.starts_with("<svg"), "{file}");
+        assert!(
+            svg.contains(caption) && !svg.contains("no data"),
+            "{file}: {caption}"
+        );
+        // A legend entry is a text element's whole content, on a line of its own.
+        assert!(svg.contains(&format!("\n{solid}\n")), "{file}: {solid}");
+        if let Some(dashed) = dashed {
+            assert!(!svg.contains(&format!("\n{dashed}\n")), "{file}: {dashed}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -651,19 +651,20 @@ impl Line {
     }
 }
 
-/// Draws line groups (first group solid, second dashed, same colour per index) into an SVG.
-fn plot(
-    svg: &mut String,
-    caption: &str,
-    groups: &[Lines],
-) -> Result<(), Box<dyn std::error::Error>> {
+/// A figure's ((t_min, t_max), (y_min, y_max)).
+type Axes = ((f64, f64), (f64, f64));
+
+/// The axes of a figure, ((t_min, t_max), (y_min, y_max)): the time axis over every sample of
+/// every line, also where a quantity is absent (NaN), and one second wide if the run is one
+/// instant; the value axis over the finite values, padded by 5 % of their span (at least
+/// 1e-9). None where no line has a finite value.
+fn axes(groups: &[Lines]) -> Option<Axes> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    // The time axis spans the whole run, also where a quantity is absent (NaN).
     for line in groups.iter().flatten() {
         let (lx0, lx1, ly0, ly1) = line.extent;
         x0 = x0.min(lx0);
@@ -671,18 +672,29 @@ fn plot(
         y0 = y0.min(ly0);
         y1 = y1.max(ly1);
     }
-    let root = SVGBackend::with_string(svg, (1000, 600)).into_drawing_area();
-    root.fill(&WHITE)?;
     if !(x0.is_finite() && y0.is_finite()) {
-        root.titled(&format!("{caption}: no data"), ("sans-serif", 20))?;
-        root.present()?;
-        return Ok(());
+        return None;
     }
     if x1 <= x0 {
         x1 = x0 + 1.0;
     }
     let pad = ((y1 - y0) * 0.05).max(1e-9);
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    Some(((x0, x1), (y0 - pad, y1 + pad)))
+}
+
+/// Draws line groups (first group solid, second dashed, same colour per index) into an SVG.
+fn plot(
+    svg: &mut String,
+    caption: &str,
+    groups: &[Lines],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, (1000, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let Some(((x0, x1), (y0, y1))) = axes(groups) else {
+        root.titled(&format!("{caption}: no data"), ("sans-serif", 20))?;
+        root.present()?;
+        return Ok(());
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(caption, ("sans-serif", 18))
         .margin(10)
@@ -800,6 +812,68 @@ mod tests {
             assert!(lines[1].points.is_empty());
             assert_eq!(lines[1].extent.2, f64::INFINITY);
         }
+    }
+
+    fn line(label: &str, extent: Extent) -> Line {
+        Line {
+            label: label.to_owned(),
+            points: vec![(extent.0, extent.2), (extent.1, extent.3)],
+            extent,
+        }
+    }
+
+    /// The axes span every line's times and values, the values padded by 5 % of their span;
+    /// a run of one instant gets a time axis one second wide and a constant value a pad of
+    /// 1e-9; no finite value (or no line) gives no axes, even where the times are finite.
+    #[test]
+    fn axes_span_every_line_and_pad_the_values() {
+        let (inf, ninf) = (f64::INFINITY, f64::NEG_INFINITY);
+        let groups = vec![
+            vec![line("a", (0.0, 2.0, -1.0, 3.0))],
+            vec![
+                line("b", (0.5, 2.5, 1.0, 4.0)),
+                line("c", (0.0, 2.5, inf, ninf)),
+            ],
+        ];
+        let pad = (4.0 - -1.0) * 0.05;
+        assert_eq!(axes(&groups), Some(((0.0, 2.5), (-1.0 - pad, 4.0 + pad))));
+        let instant = vec![vec![line("a", (3.0, 3.0, 2.0, 2.0))]];
+        assert_eq!(axes(&instant), Some(((3.0, 4.0), (2.0 - 1e-9, 2.0 + 1e-9))));
+        assert_eq!(axes(&[vec![line("nan", (0.0, 1.0, inf, ninf))]]), None);
+        assert_eq!(axes(&[]), None);
+    }
+
+    /// The first group is drawn solid with its labels in the legend, the second dashed without
+    /// them; lines with no point are skipped; no finite value at all is a "no data" figure.
+    #[test]
+    fn the_first_group_is_the_legend() {
+        let groups = vec![
+            vec![line("solid one", (0.0, 1.0, 0.0, 1.0))],
+            vec![
+                line("dashed one", (0.0, 1.0, 1.0, 2.0)),
+                Line {
+                    label: "empty".to_owned(),
+                    points: Vec::new(),
+                    extent: (0.0, 1.0, f64::INFINITY, f64::NEG_INFINITY),
+                },
+            ],
+        ];
+        let mut svg = String::new();
+        plot(&mut svg, "a caption", &groups).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("a caption"),
+            "{svg}"
+        );
+        assert!(svg.contains("solid one"));
+        assert!(!svg.contains("dashed one") && !svg.contains("empty"));
+        let mut none = String::new();
+        let nothing = vec![vec![Line {
+            label: "x".to_owned(),
+            points: Vec::new(),
+            extent: (0.0, 1.0, f64::INFINITY, f64::NEG_INFINITY),
+        }]];
+        plot(&mut none, "a caption", &nothing).unwrap();
+        assert!(none.contains("a caption: no data"), "{none}");
     }
 
     /// A line of `trajectory.csv` is the sample's numbers in the header's order, each as
