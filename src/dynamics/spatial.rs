@@ -48,8 +48,9 @@ pub fn skew<T: Scalar>(x: &Vector3<T>) -> Matrix3<T> {
 
 /// `A [p]×`: row i is `aᵢ × p` (aᵢ the i-th row of A, as a vector), since
 /// `aᵢᵀ (p × y) = (aᵢ × p) · y`. Each entry is the two nonzero terms of the 3×3 product with
-/// [`skew`]`(p)`, in the order that product sums them, so the values are the same (but for the
-/// sign of a zero entry).
+/// [`skew`]`(p)`, in the order that product sums them, so for finite entries the values are
+/// the same (but for the sign of a zero entry; an infinite entry no longer meets a 0 and
+/// gives no NaN).
 #[inline(always)]
 pub(crate) fn mul_skew<T: Scalar>(a: &Matrix3<T>, p: &Vector3<T>) -> Matrix3<T> {
     let row = |i: usize| Vector3::new(a[(i, 0)], a[(i, 1)], a[(i, 2)]).cross(p);
