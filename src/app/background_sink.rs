@@ -130,20 +130,7 @@ mod tests {
 
     fn sample(k: usize) -> Sample {
         let x = k as f64;
-        let v = |o: f64| vec![x + o, -x - o];
-        Sample {
-            t: x,
-            q: v(0.1),
-            v: v(0.2),
-            q_d: v(0.3),
-            sigma: v(0.4),
-            rho: v(0.5),
-            e_sigma: v(0.6),
-            e_rho: v(0.7),
-            commanded: v(0.8),
-            applied: v(0.9),
-            storage: 2.0 * x,
-        }
+        Sample::with_offsets(x, 2.0 * x, |o| vec![x + o, -x - o])
     }
 
     /// Keeps what it is given; fails on the sample at `fail_at`.

@@ -774,7 +774,7 @@ mod tests {
     fn thinned_lines_are_the_thinned_copies() {
         let sample = |k: usize| {
             let t = k as f64 * 1e-3;
-            let v = |o: f64| {
+            Sample::with_offsets(t, t, |o| {
                 let special = match k % 97 {
                     5 => f64::NAN,
                     11 => f64::INFINITY,
@@ -782,20 +782,7 @@ mod tests {
                     _ => (t * 3.0 + o).sin(),
                 };
                 vec![special, f64::NAN, -(t + o)]
-            };
-            Sample {
-                t,
-                q: v(0.1),
-                v: v(0.2),
-                q_d: v(0.3),
-                sigma: v(0.4),
-                rho: v(0.5),
-                e_sigma: v(0.6),
-                e_rho: v(0.7),
-                commanded: v(0.8),
-                applied: v(0.9),
-                storage: t,
-            }
+            })
         };
         for len in [1, 7, MAX_POINTS, MAX_POINTS + 1, 3 * MAX_POINTS - 2, 4001] {
             let samples: Vec<Sample> = (0..len).map(sample).collect();

@@ -761,19 +761,25 @@ mod tests {
         ));
     }
 
+    /// The reference ur5 and the box of its joint limits.
+    fn ur5() -> (TreeModel, Vec<JointRange>) {
+        let model = TreeModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/reference/ur5_robot.urdf"
+        ))
+        .unwrap();
+        let ranges = joint_ranges(&model).unwrap();
+        (model, ranges)
+    }
+
     /// One job per (objective, start) gives what the sequential search gave: per objective,
     /// the best sampled value refined from each start in turn, kept where a start improves on
     /// it strictly. The oracle is that sequence written out (one evaluator per objective, the
     /// starts in order), on the ur5 with three starts, bit for bit, with the same evaluations.
     #[test]
     fn refinements_as_jobs_are_the_sequential_search() {
-        let model = TreeModel::from_urdf_file(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/data/reference/ur5_robot.urdf"
-        ))
-        .unwrap();
+        let (model, ranges) = ur5();
         let n = model.dof();
-        let ranges = joint_ranges(&model).unwrap();
         let options = SearchOptions {
             samples: 500,
             starts: 3,
@@ -835,13 +841,8 @@ mod tests {
     /// objectives of `workspace_bounds` and the scaled one of `largest_damped_rate`).
     #[test]
     fn search_is_the_same_on_any_number_of_threads() {
-        let model = TreeModel::from_urdf_file(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/data/reference/ur5_robot.urdf"
-        ))
-        .unwrap();
+        let (model, ranges) = ur5();
         let n = model.dof();
-        let ranges = joint_ranges(&model).unwrap();
         let options = SearchOptions {
             samples: 700,
             evaluations_per_start: 150,

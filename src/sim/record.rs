@@ -68,6 +68,28 @@ pub struct Sample {
     pub storage: f64,
 }
 
+#[cfg(test)]
+impl Sample {
+    /// A test sample at time `t`: each per-joint quantity `values(offset)`, the offsets 0.1,
+    /// 0.2, …, 0.9 in the order of the fields (q, v, q_d, σ, ρ, E_σ, E_ρ, commanded, applied),
+    /// so that every quantity differs.
+    pub(crate) fn with_offsets(t: f64, storage: f64, values: impl Fn(f64) -> Vec<f64>) -> Self {
+        Self {
+            t,
+            q: values(0.1),
+            v: values(0.2),
+            q_d: values(0.3),
+            sigma: values(0.4),
+            rho: values(0.5),
+            e_sigma: values(0.6),
+            e_rho: values(0.7),
+            commanded: values(0.8),
+            applied: values(0.9),
+            storage,
+        }
+    }
+}
+
 impl Clone for Sample {
     fn clone(&self) -> Self {
         let mut copy = Self {
