@@ -182,6 +182,8 @@ obligations! {
     F_EXP = "F.exp";
     /// Section IV-A, the smooth saturation (erratum E2).
     F_TANH = "F.tanh";
+    /// A requirement of this crate: the joint transforms X_J(q) of every recursion.
+    F_SINCOS = "F.sincos";
     /// (3), (5).
     F_WINDOW_ENERGY = "F.window-energy";
     /// (17); a requirement of this crate (the monitors' verdicts are statements about the reals).

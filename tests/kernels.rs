@@ -5,8 +5,8 @@
 //! allocation in the batched forms (a counting global allocator).
 
 use ava_control::kernels::{
-    self, exp, exp_slice, exp4, tanh, tanh_dual, tanh_sech2, tanh_sech2_slice, tanh_sech24,
-    tanh_slice, tanh4,
+    self, exp, exp_slice, exp4, sin_cos, sin_cos_slice, tanh, tanh_dual, tanh_sech2,
+    tanh_sech2_slice, tanh_sech24, tanh_slice, tanh4,
 };
 use ava_control::num_dual::Dual64;
 
@@ -15,6 +15,7 @@ const EXP_NORMAL: f64 = 0.521;
 const EXP_SUBNORMAL: f64 = 0.761;
 const TANH_RATIONAL: f64 = 0.985;
 const TANH_EXPONENTIAL: f64 = 0.764;
+const SIN_COS: f64 = 0.859;
 /// The slope sech² is not certified: a pen-and-paper bound, 6u relative (division, the
 /// compensation, 2 − f, the product and the final scaling each one rounding, plus f's own
 /// error in 2 − f; 1 − t² on the rational branch is within 3.2u), plus the final rounding's
@@ -103,6 +104,108 @@ fn exp_is_within_its_certified_bound() {
         }
     }
     eprintln!("exp: worst {worst_normal:.4} ulp (normal), {worst_subnormal:.4} ulp (subnormal)");
+}
+
+/// `F.sincos`.
+/// `sin_cos` is within its certified bound of sin x and cos x for |x| < 1024 on 3,709
+/// points: random, typical joint angles, tiny and subnormal, both sides of quadrant
+/// boundaries, the doubles around every multiple of π/2 up to 1024 (where one of the two is
+/// smallest and the reduction's absolute error would show), and each binade's closest approach
+/// of a double to a multiple of π/2.
+#[test]
+fn sin_cos_is_within_its_certified_bound() {
+    let data = load("sincos.txt");
+    assert!(data.len() > 3500);
+    let (mut worst_sin, mut worst_cos) = (0.0f64, 0.0f64);
+    for (x, r) in &data {
+        let (s, c) = sin_cos(*x);
+        let (es, ec) = (r[0].ulps(s), r[1].ulps(c));
+        assert!(es <= SIN_COS, "sin({x:e}) = {s:e}: {es} ulp, {:?}", r[0]);
+        assert!(ec <= SIN_COS, "cos({x:e}) = {c:e}: {ec} ulp, {:?}", r[1]);
+        worst_sin = worst_sin.max(es);
+        worst_cos = worst_cos.max(ec);
+    }
+    eprintln!("sin_cos: worst {worst_sin:.4} ulp (sin), {worst_cos:.4} ulp (cos)");
+}
+
+/// `F.sincos`.
+/// Special values, symmetry and the range's edge: sin(±0) = ±0, cos(±0) = 1; x itself and 1
+/// for tiny and subnormal x; NaN for NaN and ±∞; libm's values from |x| = 1024 on; sin odd and
+/// cos even bit for bit; both in [−1, 1] and sin² + cos² = 1 to a few ulps.
+#[test]
+fn sin_cos_special_values_and_symmetry() {
+    assert_eq!(sin_cos(0.0).0.to_bits(), 0);
+    assert_eq!(sin_cos(-0.0).0.to_bits(), (-0.0f64).to_bits());
+    assert_eq!((sin_cos(0.0).1, sin_cos(-0.0).1), (1.0, 1.0));
+    for x in [
+        5e-324,
+        1e-310,
+        f64::MIN_POSITIVE,
+        1e-200,
+        2f64.powi(-62),
+        1e-19,
+    ] {
+        assert_eq!(sin_cos(x), (x, 1.0), "{x:e}");
+        assert_eq!(sin_cos(-x), (-x, 1.0), "{x:e}");
+    }
+    for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let (s, c) = sin_cos(x);
+        assert!(s.is_nan() && c.is_nan(), "{x}");
+    }
+    for x in [
+        1024.0,
+        -1024.0,
+        1024.0f64.next_up(),
+        1e6,
+        -3e10,
+        1e300,
+        f64::MAX,
+    ] {
+        let (s, c) = sin_cos(x);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (x.sin().to_bits(), x.cos().to_bits())
+        );
+    }
+    let mut x = 1e-300;
+    while x < 1024.0 {
+        let (s, c) = sin_cos(x);
+        let (sn, cn) = sin_cos(-x);
+        assert_eq!(
+            (sn.to_bits(), cn.to_bits()),
+            ((-s).to_bits(), c.to_bits()),
+            "{x:e}"
+        );
+        assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x:e}");
+        assert!((s * s + c * c - 1.0).abs() <= 4.0 * f64::EPSILON, "{x:e}");
+        x *= 1.0137;
+    }
+}
+
+/// `F.sincos`.
+/// The batched form gives the scalar kernel's bits for every length 0 to 13, with lanes out
+/// of range (NaN, ±∞, 1e300) among reduced ones, and allocates nothing.
+#[test]
+fn sin_cos_slice_is_the_scalar_kernel_bit_for_bit() {
+    let x = inputs();
+    for n in 0..=13 {
+        for chunk in x.chunks(n.max(1)).take(40) {
+            let chunk = &chunk[..n.min(chunk.len())];
+            let (mut s, mut c) = (vec![0.0; chunk.len()], vec![0.0; chunk.len()]);
+            sin_cos_slice(chunk, &mut s, &mut c);
+            for (i, &v) in chunk.iter().enumerate() {
+                let (ts, tc) = sin_cos(v);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (ts.to_bits(), tc.to_bits()),
+                    "{v:e}"
+                );
+            }
+        }
+    }
+    let (mut s, mut c) = (vec![0.0; 9], vec![0.0; 9]);
+    let lanes = &x[..9];
+    assert_eq!(allocations_in(|| sin_cos_slice(lanes, &mut s, &mut c)), 0);
 }
 
 /// `F.tanh`.

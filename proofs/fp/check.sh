@@ -34,7 +34,7 @@ require_literal() {
 }
 
 # --- Sollya: the approximation errors, the constants, the ulp conversions -----------------
-for script in exp.sollya tanh_rational.sollya ulps.sollya; do
+for script in exp.sollya tanh_rational.sollya ulps.sollya sincos.sollya; do
   t0=$(now)
   out=$(sollya --warnonstderr "$script" 2>"$scratch/err") || fail "$script: sollya exited with $?"
   if [ -s "$scratch/err" ]; then cat "$scratch/err" >&2; fail "$script: sollya warned (above)"; fi
@@ -74,7 +74,7 @@ echo "tanh_exp[_tail].g        share one model"
 # --- Gappa: the rounding of each evaluation -----------------------------------------------
 for script in exp_reduction.g exp_eval.g tanh_rational_1.g tanh_rational_2.g \
   tanh_rational_3.g tanh_rational_4.g tanh_rational_5.g tanh_exp.g tanh_exp_tail.g window.g \
-  monitor.g stable_tanh_libm.g; do
+  monitor.g stable_tanh_libm.g sincos_reduction.g sin_eval.g cos_eval.g; do
   t0=$(now)
   if ! gappa -Eprecision=100 "$script" >"$scratch/out" 2>&1; then
     grep -v -e 'assumed to be nonzero' -e 'maximum number of iterations' "$scratch/out" >&2 || true

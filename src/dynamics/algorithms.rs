@@ -45,7 +45,7 @@
 // the natural form here.
 #![allow(clippy::needless_range_loop)]
 
-use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, half};
+use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, half, joint_sin_cos};
 use super::tree::{TreeModel, TreeWorkspace};
 use nalgebra::DMatrix;
 
@@ -90,9 +90,10 @@ pub fn passivity_torque<T: Scalar>(
     let h = half::<T>();
     let a0 = base_acceleration(model);
     let n = model.joints.len();
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let (qd, qrd) = (v[i], v_r[i]);
         let (vp, wp, ap) = match j.parent {
             Some(p) => (
@@ -136,9 +137,10 @@ pub fn rnea<T: Scalar>(
 ) {
     let a0 = base_acceleration(model);
     let n = model.joints.len();
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let qd = v[i];
         let (vp, ap) = match j.parent {
             Some(p) => (x.inv_act_motion(&ws.v[p]), x.inv_act_motion(&ws.a[p])),
@@ -164,9 +166,10 @@ pub fn rnea<T: Scalar>(
 pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[T], g: &mut [T]) {
     let a0 = base_acceleration(model);
     let n = model.joints.len();
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let ai = match j.parent {
             Some(p) => x.inv_act_motion(&ws.a[p]),
             None => x.inv_act_motion(&a0),
@@ -196,14 +199,11 @@ pub fn crba<T: Scalar>(
     q: &[T],
     mass: &mut DMatrix<T>,
 ) {
-    for (((x, ic), j), &qi) in
-        ws.x.iter_mut()
-            .zip(ws.ic.iter_mut())
-            .zip(&model.joints)
-            .zip(q)
-    {
-        *ic = j.inertia;
-        *x = j.transform(qi);
+    let n = model.joints.len();
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
+    for (i, j) in model.joints.iter().enumerate() {
+        ws.ic[i] = j.inertia;
+        ws.x[i] = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
     }
     // Every entry is written: the structural zeros here, the rest below.
     for &(i, k) in &model.unrelated {
@@ -251,9 +251,10 @@ pub fn coriolis_matrix<T: Scalar>(
     let h = half::<T>();
     let n = model.joints.len();
     // Kinematics from v, once.
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let vp = match j.parent {
             Some(p) => x.inv_act_motion(&ws.v[p]),
             None => Motion::zero(),
@@ -342,9 +343,10 @@ pub fn aba<T: Scalar>(
     let n = model.joints.len();
     // Pass 1: velocities, bias accelerations c_i (in ws.a), articulated inertias and bias
     // forces p_i (in ws.f).
+    joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let vp = match j.parent {
             Some(p) => x.inv_act_motion(&ws.v[p]),
             None => Motion::zero(),

@@ -100,13 +100,14 @@ impl<T: Scalar> Joint<T> {
         &self.limits
     }
 
-    /// The placement `X_i(q) = X_placement ∘ X_J(q)` of the body frame in the parent's frame.
+    /// The placement `X_i(q) = X_placement ∘ X_J(q)` of the body frame in the parent's frame,
+    /// given s = sin q and co = cos q (used by revolute joints only): the recursions compute
+    /// them for every joint at once, before their passes (`spatial::joint_sin_cos`).
     #[inline(always)]
-    pub(crate) fn transform(&self, q: T) -> Transform<T> {
+    pub(crate) fn transform_with(&self, q: T, s: T, co: T) -> Transform<T> {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute => {
-                let (s, co) = q.sin_cos();
                 let r = &p.rotation;
                 let rotation = match self.axis_kind {
                     // R_p Rx(q): columns (r0, c r1 + s r2, −s r1 + c r2).

@@ -27,6 +27,53 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 pub trait Scalar: RealField + Copy {}
 impl<T: RealField + Copy> Scalar for T {}
 
+/// `x` as an `f64` when `T` is `f64` (a `TypeId` test, decided at compile time).
+#[inline(always)]
+fn as_f64<T: Scalar>(x: &T) -> Option<f64> {
+    (x as &dyn std::any::Any).downcast_ref::<f64>().copied()
+}
+
+/// (sin q, cos q) of a joint angle: on `f64`, the crate's certified kernel
+/// [`crate::kernels::sin_cos`] (the same bits on every build of a target, whatever the libm); on
+/// any other scalar (dual numbers), its own `sin_cos`.
+#[inline(always)]
+pub(crate) fn sin_cos<T: Scalar>(q: T) -> (T, T) {
+    match as_f64(&q) {
+        // T is f64 here: from_subset is the identity.
+        Some(x) => {
+            let (s, c) = crate::kernels::sin_cos(x);
+            (T::from_subset(&s), T::from_subset(&c))
+        }
+        None => q.sin_cos(),
+    }
+}
+
+/// `(sin[i], cos[i]) = sin_cos(q[i])` for the first `sin.len()` joints, the bits of
+/// [`sin_cos`]: on `f64` the kernel's branch-free form over every joint (it vectorizes, off the
+/// recursions' dependency chains), then libm's for any angle beyond its range.
+#[inline]
+// obligation: F.sincos
+pub(crate) fn joint_sin_cos<T: Scalar>(q: &[T], sin: &mut [T], cos: &mut [T]) {
+    let n = sin.len();
+    let (q, cos) = (&q[..n], &mut cos[..n]);
+    let mut all_reduced = true;
+    for i in 0..n {
+        match as_f64(&q[i]) {
+            Some(x) => {
+                let (s, c) = crate::kernels::sin_cos_reduced(x);
+                (sin[i], cos[i]) = (T::from_subset(&s), T::from_subset(&c));
+                all_reduced &= crate::kernels::sin_cos_in_range(x);
+            }
+            None => (sin[i], cos[i]) = q[i].sin_cos(),
+        }
+    }
+    if !all_reduced {
+        for i in 0..n {
+            (sin[i], cos[i]) = sin_cos(q[i]);
+        }
+    }
+}
+
 /// Converts an `f64` constant into the scalar type.
 #[inline(always)]
 pub(crate) fn c<T: Scalar>(x: f64) -> T {

@@ -91,6 +91,9 @@ pub struct TreeWorkspace<T = f64> {
     pub(crate) uu: Vec<T>,
     /// Membership in the subtree of the current column (Coriolis matrix).
     pub(crate) in_subtree: Vec<bool>,
+    /// sin q_i and cos q_i, computed for every joint before a recursion.
+    pub(crate) sin: Vec<T>,
+    pub(crate) cos: Vec<T>,
 }
 
 impl<T: Scalar> TreeWorkspace<T> {
@@ -115,6 +118,8 @@ impl<T: Scalar> TreeWorkspace<T> {
             inv_d: vec![T::zero(); dof],
             uu: vec![T::zero(); dof],
             in_subtree: vec![false; dof],
+            sin: vec![T::zero(); dof],
+            cos: vec![T::zero(); dof],
         }
     }
 

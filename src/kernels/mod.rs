@@ -1,7 +1,8 @@
-//! Certified floating-point kernels for the control law: `exp` and `tanh` (with its slope) as
-//! range reduction plus a minimax polynomial or rational, one at a time and batched over the
-//! joints; their dual-number forms; and the rounding tolerances of the Lyapunov monitors,
-//! derived from certified bounds instead of a fixed relative slack.
+//! Certified floating-point kernels for the control law and the dynamics: `exp` and `tanh` (with
+//! its slope) as range reduction plus a minimax polynomial or rational, one at a time and
+//! batched over the joints; their dual-number forms; `sin_cos` for the joint transforms; and
+//! the rounding tolerances of the Lyapunov monitors, derived from certified bounds instead of a
+//! fixed relative slack.
 //!
 //! Every bound below is proved by the scripts of `proofs/fp/` (Sollya for the approximation
 //! errors, Gappa for the rounding of each evaluation as written here: same operations in the
@@ -15,11 +16,14 @@
 //! | [`tanh`] | \|x\| ≥ 0.625 | 0.764 ulp (±1 exactly for \|x\| ≥ 19.07) | `exp_reduction.g`, `exp_eval.g`, `tanh_exp[_tail].g` |
 //! | [`tolerance`] | the upstream monitor's margin | τ (module docs) | `monitor.g`, `window.g`, README |
 //! | [`tanh_sech2`] | every f64 | value: as [`tanh`]; slope: tested only | `tests/kernels.rs` |
+//! | [`sin_cos`] | \|x\| < 1024 (libm beyond) | sin 0.859 ulp, cos 0.846 ulp | `sincos.sollya`, `sincos_reduction.g`, `sin_eval.g`, `cos_eval.g` |
 //!
-//! No kernel allocates or branches on its data: the special cases (NaN, ±∞, overflow,
-//! underflow, the two branches of tanh) are selects, so that the batched forms
+//! No kernel allocates or branches on its data (but for [`sin_cos`]'s one test, to libm beyond
+//! |x| = 1024, which [`sin_cos_slice`] takes once per call, outside its lane loop): the special
+//! cases (NaN, ±∞, overflow, underflow, the two branches of tanh) are selects, so that the
+//! batched forms
 //! ([`exp_slice`], [`exp_in_place`], [`exp4`], [`tanh_slice`], [`tanh_in_place`], [`tanh4`],
-//! [`tanh_sech2_slice`], [`tanh_sech24`]) vectorize on the
+//! [`tanh_sech2_slice`], [`tanh_sech24`], [`sin_cos_slice`]) vectorize on the
 //! x86-64 baseline (SSE2) and give, lane for lane, the bits of the scalar calls. Outputs are
 //! deterministic: the same input gives the same bits on every build of the same target
 //! (Rust never contracts a·b + c into an FMA).
@@ -45,11 +49,17 @@
 //!   calls.
 //! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
 //!   wanted, a user slack on top).
+//! - Every recursion of `dynamics::algorithms` (the passivity torque, RNEA, ABA, CRBA, the
+//!   gravity and Coriolis terms) first takes sin and cos of every joint angle at once
+//!   (`dynamics::spatial::joint_sin_cos`: [`sin_cos`]'s branch-free form over the joints on
+//!   f64, the scalar's own `sin_cos` on dual numbers), then builds each joint transform from
+//!   them.
 
 mod batch;
 mod dual;
 mod exp;
 mod exp_table;
+mod sincos;
 mod tanh;
 pub mod tolerance;
 
@@ -59,4 +69,6 @@ pub use batch::{
 };
 pub use dual::{exp_dual, tanh_dual};
 pub use exp::exp;
+pub use sincos::{sin_cos, sin_cos_slice};
+pub(crate) use sincos::{sin_cos_in_range, sin_cos_reduced};
 pub use tanh::{tanh, tanh_sech2};

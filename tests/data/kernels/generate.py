@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
 """Correctly rounded reference values for tests/kernels.rs, from mpmath at 80 digits or more.
 
-Writes exp.txt and tanh.txt here. One point per line:
+Writes exp.txt, tanh.txt and sincos.txt here. One point per line:
 
-    exp.txt:   x  y  e  d
-    tanh.txt:  x  y  e  d  s  es  ds
+    exp.txt:    x  y  e  d
+    tanh.txt:   x  y  e  d  s  es  ds
+    sincos.txt: x  y  e  d  c  ec  dc     (y for sin x, c for cos x)
 
 x is the argument and y = RN(f(x)) the correctly rounded value, both as the bits of the
 binary64 number (16 hex digits); e is the exponent of ulp(f(x)) (ulp = 2^e, with the binade
 of the exact value, 2^-1074 for |f(x)| < 2^-1022); d = (f(x) - y)/ulp(f(x)), the exact
 value's offset from y in ulps (|d| <= 1/2, 9 digits). For tanh, s, es, ds are the same for
-the slope sech^2(x) = 1 - tanh^2(x). The error of a computed value c in ulps of f(x) is
+the slope sech^2(x) = 1 - tanh^2(x); for sincos, c, ec, dc for cos x. The error of a computed value c in ulps of f(x) is
 then |(c - y)/2^e - d|, with no further rounding worth the name.
 
 tanh runs at 80 + |x| digits, so that 1 - |tanh x| ~ 2e^(-2|x|) is resolved.
@@ -146,6 +147,51 @@ def tanh_points(rng):
     return sorted(p for p in pts if abs(p) < 1e4)
 
 
+def sincos_points(rng):
+    """The kernel's domain |x| < 1024: random, typical joint angles, tiny and subnormal
+    arguments, both sides of every quadrant boundary (k + 1/2) pi/2 up to 1024, the doubles
+    around every multiple k pi/2 (|k| <= 652, where sin or cos is smallest), and the closest
+    approach of a double to a multiple of pi/2 in each binade (sincos.sollya's worst cases)."""
+    pts = set()
+    for _ in range(500):
+        pts.add(rng.uniform(-1024.0, 1024.0))
+    for _ in range(500):
+        pts.add(rng.uniform(-7.0, 7.0))
+    for _ in range(150):
+        pts.add(rng.choice([-1, 1]) * 10 ** rng.uniform(-320, 0))
+    for b in [1, 2, 0x000FFFFFFFFFFFFF, 0x0010000000000000]:
+        pts.add(from_bits(b))
+    for x0 in [2.0 ** -27, 2.0 ** -26, 1e-8, 0.7853981633974483, 1023.9999999999999]:
+        for k in (-2, -1, 0, 1, 2):
+            pts.add(next_after(x0, k))
+    half_pi = mp.pi / 2
+    for k in range(1, 653):
+        near = float(k * half_pi)
+        for j in (-1, 0, 1):
+            pts.add(next_after(near, j))
+        if k % 7 == 0:
+            edge = float((k + mpf(1) / 2) * half_pi)
+            for j in (-1, 0, 1):
+                pts.add(next_after(edge, j))
+    # the closest approach in each binade [2^e, 2^(e+1)), e = -1..9 (brute force over k)
+    for e in range(-1, 10):
+        best = None
+        for k in range(1, 653):
+            v = k * half_pi
+            if not (TWO ** e <= v < TWO ** (e + 1)):
+                continue
+            x = float(v)
+            for j in (-1, 0, 1):
+                xj = next_after(x, j)
+                d = abs(mpf(xj) - v)
+                if TWO ** e <= xj < TWO ** (e + 1) and (best is None or d < best[0]):
+                    best = (d, xj)
+        if best:
+            pts.add(best[1])
+    pts |= {-x for x in list(pts)[:300]}
+    return sorted(p for p in pts if abs(p) < 1024)
+
+
 def main():
     rng = random.Random(20261214)
     with open(os.path.join(HERE, "exp.txt"), "w") as out:
@@ -160,6 +206,11 @@ def main():
                 t = mp.tanh(mpf(x))
                 s = mp.sech(mpf(x)) ** 2
                 out.write("%016x %s %s\n" % (bits(x), entry(t), entry(s)))
+    rng = random.Random(20261215)
+    with open(os.path.join(HERE, "sincos.txt"), "w") as out:
+        out.write("# x  RN(sin x)  e  d  RN(cos x)  e  d   (generate.py; mpmath, 80 digits)\n")
+        for x in sincos_points(rng):
+            out.write("%016x %s %s\n" % (bits(x), entry(mp.sin(mpf(x))), entry(mp.cos(mpf(x)))))
 
 
 if __name__ == "__main__":
