@@ -201,9 +201,15 @@ pub fn crba<T: Scalar>(
 ) {
     let n = model.joints.len();
     joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
-    for (i, j) in model.joints.iter().enumerate() {
-        ws.ic[i] = j.inertia;
-        ws.x[i] = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
+    let angles = q.iter().zip(&ws.sin).zip(&ws.cos);
+    for (((x, ic), j), ((&qi, &s), &co)) in
+        ws.x.iter_mut()
+            .zip(ws.ic.iter_mut())
+            .zip(&model.joints)
+            .zip(angles)
+    {
+        *ic = j.inertia;
+        *x = j.transform_with(qi, s, co);
     }
     // Every entry is written: the structural zeros here, the rest below.
     for &(i, k) in &model.unrelated {
