@@ -597,6 +597,47 @@ impl Inertia<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use num_dual::Dual64;
+
+    /// `F.sincos`.
+    /// The recursions' angles are the certified kernel's on f64, not libm's (the two differ in
+    /// the last bit on a few percent of angles; the first such angles of a sweep are used), for
+    /// lanes in range and beyond it in one call; on dual numbers they are num-dual's own.
+    #[test]
+    fn joint_angles_are_the_kernels_on_f64_and_the_scalars_own_on_duals() {
+        let differs = |q: f64| crate::kernels::sin_cos(q) != q.sin_cos();
+        let mut q: Vec<f64> = (0..20_000)
+            .map(|i| -3.2 + 6.4 * f64::from(i) / 20_000.0)
+            .filter(|&q| differs(q))
+            .take(7)
+            .collect();
+        assert_eq!(q.len(), 7, "no angle where the kernel and libm differ");
+        q.push(2e4); // beyond the kernel's range: libm's, in the same call
+        let (mut s, mut c) = (vec![0.0; q.len()], vec![0.0; q.len()]);
+        joint_sin_cos(&q, &mut s, &mut c);
+        for (i, &qi) in q.iter().enumerate() {
+            let (ks, kc) = crate::kernels::sin_cos(qi);
+            assert_eq!(
+                (s[i].to_bits(), c[i].to_bits()),
+                (ks.to_bits(), kc.to_bits()),
+                "{qi}"
+            );
+            assert_eq!(sin_cos(qi), (ks, kc));
+        }
+        let qd: Vec<Dual64> = q.iter().map(|&x| Dual64::new(x, 1.0)).collect();
+        let (mut sd, mut cd) = (
+            vec![Dual64::from(0.0); q.len()],
+            vec![Dual64::from(0.0); q.len()],
+        );
+        joint_sin_cos(&qd, &mut sd, &mut cd);
+        for (i, x) in qd.iter().enumerate() {
+            let (es, ec) = nalgebra::ComplexField::sin_cos(*x);
+            assert_eq!(
+                (sd[i].re, sd[i].eps, cd[i].re, cd[i].eps),
+                (es.re, es.eps, ec.re, ec.eps)
+            );
+        }
+    }
 
     fn xf() -> Transform<f64> {
         Transform::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -1.1, 2.0])
