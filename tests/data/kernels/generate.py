@@ -11,8 +11,9 @@ x is the argument and y = RN(f(x)) the correctly rounded value, both as the bits
 binary64 number (16 hex digits); e is the exponent of ulp(f(x)) (ulp = 2^e, with the binade
 of the exact value, 2^-1074 for |f(x)| < 2^-1022); d = (f(x) - y)/ulp(f(x)), the exact
 value's offset from y in ulps (|d| <= 1/2, 9 digits). For tanh, s, es, ds are the same for
-the slope sech^2(x) = 1 - tanh^2(x); for sincos, c, ec, dc for cos x. The error of a computed value c in ulps of f(x) is
-then |(c - y)/2^e - d|, with no further rounding worth the name.
+the slope sech^2(x) = 1 - tanh^2(x); for sincos, c, ec, dc are the same for cos x. The
+error of a computed value v in ulps of f(x) is then |(v - y)/2^e - d|, with no further
+rounding worth the name.
 
 tanh runs at 80 + |x| digits, so that 1 - |tanh x| ~ 2e^(-2|x|) is resolved.
 Seeded: running it again gives the same files. Needs mpmath (pip install mpmath).
@@ -149,7 +150,7 @@ def tanh_points(rng):
 
 def sincos_points(rng):
     """The kernel's domain |x| < 1024: random, typical joint angles, tiny and subnormal
-    arguments, both sides of every quadrant boundary (k + 1/2) pi/2 up to 1024, the doubles
+    arguments, both sides of every seventh quadrant boundary (k + 1/2) pi/2 up to 1024, the doubles
     around every multiple k pi/2 (|k| <= 652, where sin or cos is smallest), and the closest
     approach of a double to a multiple of pi/2 in each binade (sincos.sollya's worst cases)."""
     pts = set()
