@@ -35,7 +35,7 @@ const PIO2_2: f64 = 6.223372171896261e-14;
 /// π/2 − PIO2_1 − PIO2_2, rounded to nearest (within 2^-141 of it).
 const PIO2_3: f64 = 3.5215598651832e-27;
 /// Beyond it (or for NaN, ±∞) libm's `sin_cos` takes over: kd·C1 would no longer be exact.
-pub(super) const REDUCE_MAX: f64 = 1024.0;
+const REDUCE_MAX: f64 = 1024.0;
 /// sin r ≈ r + S3 r³ + … + S13 r¹³ on |r| ≤ 0.78541, from Sollya's `fpminimax` (relative
 /// error, binary64 coefficients; `proofs/fp/sincos.sollya`).
 const S: [f64; 6] = [
