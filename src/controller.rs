@@ -236,6 +236,10 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
     energy: Vec<f64>,
     slope: Vec<f64>,
+    /// ln σ and ln ρ after the period, before they replace `sigma_ln` and `rho_ln` (swapped in,
+    /// so that a state is never half advanced).
+    next_sigma_ln: Vec<f64>,
+    next_rho_ln: Vec<f64>,
     /// The gains of `downstream` and `upstream` in flat arrays over the joints, for the lane
     /// passes.
     lanes: LaneGains,
@@ -280,6 +284,8 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             held_rho: vec![0.0; n],
             energy: vec![0.0; n],
             slope: vec![0.0; n],
+            next_sigma_ln: vec![0.0; n],
+            next_rho_ln: vec![0.0; n],
             model,
         })
     }
@@ -458,11 +464,16 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         let o = &self.out;
         let (xi_tilde, e_sigma, s, e_rho) =
             (&o.xi_tilde[..n], &o.e_sigma[..n], &o.s[..n], &o.e_rho[..n]);
-        let (sigma_ln, rho_ln) = (&mut self.sigma_ln[..n], &mut self.rho_ln[..n]);
-        for j in 0..n {
-            sigma_ln[j] = down[j].advance_ln(xi_tilde[j], sigma_ln[j], e_sigma[j], dt);
-            rho_ln[j] = up[j].advance_ln(s[j], rho_ln[j], e_rho[j], dt);
-        }
+        // Per window AdaptiveWindow::advance_ln, in one branch-free pass per subsystem.
+        lanes::advance_windows(
+            down,
+            [xi_tilde, &self.sigma_ln, e_sigma],
+            dt,
+            &mut self.next_sigma_ln[..n],
+        );
+        lanes::advance_windows(up, [s, &self.rho_ln, e_rho], dt, &mut self.next_rho_ln[..n]);
+        std::mem::swap(&mut self.sigma_ln, &mut self.next_sigma_ln);
+        std::mem::swap(&mut self.rho_ln, &mut self.next_rho_ln);
         // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
         // `state_value` per joint.
         kernels::exp_slice(&self.sigma_ln, &mut self.sigma);

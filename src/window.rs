@@ -381,28 +381,42 @@ impl AdaptiveWindow {
         ln.min(LN_MAX_STATE)
     }
 
-    /// A bracket [low, high] of [`AdaptiveWindow::ln_ceiling`]'s value from the binary exponent
-    /// e of w*² alone, without a logarithm: w*² ∈ [2^e, 2^(e+1)), so ln w* ∈ [e·ln2/2,
-    /// (e+1)·ln2/2), widened by 1e-9, far more than the rounding of these products and of
-    /// `ln_ceiling`'s `ln` (libm's, within an ulp of |ln| ≤ 710, i.e. 1.2e-13). `None` where
-    /// `ln_ceiling` takes another branch (no ceiling, w* = 0, w*² not a normal number). Lets
+    /// A bracket [low, high] of [`AdaptiveWindow::ln_ceiling`]'s value without a logarithm,
+    /// from the binary exponent e and the significand m ∈ [1, 2) of w*² = 2^e·m: ln m lies
+    /// between its chord (m − 1)·ln 2 and its tangent m − 1 (ln is concave), so ln w* ∈
+    /// [(e + m − 1)·ln2/2, (e·ln 2 + m − 1)/2], at most (1 − ln 2)/2 = 0.1534 wide (against
+    /// ln2/2 = 0.347 from the exponent alone), widened by 1e-9: far more
+    /// than the rounding of these operations and of `ln_ceiling`'s `ln` (libm's, within an ulp
+    /// of |ln| ≤ 745, i.e. 1.2e-13). The flag is false where `ln_ceiling` takes another branch
+    /// (no ceiling, w* = 0, w*² not a normal number) and the bracket means nothing. Lets
     /// [`AdaptiveWindow::advance_ln`] skip the `ln` where its limit cannot bind: the same bits.
-    fn ln_ceiling_bracket(&self, error: f64) -> Option<(f64, f64)> {
+    /// Branch-free (comparisons, selects and integer operations SSE2 has), so that it
+    /// vectorizes.
+    #[inline(always)]
+    fn ln_ceiling_bracket(&self, error: f64) -> (f64, f64, bool) {
         const HALF_LN_2: f64 = 0.5 * std::f64::consts::LN_2;
         const SLACK: f64 = 1e-9;
-        if self.growth_threshold <= 0.0 {
-            return None;
-        }
+        // 2^52 as bits: ORed into an integer below 2^52, it gives the double 2^52 + integer.
+        const TWO_52: u64 = 0x4330_0000_0000_0000;
+        const SIGNIFICAND: u64 = (1 << 52) - 1;
         let a = error.abs() / self.ceiling_divisor;
-        if a <= self.width {
-            return None;
-        }
         let product = (a - self.width) * (a + self.width);
-        if !product.is_normal() {
-            return None;
-        }
-        let e = ((product.to_bits() >> 52) & 0x7ff) as f64 - 1023.0;
-        Some((e * HALF_LN_2 - SLACK, (e + 1.0) * HALF_LN_2 + SLACK))
+        // The product is positive where a > w̄; normal there means within [MIN_POSITIVE, MAX].
+        // `&`, not `&&`: no branches, so that the callers' loops vectorize.
+        let valid = (self.growth_threshold > 0.0)
+            & (a > self.width)
+            & (f64::MIN_POSITIVE..=f64::MAX).contains(&product);
+        let bits = product.to_bits();
+        // e = biased exponent − 1023, converted exactly (the biased exponent is below 2^11).
+        let biased = f64::from_bits(((bits >> 52) & 0x7ff) | TWO_52) - 4_503_599_627_370_496.0;
+        let e = biased - 1023.0;
+        // m − 1 ∈ [0, 1), exactly.
+        let m_minus_1 = f64::from_bits((bits & SIGNIFICAND) | 1.0f64.to_bits()) - 1.0;
+        (
+            (e + m_minus_1) * HALF_LN_2 - SLACK,
+            (e * HALF_LN_2 + 0.5 * m_minus_1) + SLACK,
+            valid,
+        )
     }
 
     /// Advances ln|w| over dt > 0 with the window value E (`value`, evaluated at the sample's
@@ -421,42 +435,97 @@ impl AdaptiveWindow {
     /// against the rate and never past ln w*(x) (obligation `W.update`). The flow of |w| does
     /// not depend on the sign of w, so the sign is the caller's to keep ([`WindowState`]).
     /// Transcendental calls: one `ln` (of the ceiling) where the window grows or contracts
-    /// near a ceiling, none otherwise (where ln|w| is far, by more than the binade of w*², from
-    /// the ceiling the limit cannot bind and the `ln` is skipped, with the same result).
+    /// near a ceiling, none otherwise (where ln|w| is outside a bracket of ln w*(x), at most
+    /// 0.154 wide, the limit cannot bind and the `ln` is skipped, with the same result). The
+    /// cases without the `ln` are [`AdaptiveWindow::advance_ln_without_ceiling`], branch-free,
+    /// which the control step runs over all joints at once.
     // obligation: W.zero-equilibrium
     // obligation: W.update
     pub fn advance_ln(&self, error: f64, ln_magnitude: f64, value: f64, dt: f64) -> f64 {
+        match self.advance_ln_without_ceiling(error, ln_magnitude, value, dt) {
+            (next, true) => next,
+            // Near the ceiling (or without the bracket): the limit may bind.
+            (_, false) => self.advance_ln_to_ceiling(error, ln_magnitude, value, dt),
+        }
+    }
+
+    /// [`AdaptiveWindow::advance_ln`]'s branch through the ceiling's `ln`, the one it takes
+    /// where [`AdaptiveWindow::advance_ln_without_ceiling`] does not decide: the free update
+    /// limited by ln w*(x) (from below where the window grows, from above where it contracts).
+    /// Where that function does decide, this gives the same bits too, at the cost of the `ln`.
+    // obligation: W.update
+    pub(crate) fn advance_ln_to_ceiling(
+        &self,
+        error: f64,
+        ln_magnitude: f64,
+        value: f64,
+        dt: f64,
+    ) -> f64 {
+        let exponent = self.rate(value, 1.0) * dt;
+        let free = ln_magnitude + exponent;
         if ln_magnitude == f64::NEG_INFINITY {
             return ln_magnitude;
         }
-        let exponent = self.rate(value, 1.0) * dt;
-        let free = ln_magnitude + exponent;
         if exponent > 0.0 {
-            // Far below the ceiling the limit cannot bind: the same result without its `ln`.
-            if free <= LN_MAX_STATE
-                && self
-                    .ln_ceiling_bracket(error)
-                    .is_some_and(|(low, _)| free < low)
-            {
-                return free.max(ln_magnitude);
-            }
             // Rounding in the ceiling must not turn a growing window into a shrinking one.
             free.min(self.ln_ceiling(error)).max(ln_magnitude)
         } else if exponent < 0.0 {
-            let floor = if error.abs() > self.opening_error {
-                match self.ln_ceiling_bracket(error) {
-                    // Far above the ceiling the floor cannot bind: skip its `ln`.
-                    Some((_, high)) if free > high => f64::NEG_INFINITY,
-                    _ => self.ln_ceiling(error),
-                }
-            } else {
+            // Nor rounding in the floor a shrinking window into a growing one; below the
+            // opening error there is no floor (w* = 0).
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let floor = if !(error.abs() > self.opening_error) {
                 f64::NEG_INFINITY
+            } else {
+                self.ln_ceiling(error)
             };
-            // Nor rounding in the floor a shrinking window into a growing one.
             free.max(floor).min(ln_magnitude).max(f64::MIN)
         } else {
             ln_magnitude
         }
+    }
+
+    /// The cases of [`AdaptiveWindow::advance_ln`] that need no logarithm, branch-free: (its
+    /// result, true) where w = 0, where the rate is 0, where the window contracts with w*(x) = 0
+    /// or from far above w*(x), and where it grows far below w*(x): there the limit cannot
+    /// bind. "Far" is outside a bracket of ln w*(x) read from the exponent and significand of
+    /// w*² without a logarithm, at most (1 − ln 2)/2 + 2·10⁻⁹ wide. (anything, false)
+    /// otherwise, where `advance_ln` takes the ceiling's `ln`. The control step runs it over all
+    /// joints in one pass that vectorizes, and the ceiling's branch only where it is false: the
+    /// same bits as `advance_ln` on every joint (`tests/controller_batched.rs`).
+    // obligation: W.update
+    #[inline(always)]
+    pub fn advance_ln_without_ceiling(
+        &self,
+        error: f64,
+        ln_magnitude: f64,
+        value: f64,
+        dt: f64,
+    ) -> (f64, bool) {
+        let exponent = self.rate(value, 1.0) * dt;
+        let free = ln_magnitude + exponent;
+        let (low, high, bracketed) = self.ln_ceiling_bracket(error);
+        // Growing: far below the ceiling the limit cannot bind.
+        // (`&` and `|` rather than `&&` and `||` throughout: no branches.)
+        let grows_freely = (free <= LN_MAX_STATE) & bracketed & (free < low);
+        let grown = free.max(ln_magnitude);
+        // Contracting: without a ceiling below the opening error, or far above it.
+        // (Not `<=`: a NaN error, which the public `advance_ln` may be given, is floorless.)
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let floorless = !(error.abs() > self.opening_error) | (bracketed & (free > high));
+        let shrunk = free.max(f64::NEG_INFINITY).min(ln_magnitude).max(f64::MIN);
+        let grows = exponent > 0.0;
+        let shrinks = exponent < 0.0;
+        // w = 0 stays 0, and so does a state whose rate is 0 (or NaN).
+        let held = (ln_magnitude == f64::NEG_INFINITY) | !(grows | shrinks);
+        let next = if held {
+            ln_magnitude
+        } else if grows {
+            grown
+        } else {
+            shrunk
+        };
+        let decided = held | (grows & grows_freely) | (shrinks & floorless);
+        (next, decided)
     }
 
     /// [`AdaptiveWindow::advance_ln`] on a [`WindowState`], keeping its sign.
@@ -1061,6 +1130,93 @@ mod tests {
             }
         }
         assert!(checked > 20_000, "{checked}");
+    }
+
+    /// `W.update`: the bracket from w*²'s exponent and significand encloses `ln_ceiling`'s
+    /// value wherever it is flagged valid, and is flagged exactly where `ln_ceiling` takes its
+    /// one-`ln` branch; it is also at most (1 − ln 2)/2 + 2·10⁻⁹ wide (what keeps the updates
+    /// that need the `ln` few). Over errors from the opening error to 1e150, and around the
+    /// binade edges of w*², on windows with c₂/c₃ = 4 and 1.2. The slack is needed: without it the
+    /// ceiling's `ln` exceeds the bracket's top by 2e-15 at one of the edges (x ≈ 436498.39).
+    #[test]
+    fn the_ceiling_bracket_encloses_the_ceiling_log() {
+        // (1 − ln 2)/2, the widest gap between the chord and the tangent of ln m / 2 on [1, 2],
+        // and the slack on both sides.
+        const WIDEST: f64 = 0.153_426_409_720_027_35 + 2e-9 + 1e-15;
+        let mut enclosed = 0;
+        for (c2, c3) in [(20.0f64, 5.0f64), (6.0, 5.0)] {
+            let w = AdaptiveWindow::new(WindowRole::Upstream, 0, 0.2, c2, c3).unwrap();
+            let mut x = w.opening_error * 0.5;
+            while x < 1e150 {
+                for x in [x, f64::from_bits(x.to_bits() + 1), -x] {
+                    let (low, high, valid) = w.ln_ceiling_bracket(x);
+                    let product = {
+                        let a = x.abs() / w.ceiling_divisor;
+                        (a - w.width) * (a + w.width)
+                    };
+                    let one_ln_branch =
+                        x.abs() / w.ceiling_divisor > w.width && product.is_normal();
+                    assert_eq!(valid, one_ln_branch, "x {x}");
+                    if valid {
+                        let c = w.ln_ceiling(x);
+                        assert!(low <= c && c <= high, "x {x}: {low} ≤ {c} ≤ {high}");
+                        assert!(high - low <= WIDEST, "x {x}: width {}", high - low);
+                        enclosed += 1;
+                    }
+                }
+                x *= 1.013;
+            }
+            // Around binade edges of w*², where ln m ≈ 0 and only the slack covers the
+            // rounding of e·ln2/2 and of the `ln` (w*² = 2^e for e up to ±1000).
+            for e in (-1000..=1000).step_by(37) {
+                let edge = 2.0f64.powi(e);
+                let x0 = w.ceiling_divisor * (edge + w.width * w.width).sqrt();
+                for k in -16i64..=16 {
+                    let x = f64::from_bits(x0.to_bits().wrapping_add_signed(k));
+                    let (low, high, valid) = w.ln_ceiling_bracket(x);
+                    if valid {
+                        let c = w.ln_ceiling(x);
+                        assert!(low <= c && c <= high, "x {x}: {low} ≤ {c} ≤ {high}");
+                        enclosed += 1;
+                    }
+                }
+            }
+        }
+        assert!(enclosed > 10_000, "{enclosed}");
+    }
+
+    /// `W.update`: the ceiling branch of the update is the update with its limit always
+    /// computed, for every input (also where the branch-free cases would decide), and where
+    /// those cases decide they give its bits: on states far below, near and above the ceiling,
+    /// both decided and not.
+    #[test]
+    fn the_ceiling_branch_is_the_whole_update() {
+        let w = window();
+        let (mut decided, mut undecided) = (0, 0);
+        for x in [0.0, 0.2, 0.4, 1.0, -3.0, 50.0, 1e100] {
+            let c = w.ln_ceiling(x);
+            let centre = if c.is_finite() { c } else { 0.0 };
+            for d in [
+                -30.0, -1.0, -0.2, -0.05, -1e-6, 0.0, 1e-6, 0.05, 0.2, 1.0, 30.0,
+            ] {
+                let l = centre + d;
+                for e in [0.0, 0.1, 0.25, 0.5, 1.0] {
+                    for dt in [1e-3, 0.5] {
+                        let whole = w.advance_ln(x, l, e, dt);
+                        let through = w.advance_ln_to_ceiling(x, l, e, dt);
+                        assert_eq!(whole.to_bits(), through.to_bits(), "x {x} l {l} E {e}");
+                        match w.advance_ln_without_ceiling(x, l, e, dt) {
+                            (next, true) => {
+                                assert_eq!(next.to_bits(), whole.to_bits(), "x {x} l {l} E {e}");
+                                decided += 1;
+                            }
+                            (_, false) => undecided += 1,
+                        }
+                    }
+                }
+            }
+        }
+        assert!(decided > 300 && undecided > 300, "{decided} / {undecided}");
     }
 
     /// `T1.gains`, `T2.widths`: widths and rates must be finite and positive, c₂ > c₃.

@@ -245,6 +245,39 @@ fn downstream_pass(
     !rare
 }
 
+/// The window update of one subsystem over a period, all joints at once: `next[j]` is
+/// [`AdaptiveWindow::advance_ln`]`(error[j], ln[j], value[j], dt)` for window j, bit for bit. One
+/// branch-free pass of [`AdaptiveWindow::advance_ln_without_ceiling`] (it vectorizes) marks the
+/// joints that need the ceiling's `ln` (a window growing or contracting near its ceiling) with
+/// NaN, and only those are then advanced through the ceiling
+/// ([`AdaptiveWindow::advance_ln_to_ceiling`], `advance_ln`'s own branch there). A result that
+/// is NaN on its own is recomputed the same way, to the same NaN.
+// obligation: W.update
+pub(super) fn advance_windows(
+    windows: &[AdaptiveWindow],
+    [error, ln, value]: [&[f64]; 3],
+    dt: f64,
+    next: &mut [f64],
+) {
+    let n = next.len();
+    let (windows, error, ln, value) = (&windows[..n], &error[..n], &ln[..n], &value[..n]);
+    let mut all_decided = true;
+    for j in 0..n {
+        let (advanced, decided) =
+            windows[j].advance_ln_without_ceiling(error[j], ln[j], value[j], dt);
+        next[j] = if decided { advanced } else { f64::NAN };
+        all_decided &= decided;
+    }
+    if all_decided {
+        return;
+    }
+    for j in 0..n {
+        if next[j].is_nan() {
+            next[j] = windows[j].advance_ln_to_ceiling(error[j], ln[j], value[j], dt);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,6 +301,51 @@ mod tests {
         ] {
             assert_eq!(not_normal(x), !x.is_normal(), "{x}");
         }
+    }
+
+    /// `W.update`: the update pass is `advance_ln` per joint, bit for bit, on joints whose
+    /// updates the branch-free pass decides and joints it leaves to the ceiling's `ln`, side by
+    /// side in one call (with a zero state and a state at f64::MIN among them).
+    #[test]
+    fn the_update_pass_is_advance_ln_per_joint() {
+        let windows: Vec<AdaptiveWindow> = (0..7)
+            .map(|j| {
+                let width = 0.05 + 0.03 * j as f64;
+                AdaptiveWindow::new(WindowRole::Upstream, j, width, 20.0 - j as f64, 5.0).unwrap()
+            })
+            .collect();
+        let mut rng = crate::rng::SplitMix(0xADA);
+        let (mut decided, mut undecided) = (0, 0);
+        for round in 0..400 {
+            let error: Vec<f64> = (0..7).map(|_| 3.0 * rng.symmetric()).collect();
+            let ln: Vec<f64> = (0..7)
+                .map(|j| match (round + j) % 9 {
+                    0 => f64::NEG_INFINITY,
+                    1 => f64::MIN,
+                    // Within 0.3 of the ceiling, where the `ln` is needed...
+                    2..=4 => windows[j].ln_ceiling(error[j]).max(-5.0) + 0.3 * rng.symmetric(),
+                    // ... and anywhere.
+                    _ => 10.0 * rng.unit() - 8.0,
+                })
+                .collect();
+            let value: Vec<f64> = (0..7).map(|_| rng.unit()).collect();
+            let dt = if round % 2 == 0 { 1e-3 } else { 0.05 };
+            let mut next = [0.0; 7];
+            advance_windows(&windows, [&error, &ln, &value], dt, &mut next);
+            for j in 0..7 {
+                let want = windows[j].advance_ln(error[j], ln[j], value[j], dt);
+                assert_eq!(next[j].to_bits(), want.to_bits(), "round {round} joint {j}");
+                if windows[j]
+                    .advance_ln_without_ceiling(error[j], ln[j], value[j], dt)
+                    .1
+                {
+                    decided += 1;
+                } else {
+                    undecided += 1;
+                }
+            }
+        }
+        assert!(decided > 1000 && undecided > 200, "{decided} / {undecided}");
     }
 
     /// A spread that is not normal is reported by the pass that meets it: a σ or ρ beyond
