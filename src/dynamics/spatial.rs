@@ -540,7 +540,7 @@ impl<T: Scalar> ArticulatedInertia<T> {
     /// `X* IA X⁻¹`. With `P = [p]×` and the blocks first rotated (`R · Rᵀ`):
     /// `A' = A`, `B' = B − A P`, `C' = C + P B − Bᵀ P − P A P`.
     ///
-    /// The products with P are cross products ([`mul_skew`], [`skew_mul`]): the same value as
+    /// The products with P are cross products (`mul_skew`, `skew_mul`): the same value as
     /// the 3×3 products with the skew matrix, entry for entry, without the terms that are 0.
     #[inline(always)]
     pub fn act(&self, x: &Transform<T>) -> Self {

@@ -182,7 +182,7 @@ pub struct SimulationSpec {
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// A name for reports and the default output folder `out/<name>`: one plain path
-    /// component ([`check_name`]).
+    /// component (`check_name`).
     pub name: Option<String>,
     /// `[robot]`.
     pub robot: RobotSpec,
@@ -198,7 +198,7 @@ pub struct Scenario {
     /// `[simulation]`.
     pub simulation: SimulationSpec,
     /// Output folder, relative to the working directory and below it (default `out/<name>`;
-    /// [`check_output`]).
+    /// `check_output`).
     pub output: Option<String>,
     /// The folder of the scenario file (for relative URDF paths); not a key.
     #[serde(skip)]
@@ -251,7 +251,7 @@ impl Scenario {
     }
 
     /// The output folder: `out_override` (the user's own, taken as given), else `output`, else
-    /// `out/<name>`. A folder the scenario file names is checked again here ([`check_output`]:
+    /// `out/<name>`. A folder the scenario file names is checked again here (`check_output`:
     /// relative, no `..`, no symbolic link on the way), so that a shared scenario file cannot
     /// direct the writes anywhere else than below the working directory.
     ///
