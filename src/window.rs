@@ -1132,6 +1132,36 @@ mod tests {
         assert!(checked > 20_000, "{checked}");
     }
 
+    /// `W.update`: at the opening error itself w* = 0, so a contracting window has no floor
+    /// there, also where |x|/√(2 ln(c₂/c₃)) rounds one ulp above w̄ and the ceiling's formula
+    /// would give a spurious w* of about 1e-10 (a floor at ln w* ≈ −22 that a state contracting
+    /// from below it would be clamped to). Such widths exist: the test finds them. Both for
+    /// `advance_ln` and for its ceiling branch called alone.
+    #[test]
+    fn at_the_opening_error_there_is_no_floor() {
+        let mut rounded_up = 0;
+        for (c2, c3) in [(20.0f64, 5.0f64), (6.0, 5.0)] {
+            for i in 1..400 {
+                let w = AdaptiveWindow::new(WindowRole::Downstream, 0, i as f64 / 1000.0, c2, c3)
+                    .unwrap();
+                let x = w.opening_error;
+                if x / w.ceiling_divisor <= w.width {
+                    continue;
+                }
+                rounded_up += 1;
+                let l = -25.0;
+                for x in [x, -x] {
+                    let free = l + w.rate(1.0, 1.0) * 1.0;
+                    assert_eq!(w.advance_ln(x, l, 1.0, 1.0), free, "w̄ {} c₂ {c2}", w.width);
+                    // The ceiling's branch alone too (the whole update, for every input).
+                    let through = w.advance_ln_to_ceiling(x, l, 1.0, 1.0);
+                    assert_eq!(through, free, "w̄ {} c₂ {c2}", w.width);
+                }
+            }
+        }
+        assert!(rounded_up > 10, "{rounded_up}");
+    }
+
     /// `W.update`: the bracket from w*²'s exponent and significand encloses `ln_ceiling`'s
     /// value wherever it is flagged valid, and is flagged exactly where `ln_ceiling` takes its
     /// one-`ln` branch; it is also at most (1 − ln 2)/2 + 2·10⁻⁹ wide (what keeps the updates

@@ -15,7 +15,9 @@ const EXP_NORMAL: f64 = 0.521;
 const EXP_SUBNORMAL: f64 = 0.761;
 const TANH_RATIONAL: f64 = 0.985;
 const TANH_EXPONENTIAL: f64 = 0.764;
-const SIN_COS: f64 = 0.859;
+/// The certified bounds of `sin_cos`: the sine's and the cosine's own (`ulps.sollya`).
+const SIN: f64 = 0.859;
+const COS: f64 = 0.846;
 /// The slope sech² is not certified: a pen-and-paper bound, 6u relative (division, the
 /// compensation, 2 − f, the product and the final scaling each one rounding, plus f's own
 /// error in 2 − f; 1 − t² on the rational branch is within 3.2u), plus the final rounding's
@@ -120,12 +122,20 @@ fn sin_cos_is_within_its_certified_bound() {
     for (x, r) in &data {
         let (s, c) = sin_cos(*x);
         let (es, ec) = (r[0].ulps(s), r[1].ulps(c));
-        assert!(es <= SIN_COS, "sin({x:e}) = {s:e}: {es} ulp, {:?}", r[0]);
-        assert!(ec <= SIN_COS, "cos({x:e}) = {c:e}: {ec} ulp, {:?}", r[1]);
+        assert!(es <= SIN, "sin({x:e}) = {s:e}: {es} ulp, {:?}", r[0]);
+        assert!(ec <= COS, "cos({x:e}) = {c:e}: {ec} ulp, {:?}", r[1]);
         worst_sin = worst_sin.max(es);
         worst_cos = worst_cos.max(ec);
     }
     eprintln!("sin_cos: worst {worst_sin:.4} ulp (sin), {worst_cos:.4} ulp (cos)");
+    // Below the certificates, the accuracy measured on these points when the kernel was
+    // certified (0.7307 and 0.7338 ulp), as a regression bound: a change that keeps within the
+    // certificate but loses accuracy here is flagged (the cosine's rl term as (rh − a)·rl, one
+    // sign off, gives 0.7653 ulp), one that gains is not.
+    assert!(
+        worst_sin <= 0.731 && worst_cos <= 0.734,
+        "{worst_sin} {worst_cos}"
+    );
 }
 
 /// `F.sincos`.
