@@ -385,9 +385,9 @@ impl AdaptiveWindow {
     /// from the binary exponent e and the significand m ∈ [1, 2) of w*² = 2^e·m: ln m lies
     /// between its chord (m − 1)·ln 2 and its tangent m − 1 (ln is concave), so ln w* ∈
     /// [(e + m − 1)·ln2/2, (e·ln 2 + m − 1)/2], at most (1 − ln 2)/2 = 0.1534 wide (against
-    /// ln2/2 = 0.347 from the exponent alone), widened by 1e-9: far more
-    /// than the rounding of these operations and of `ln_ceiling`'s `ln` (libm's, within an ulp
-    /// of |ln| ≤ 745, i.e. 1.2e-13). The flag is false where `ln_ceiling` takes another branch
+    /// ln2/2 = 0.347 from the exponent alone), widened by 1e-9: far more than the rounding of
+    /// these operations and of `ln_ceiling`'s `ln` (libm's, within an ulp of |ln| ≤ 710, i.e.
+    /// 1.2e-13). The flag is false where `ln_ceiling` takes another branch
     /// (no ceiling, w* = 0, w*² not a normal number) and the bracket means nothing. Lets
     /// [`AdaptiveWindow::advance_ln`] skip the `ln` where its limit cannot bind: the same bits.
     /// Branch-free (comparisons, selects and integer operations SSE2 has), so that it
@@ -470,8 +470,8 @@ impl AdaptiveWindow {
             // Rounding in the ceiling must not turn a growing window into a shrinking one.
             free.min(self.ln_ceiling(error)).max(ln_magnitude)
         } else if exponent < 0.0 {
-            // Nor rounding in the floor a shrinking window into a growing one; below the
-            // opening error there is no floor (w* = 0).
+            // Nor rounding in the floor a shrinking window into a growing one; at or below
+            // the opening error there is no floor (w* = 0).
             #[allow(clippy::neg_cmp_op_on_partial_ord)]
             let floor = if !(error.abs() > self.opening_error) {
                 f64::NEG_INFINITY
