@@ -1,7 +1,9 @@
 //! Benchmarks of the tree algorithms: the fused passivity torque M a_r + C v_r + g, RNEA,
 //! CRBA, the Coriolis matrix and ABA, on the reference robots (panda, ur5, double pendulum)
 //! and on random chains of 2..=64 joints. Inputs are seeded and cycled over 64 states (as the
-//! Pinocchio side-by-side `pin_bench` does); workspaces and outputs are preallocated.
+//! Pinocchio side-by-side `pin_bench` does); workspaces and outputs are preallocated. Each
+//! recursion is timed in the form the model's entry points run (`dynamics::wide`: AVX2 where
+//! the CPU has it).
 //!
 //! Run: `cargo bench --bench dynamics`. See `docs/performance.md`.
 
@@ -77,7 +79,7 @@ fn bench_model(c: &mut Criterion, label: &str, model: &TreeModel) {
     group.bench_function(BenchmarkId::new("rnea", n), |b| {
         b.iter(|| {
             let [q, v, a, _] = next();
-            ava_control::dynamics::algorithms::rnea(
+            ava_control::dynamics::wide::rnea(
                 model,
                 &mut ws,
                 black_box(q),
@@ -105,7 +107,7 @@ fn bench_model(c: &mut Criterion, label: &str, model: &TreeModel) {
     group.bench_function(BenchmarkId::new("aba", n), |b| {
         b.iter(|| {
             let [q, v, tau, _] = next();
-            ava_control::dynamics::algorithms::aba(
+            ava_control::dynamics::wide::aba(
                 model,
                 &mut ws,
                 black_box(q),

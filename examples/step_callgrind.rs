@@ -13,7 +13,8 @@
 //!
 //! The controller has `ava bench`'s fixed gains (tanh v_g1 and v_g2); 64 seeded states are
 //! cycled, `ROUNDS` calls in all. `step` runs the step; `torque` runs only the fused passivity
-//! torque M ξ̈_r + C ξ̇_r + g on the very (q, v, ξ̇_r, ξ̈_r) the step computes for each state
+//! torque M ξ̈_r + C ξ̇_r + g (in the form the step runs, `dynamics::wide`: AVX2 where the CPU,
+//! or valgrind's CPU, has it) on the very (q, v, ξ̇_r, ξ̈_r) the step computes for each state
 //! (recorded before the timed loop); `base` runs the loop and its bookkeeping alone. Then
 //!
 //! - instructions per step = (Collected(step) − Collected(base)) / ROUNDS,
@@ -27,7 +28,7 @@
 //! silently (to compare builds or commits: outputs must be bit-for-bit the same for the same
 //! build).
 
-use ava_control::dynamics::{TreeModel, algorithms};
+use ava_control::dynamics::{TreeModel, wide};
 use ava_control::global::{Global, GlobalRole, GlobalSpec};
 use ava_control::rng::SplitMix;
 use ava_control::{Desired, GainSpec, RobotModel, UnitingController};
@@ -112,7 +113,7 @@ fn main() {
             }
             "torque" => {
                 let [vr, ar] = black_box(&references[k]);
-                algorithms::passivity_torque(&model, &mut ws, q, v, vr, ar, &mut tau);
+                wide::passivity_torque(&model, &mut ws, q, v, vr, ar, &mut tau);
                 black_box(&tau);
             }
             "step" => {

@@ -3,10 +3,13 @@
 //!
 //! This is a quick measurement for a user's own URDF; the project's benchmarks (criterion,
 //! `benches/`) and their side-by-side comparison with Pinocchio are in `docs/performance.md`.
+//! The recursions are timed in the form the model's entry points and the control step run
+//! ([`crate::dynamics::wide`]: AVX2 where the CPU has it), so that the step minus the fused
+//! torque is the law's own cost.
 
 use crate::controller::{ControlError, UnitingController};
 use crate::desired::Desired;
-use crate::dynamics::{TreeModel, algorithms};
+use crate::dynamics::{TreeModel, wide};
 use crate::global::{Global, GlobalRole, GlobalSpec};
 use crate::model::RobotModel;
 use crate::params::GainSpec;
@@ -102,21 +105,21 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
 
     let passivity_torque_ns = median_ns(options, STATES, |k| {
         let [q, v, vr, ar] = &states[k];
-        algorithms::passivity_torque(model, &mut ws, q, v, vr, ar, &mut out);
+        wide::passivity_torque(model, &mut ws, q, v, vr, ar, &mut out);
         black_box(&out);
     });
     let rnea_ns = median_ns(options, STATES, |k| {
         let [q, v, _, a] = &states[k];
-        algorithms::rnea(model, &mut ws, q, v, a, &mut out);
+        wide::rnea(model, &mut ws, q, v, a, &mut out);
         black_box(&out);
     });
     let crba_ns = median_ns(options, STATES, |k| {
-        algorithms::crba(model, &mut ws, &states[k][0], &mut mass);
+        wide::crba(model, &mut ws, &states[k][0], &mut mass);
         black_box(&mass);
     });
     let aba_ns = median_ns(options, STATES, |k| {
         let [q, v, _, tau] = &states[k];
-        algorithms::aba(model, &mut ws, q, v, tau, &mut out);
+        wide::aba(model, &mut ws, q, v, tau, &mut out);
         black_box(&out);
     });
 

@@ -86,6 +86,21 @@ pub fn passivity_torque<T: Scalar>(
     a_r: &[T],
     tau: &mut [T],
 ) {
+    passivity_torque_body(model, ws, q, v, v_r, a_r, tau);
+}
+
+/// The body of [`passivity_torque`], always inlined: so that [`super::wide`] can compile it a
+/// second time with wider vectors.
+#[inline(always)]
+pub(super) fn passivity_torque_body<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    v_r: &[T],
+    a_r: &[T],
+    tau: &mut [T],
+) {
     // obligation: M.christoffel (C(q,x)y = C(q,y)x and C(q,v)v = h make C v_r the polarization)
     let h = half::<T>();
     let a0 = base_acceleration(model);
@@ -128,6 +143,20 @@ pub fn passivity_torque<T: Scalar>(
 /// # Panics
 /// If a slice is shorter than `model.dof()` or the workspace is too small.
 pub fn rnea<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    tau: &mut [T],
+) {
+    rnea_body(model, ws, q, v, a, tau);
+}
+
+/// The body of [`rnea`], always inlined: so that [`super::wide`] can compile it a second
+/// time with wider vectors.
+#[inline(always)]
+pub(super) fn rnea_body<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],
@@ -194,6 +223,18 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
 /// small.
 // obligation: M.spd
 pub fn crba<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    mass: &mut DMatrix<T>,
+) {
+    crba_body(model, ws, q, mass);
+}
+
+/// The body of [`crba`], always inlined: so that [`super::wide`] can compile it a second
+/// time with wider vectors.
+#[inline(always)]
+pub(super) fn crba_body<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],
@@ -339,6 +380,20 @@ pub fn coriolis_matrix<T: Scalar>(
 /// articulated inertia about its joint vanishes (a joint moving no mass) gives non-finite
 /// accelerations; M is then singular.
 pub fn aba<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    a: &mut [T],
+) {
+    aba_body(model, ws, q, v, tau, a);
+}
+
+/// The body of [`aba`], always inlined: so that [`super::wide`] can compile it a second
+/// time with wider vectors.
+#[inline(always)]
+pub(super) fn aba_body<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],

@@ -76,6 +76,7 @@ mod robot_model;
 pub mod spatial;
 mod tree;
 mod urdf;
+pub mod wide;
 mod xml_scan;
 
 pub use builder::{JointSpec, ModelError, TreeBuilder};

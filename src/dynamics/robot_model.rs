@@ -2,8 +2,8 @@
 //! O(n) recursions of [`algorithms`], and the tree's own checked entry points (inverse and
 //! forward dynamics, the eigenvalue bounds of M(q)).
 
-use super::algorithms;
 use super::tree::{TreeModel, TreeWorkspace};
+use super::{algorithms, wide};
 use crate::error::{Input, StateError, check_length, check_vector};
 use crate::model::{EigenBounds, ForwardDynamics, RobotModel, eigen_bounds};
 use nalgebra::DMatrix;
@@ -19,9 +19,9 @@ impl RobotModel for TreeModel<f64> {
         self.new_workspace()
     }
 
-    /// CRBA ([`algorithms::crba`]).
+    /// CRBA ([`algorithms::crba`]; with AVX2 where the CPU has it, [`wide`]).
     fn do_mass_matrix(&self, ws: &mut TreeWorkspace<f64>, q: &[f64], mass: &mut DMatrix<f64>) {
-        algorithms::crba(self, ws, q, mass);
+        wide::crba(self, ws, q, mass);
     }
 
     /// The Christoffel-consistent C ([`algorithms::coriolis_matrix`]).
@@ -41,8 +41,9 @@ impl RobotModel for TreeModel<f64> {
         algorithms::gravity(self, ws, q, gravity);
     }
 
-    /// The fused O(n) pass [`algorithms::passivity_torque`] (no matrix is formed); equals
-    /// the default matrix path M a_r + C v_r + g to rounding.
+    /// The fused O(n) pass [`algorithms::passivity_torque`] (no matrix is formed; with AVX2
+    /// where the CPU has it, [`wide`]); equals the default matrix path M a_r + C v_r + g to
+    /// rounding.
     fn do_passivity_torque(
         &self,
         ws: &mut TreeWorkspace<f64>,
@@ -52,7 +53,7 @@ impl RobotModel for TreeModel<f64> {
         a_r: &[f64],
         torque: &mut [f64],
     ) {
-        algorithms::passivity_torque(self, ws, q, v, v_r, a_r, torque);
+        wide::passivity_torque(self, ws, q, v, v_r, a_r, torque);
     }
 
     /// The workspace must be one made for a model of this size: a foreign one would make a
@@ -63,7 +64,8 @@ impl RobotModel for TreeModel<f64> {
 }
 
 impl TreeModel<f64> {
-    /// Inverse dynamics `τ = M(q) a + C(q, v) v + g(q)` (RNEA, [`algorithms::rnea`]), checked.
+    /// Inverse dynamics `τ = M(q) a + C(q, v) v + g(q)` (RNEA, [`algorithms::rnea`]; with AVX2
+    /// where the CPU has it, [`wide`]), checked.
     ///
     /// # Errors
     /// [`StateError`] if `q`, `v` or `a` is not of length `dof` with finite entries, or `tau`
@@ -82,12 +84,12 @@ impl TreeModel<f64> {
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::Acceleration, a, n)?;
         check_length(Input::Output, tau.len(), n)?;
-        algorithms::rnea(self, ws, q, v, a, tau);
+        wide::rnea(self, ws, q, v, a, tau);
         Ok(())
     }
 
     /// Forward dynamics: the acceleration `a` with `M(q) a + C(q, v) v + g(q) = τ` (ABA,
-    /// [`algorithms::aba`]), checked.
+    /// [`algorithms::aba`]; with AVX2 where the CPU has it, [`wide`]), checked.
     ///
     /// # Errors
     /// [`StateError`] if `q`, `v` or `tau` is not of length `dof` with finite entries, or `a`
@@ -106,7 +108,7 @@ impl TreeModel<f64> {
         check_vector(Input::Velocity, v, n)?;
         check_vector(Input::Torque, tau, n)?;
         check_length(Input::Output, a.len(), n)?;
-        algorithms::aba(self, ws, q, v, tau, a);
+        wide::aba(self, ws, q, v, tau, a);
         Ok(())
     }
 
@@ -128,7 +130,8 @@ impl TreeModel<f64> {
 }
 
 impl ForwardDynamics for TreeModel<f64> {
-    /// The articulated-body algorithm ([`algorithms::aba`]), O(n), allocation-free.
+    /// The articulated-body algorithm ([`algorithms::aba`]; with AVX2 where the CPU has it,
+    /// [`wide`]), O(n), allocation-free.
     fn do_forward_dynamics(
         &self,
         ws: &mut TreeWorkspace<f64>,
@@ -137,6 +140,6 @@ impl ForwardDynamics for TreeModel<f64> {
         tau: &[f64],
         a: &mut [f64],
     ) {
-        algorithms::aba(self, ws, q, v, tau, a);
+        wide::aba(self, ws, q, v, tau, a);
     }
 }

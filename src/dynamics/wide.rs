@@ -1,0 +1,101 @@
+//! The f64 recursions compiled a second time for AVX2, and the one to run chosen at run time.
+//!
+//! The crate is built for the x86-64 baseline (SSE2: two f64 lanes). Where the CPU has AVX2,
+//! the same source compiled with it runs faster (wider vectors, three-operand instructions):
+//! the fused passivity torque of the control step, RNEA, ABA (the simulated plant) and CRBA
+//! (the monitors). The results are the same bits. Neither form contracts a multiplication and
+//! an addition into an FMA (Rust never does so unasked), and vectorizing does not reorder a
+//! floating-point operation, so both compute every value by the same IEEE operations in the
+//! same order (`tests/dynamics_wide.rs` compares them bit for bit).
+//!
+//! [`TreeModel`]'s f64 entry points (the [`RobotModel`](crate::model::RobotModel) and
+//! [`ForwardDynamics`](crate::model::ForwardDynamics) methods, `inverse_dynamics`,
+//! `forward_dynamics`) call these; [`super::algorithms`] stays the baseline form, generic over
+//! the scalar.
+
+use super::algorithms::{aba_body, crba_body, passivity_torque_body, rnea_body};
+use super::{TreeModel, TreeWorkspace};
+use nalgebra::DMatrix;
+
+/// Whether this CPU has AVX2, so that the functions of this module run their AVX2 form (the
+/// standard library's detection, cached after the first call). False off x86-64.
+#[inline]
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// One recursion twice: `$name` runs `$avx2` where [`has_avx2`], else the baseline `$body`.
+macro_rules! dispatched {
+    ($(#[$doc:meta])* $name:ident, $avx2:ident, $body:ident, ($($arg:ident: $ty:ty),*)) => {
+        $(#[$doc])*
+        #[inline]
+        pub fn $name(model: &TreeModel<f64>, ws: &mut TreeWorkspace<f64>, $($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if has_avx2() {
+                // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
+                unsafe { $avx2(model, ws, $($arg),*) };
+                return;
+            }
+            $body(model, ws, $($arg),*);
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2(model: &TreeModel<f64>, ws: &mut TreeWorkspace<f64>, $($arg: $ty),*) {
+            $body(model, ws, $($arg),*);
+        }
+    };
+}
+
+dispatched!(
+    /// [`super::algorithms::passivity_torque`] on f64, the same bits, with AVX2 where the CPU
+    /// has it.
+    ///
+    /// # Panics
+    /// As `algorithms::passivity_torque`: if a slice is shorter than `model.dof()` or the
+    /// workspace is too small.
+    passivity_torque,
+    passivity_torque_avx2,
+    passivity_torque_body,
+    (q: &[f64], v: &[f64], v_r: &[f64], a_r: &[f64], tau: &mut [f64])
+);
+
+dispatched!(
+    /// [`super::algorithms::rnea`] on f64, the same bits, with AVX2 where the CPU has it.
+    ///
+    /// # Panics
+    /// As `algorithms::rnea`.
+    rnea,
+    rnea_avx2,
+    rnea_body,
+    (q: &[f64], v: &[f64], a: &[f64], tau: &mut [f64])
+);
+
+dispatched!(
+    /// [`super::algorithms::aba`] on f64, the same bits, with AVX2 where the CPU has it.
+    ///
+    /// # Panics
+    /// As `algorithms::aba`.
+    aba,
+    aba_avx2,
+    aba_body,
+    (q: &[f64], v: &[f64], tau: &[f64], a: &mut [f64])
+);
+
+dispatched!(
+    /// [`super::algorithms::crba`] on f64, the same bits, with AVX2 where the CPU has it.
+    ///
+    /// # Panics
+    /// As `algorithms::crba`.
+    crba,
+    crba_avx2,
+    crba_body,
+    (q: &[f64], mass: &mut DMatrix<f64>)
+);
