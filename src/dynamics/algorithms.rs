@@ -77,22 +77,9 @@ fn backward<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, tau: &mu
 ///
 /// # Panics
 /// If a slice is shorter than `model.dof()` or the workspace is too small.
-pub fn passivity_torque<T: Scalar>(
-    model: &TreeModel<T>,
-    ws: &mut TreeWorkspace<T>,
-    q: &[T],
-    v: &[T],
-    v_r: &[T],
-    a_r: &[T],
-    tau: &mut [T],
-) {
-    passivity_torque_body(model, ws, q, v, v_r, a_r, tau);
-}
-
-/// The body of [`passivity_torque`], always inlined: so that [`super::wide`] can compile it a
-/// second time with wider vectors.
+// Always inlined: `super::wide` compiles it a second time, with AVX2.
 #[inline(always)]
-pub(super) fn passivity_torque_body<T: Scalar>(
+pub fn passivity_torque<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],
@@ -142,21 +129,9 @@ pub(super) fn passivity_torque_body<T: Scalar>(
 ///
 /// # Panics
 /// If a slice is shorter than `model.dof()` or the workspace is too small.
-pub fn rnea<T: Scalar>(
-    model: &TreeModel<T>,
-    ws: &mut TreeWorkspace<T>,
-    q: &[T],
-    v: &[T],
-    a: &[T],
-    tau: &mut [T],
-) {
-    rnea_body(model, ws, q, v, a, tau);
-}
-
-/// The body of [`rnea`], always inlined: so that [`super::wide`] can compile it a second
-/// time with wider vectors.
+// Always inlined: `super::wide` compiles it a second time, with AVX2.
 #[inline(always)]
-pub(super) fn rnea_body<T: Scalar>(
+pub fn rnea<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],
@@ -222,19 +197,9 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
 /// If `q` is shorter than `model.dof()`, `mass` is not `dof × dof`, or the workspace is too
 /// small.
 // obligation: M.spd
-pub fn crba<T: Scalar>(
-    model: &TreeModel<T>,
-    ws: &mut TreeWorkspace<T>,
-    q: &[T],
-    mass: &mut DMatrix<T>,
-) {
-    crba_body(model, ws, q, mass);
-}
-
-/// The body of [`crba`], always inlined: so that [`super::wide`] can compile it a second
-/// time with wider vectors.
+// Always inlined: `super::wide` compiles it a second time, with AVX2.
 #[inline(always)]
-pub(super) fn crba_body<T: Scalar>(
+pub fn crba<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],
@@ -379,21 +344,9 @@ pub fn coriolis_matrix<T: Scalar>(
 /// If a slice is shorter than `model.dof()` or the workspace is too small. A body whose
 /// articulated inertia about its joint vanishes (a joint moving no mass) gives non-finite
 /// accelerations; M is then singular.
-pub fn aba<T: Scalar>(
-    model: &TreeModel<T>,
-    ws: &mut TreeWorkspace<T>,
-    q: &[T],
-    v: &[T],
-    tau: &[T],
-    a: &mut [T],
-) {
-    aba_body(model, ws, q, v, tau, a);
-}
-
-/// The body of [`aba`], always inlined: so that [`super::wide`] can compile it a second
-/// time with wider vectors.
+// Always inlined: `super::wide` compiles it a second time, with AVX2.
 #[inline(always)]
-pub(super) fn aba_body<T: Scalar>(
+pub fn aba<T: Scalar>(
     model: &TreeModel<T>,
     ws: &mut TreeWorkspace<T>,
     q: &[T],

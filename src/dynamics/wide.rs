@@ -13,7 +13,7 @@
 //! `forward_dynamics`) call these; [`super::algorithms`] stays the baseline form, generic over
 //! the scalar.
 
-use super::algorithms::{aba_body, crba_body, passivity_torque_body, rnea_body};
+use super::algorithms;
 use super::{TreeModel, TreeWorkspace};
 use nalgebra::DMatrix;
 
@@ -33,7 +33,7 @@ pub fn has_avx2() -> bool {
 
 /// One recursion twice: `$name` runs `$avx2` where [`has_avx2`], else the baseline `$body`.
 macro_rules! dispatched {
-    ($(#[$doc:meta])* $name:ident, $avx2:ident, $body:ident, ($($arg:ident: $ty:ty),*)) => {
+    ($(#[$doc:meta])* $name:ident, $avx2:ident, $body:path, ($($arg:ident: $ty:ty),*)) => {
         $(#[$doc])*
         #[inline]
         pub fn $name(model: &TreeModel<f64>, ws: &mut TreeWorkspace<f64>, $($arg: $ty),*) {
@@ -63,7 +63,7 @@ dispatched!(
     /// workspace is too small.
     passivity_torque,
     passivity_torque_avx2,
-    passivity_torque_body,
+    algorithms::passivity_torque,
     (q: &[f64], v: &[f64], v_r: &[f64], a_r: &[f64], tau: &mut [f64])
 );
 
@@ -74,7 +74,7 @@ dispatched!(
     /// As `algorithms::rnea`.
     rnea,
     rnea_avx2,
-    rnea_body,
+    algorithms::rnea,
     (q: &[f64], v: &[f64], a: &[f64], tau: &mut [f64])
 );
 
@@ -85,7 +85,7 @@ dispatched!(
     /// As `algorithms::aba`.
     aba,
     aba_avx2,
-    aba_body,
+    algorithms::aba,
     (q: &[f64], v: &[f64], tau: &[f64], a: &mut [f64])
 );
 
@@ -96,6 +96,6 @@ dispatched!(
     /// As `algorithms::crba`.
     crba,
     crba_avx2,
-    crba_body,
+    algorithms::crba,
     (q: &[f64], mass: &mut DMatrix<f64>)
 );
