@@ -26,7 +26,9 @@
 //! trajectory (E ≈ 1, every saturation argument below the branch point), as in tracking.
 //! With `--hash` after the mode, `step` prints a hash of every output bit instead of running
 //! silently (to compare builds or commits: outputs must be bit-for-bit the same for the same
-//! build).
+//! build). With `AVA_BASELINE` set, the step and the torque run their baseline forms even
+//! where the CPU has AVX2 (`dynamics::wide::set_baseline_only`): the same bits, the baseline's
+//! cost.
 
 use ava_control::dynamics::{TreeModel, wide};
 use ava_control::global::{Global, GlobalRole, GlobalSpec};
@@ -46,6 +48,8 @@ fn main() {
     let mode = args.get(2).map_or("step", String::as_str);
     let hash_outputs = args.get(3).map(String::as_str) == Some("--hash");
     let rounds: usize = std::env::var("AVA_ROUNDS").map_or(ROUNDS, |r| r.parse().unwrap());
+    // AVA_BASELINE=1: the baseline forms even where the CPU has AVX2 (the same bits).
+    ava_control::dynamics::wide::set_baseline_only(std::env::var_os("AVA_BASELINE").is_some());
     let model = TreeModel::from_urdf_file(urdf).expect("a valid URDF");
     let n = model.dof();
     let spec = GainSpec {

@@ -13,19 +13,19 @@
 use crate::cascade::{Downstream, Upstream};
 pub use crate::desired::Desired;
 use crate::error::{
-    DofMismatch, Input, StateError, all_finite_together, check_dof, check_limit, check_time_step,
-    check_vector,
+    DofMismatch, Input, StateError, check_dof, check_limit, check_time_step, check_vector,
 };
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
 use crate::kernels;
+use crate::kernels::chunks::{BASELINE, WIDE};
 use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
 use crate::window::{LN_MAX_STATE, state_ln, state_value};
 use std::fmt;
 
 mod lanes;
-use lanes::{DownstreamInputs, DownstreamOutputs, LaneGains};
+use lanes::{DownstreamInputs, DownstreamOutputs, LaneGains, all_finite_together};
 
 /// The longest control period [`UnitingController::step`] accepts (s).
 ///
@@ -233,9 +233,10 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     /// Where [`UnitingController::evaluate_at`] holds σ and ρ while it evaluates at others.
     held_sigma: Vec<f64>,
     held_rho: Vec<f64>,
-    /// Per-joint scratch of the batched passes, sized in `new`: V_σ, then v_g1′.
+    /// Per-joint scratch of the batched passes, sized in `new`: V_σ, v_g1′ and V_ρ.
     energy: Vec<f64>,
     slope: Vec<f64>,
+    rho_energy: Vec<f64>,
     /// ln σ and ln ρ after the period, before they replace `sigma_ln` and `rho_ln` (swapped in,
     /// so that a state is never half advanced).
     next_sigma_ln: Vec<f64>,
@@ -284,6 +285,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             held_rho: vec![0.0; n],
             energy: vec![0.0; n],
             slope: vec![0.0; n],
+            rho_energy: vec![0.0; n],
             next_sigma_ln: vec![0.0; n],
             next_rho_ln: vec![0.0; n],
             model,
@@ -393,8 +395,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         v: &[f64],
         desired: Desired<'_>,
     ) -> Result<&ControlOutput, ControlError> {
-        self.check_inputs(q, v, &desired)?;
-        self.compute(q, v, &desired)?;
+        self.checked_law(q, v, &desired)?;
         Ok(&self.out)
     }
 
@@ -454,8 +455,69 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     ) -> Result<&ControlOutput, ControlError> {
         check_time_step(dt)?;
         check_limit(Input::TimeStep, dt, MAX_TIME_STEP)?;
-        self.check_inputs(q, v, &desired)?;
-        self.compute(q, v, &desired)?;
+        self.checked_law(q, v, &desired)?;
+        self.advance_windows(dt);
+        Ok(&self.out)
+    }
+
+    /// The inputs checked and the law evaluated into `self.out`, in AVX2 where the CPU has it
+    /// (four joints to an instruction rather than two, the same bits: no FMA is formed and no
+    /// operation reordered; [`kernels::forms`]).
+    #[inline]
+    fn checked_law(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), ControlError> {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::forms::runs_avx2() {
+            // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
+            return unsafe { self.checked_law_avx2(q, v, d) };
+        }
+        self.checked_law_inlined::<BASELINE>(q, v, d)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn checked_law_avx2(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        d: &Desired<'_>,
+    ) -> Result<(), ControlError> {
+        self.checked_law_inlined::<WIDE>(q, v, d)
+    }
+
+    /// The body of both forms of [`UnitingController::checked_law`], in chunks of W joints.
+    #[inline(always)]
+    fn checked_law_inlined<const W: usize>(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        d: &Desired<'_>,
+    ) -> Result<(), ControlError> {
+        self.check_inputs::<W>(q, v, d)?;
+        self.compute::<W>(q, v, d)
+    }
+
+    /// ln σ, ln ρ over `dt` and σ, ρ from them, after the law; in AVX2 where the CPU has it, as
+    /// [`UnitingController::checked_law`].
+    #[inline]
+    fn advance_windows(&mut self, dt: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::forms::runs_avx2() {
+            // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
+            unsafe { self.advance_windows_avx2(dt) };
+            return;
+        }
+        self.advance_windows_inlined::<BASELINE>(dt);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_windows_avx2(&mut self, dt: f64) {
+        self.advance_windows_inlined::<WIDE>(dt);
+    }
+
+    /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints.
+    #[inline(always)]
+    fn advance_windows_inlined<const W: usize>(&mut self, dt: f64) {
         let n = self.sigma.len();
         let (down, up) = (
             &self.downstream.windows()[..n],
@@ -465,26 +527,31 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         let (xi_tilde, e_sigma, s, e_rho) =
             (&o.xi_tilde[..n], &o.e_sigma[..n], &o.s[..n], &o.e_rho[..n]);
         // Per window AdaptiveWindow::advance_ln, in one branch-free pass per subsystem.
-        lanes::advance_windows(
+        lanes::advance_windows::<W>(
             down,
             [xi_tilde, &self.sigma_ln, e_sigma],
             dt,
             &mut self.next_sigma_ln[..n],
         );
-        lanes::advance_windows(up, [s, &self.rho_ln, e_rho], dt, &mut self.next_rho_ln[..n]);
+        lanes::advance_windows::<W>(up, [s, &self.rho_ln, e_rho], dt, &mut self.next_rho_ln[..n]);
         std::mem::swap(&mut self.sigma_ln, &mut self.next_sigma_ln);
         std::mem::swap(&mut self.rho_ln, &mut self.next_rho_ln);
         // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
         // `state_value` per joint.
-        kernels::exp_slice(&self.sigma_ln, &mut self.sigma);
-        kernels::exp_slice(&self.rho_ln, &mut self.rho);
-        Ok(&self.out)
+        kernels::exp_chunks::<W>(&self.sigma_ln, &mut self.sigma);
+        kernels::exp_chunks::<W>(&self.rho_ln, &mut self.rho);
     }
 
-    fn check_inputs(&self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), StateError> {
+    #[inline(always)]
+    fn check_inputs<const W: usize>(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        d: &Desired<'_>,
+    ) -> Result<(), StateError> {
         let n = self.dof();
         // One pass over all five; the first failure named in this order only if there is one.
-        if all_finite_together([q, v, d.position, d.velocity, d.acceleration], n) {
+        if all_finite_together::<5, W>([q, v, d.position, d.velocity, d.acceleration], n) {
             return Ok(());
         }
         check_vector(Input::Position, q, n)?;
@@ -503,8 +570,14 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// [`Upstream::terms`] (`tests/controller_batched.rs`, `tests/cascade_identity.rs`).
     // obligation: F.exp
     // obligation: F.tanh
-    fn compute(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> Result<(), ControlError> {
-        if !self.law_in_lanes(q, v, d) {
+    #[inline(always)]
+    fn compute<const W: usize>(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        d: &Desired<'_>,
+    ) -> Result<(), ControlError> {
+        if !self.law_in_lanes::<W>(q, v, d) {
             self.law_per_joint(q, v, d);
         }
         let n = self.sigma.len();
@@ -512,7 +585,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         let out = &mut self.out;
         // Overflow in the law would reach the model as a non-finite reference. Each group in
         // one pass; named, in this order, only where it fails.
-        if !all_finite_together([&out.v_r, &out.a_r], n) {
+        if !all_finite_together::<2, W>([&out.v_r, &out.a_r], n) {
             check_output(Input::ReferenceVelocity, &out.v_r)?;
             check_output(Input::ReferenceAcceleration, &out.a_r)?;
         }
@@ -528,7 +601,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             // (8): u = M ξ̈_r + C ξ̇_r + g + v.
             out.torque[j] = out.model_torque[j] + out.feedback[j];
         }
-        if !all_finite_together([&out.torque, &out.sigma_dot, &out.rho_dot], n) {
+        if !all_finite_together::<3, W>([&out.torque, &out.sigma_dot, &out.rho_dot], n) {
             check_output(Input::Torque, &out.torque)?;
             check_output(Input::Sigma, &out.sigma_dot)?;
             check_output(Input::Rho, &out.rho_dot)?;
@@ -536,22 +609,26 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         Ok(())
     }
 
-    /// The law (6)–(10) in lane passes ([`lanes`]): ξ̃ and −V_σ; E_σ = exp(−V_σ); (v_g1,
-    /// v_g1′); the downstream terms and −V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
-    /// False, with the outputs partly written, where a window spread is not a normal number.
-    fn law_in_lanes(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> bool {
+    /// The law (6)–(10) in lane passes ([`lanes`]): ξ̃ and V_σ; E_σ = exp(−V_σ); (v_g1,
+    /// v_g1′); the downstream terms and V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
+    /// False, with the outputs partly written, where a window spread is not a normal number, and
+    /// at once for fewer joints than a chunk of the lanes.
+    #[inline(always)]
+    fn law_in_lanes<const W: usize>(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> bool {
         let n = self.sigma.len();
+        if n < W {
+            return false;
+        }
         let (sigma, rho) = (&self.sigma[..n], &self.rho[..n]);
         let out = &mut self.out;
-        if !self.lanes.downstream_energies(
+        if !self.lanes.downstream_energies::<W>(
             [q, d.position, sigma],
             &mut out.xi_tilde[..n],
             &mut self.energy[..n],
-            &mut out.e_sigma[..n],
         ) {
             return false;
         }
-        kernels::exp_in_place(&mut out.e_sigma[..n]);
+        kernels::exp_of_negated::<W>(&self.energy[..n], &mut out.e_sigma[..n]);
         self.downstream.global().values_and_slopes(
             &out.xi_tilde[..n],
             &mut out.v_g1[..n],
@@ -574,16 +651,16 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             v_r: &mut out.v_r[..n],
             a_r: &mut out.a_r[..n],
             sigma_dot: &mut out.sigma_dot[..n],
-            neg_rho_energy: &mut out.e_rho[..n],
+            rho_energy: &mut self.rho_energy[..n],
         };
-        if !self.lanes.downstream_terms(&input, &mut output) {
+        if !self.lanes.downstream_terms::<W>(&input, &mut output) {
             return false;
         }
-        kernels::exp_in_place(&mut out.e_rho[..n]);
+        kernels::exp_of_negated::<W>(&self.rho_energy[..n], &mut out.e_rho[..n]);
         self.upstream
             .global()
             .values(&out.s[..n], &mut out.v_g2[..n]);
-        self.lanes.upstream_terms(
+        self.lanes.upstream_terms::<W>(
             [&out.s, rho, &out.e_rho, &out.v_g2],
             &mut out.feedback[..n],
             &mut out.rho_dot[..n],

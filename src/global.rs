@@ -8,6 +8,7 @@
 //! violation at run time as a negative margin.
 
 use crate::kernels;
+use crate::kernels::chunks::{BASELINE, WIDE, chunks};
 use crate::params::{ParamError, Parameter, PerJoint};
 use num_dual::{Dual64, DualNum};
 use serde::{Deserialize, Serialize};
@@ -143,6 +144,78 @@ impl TanhSaturation {
     pub fn gain(&self) -> &[f64] {
         &self.gain
     }
+
+    /// [`GlobalController::values`] in chunks of W joints.
+    #[inline(always)]
+    fn values_in_chunks<const W: usize>(&self, x: &[f64], value: &mut [f64]) {
+        let n = value.len();
+        let (x, ratio, bound) = (&x[..n], &self.ratio[..n], &self.bound[..n]);
+        if n < W {
+            for j in 0..n {
+                value[j] = x[j] * ratio[j];
+            }
+            kernels::tanh_in_place(value);
+            for (v, b) in value.iter_mut().zip(bound) {
+                *v *= -b;
+            }
+            return;
+        }
+        // Per chunk: the arguments k/b·x, one batched tanh, the bounds (the same operations,
+        // in the same order, as the three passes above).
+        for c in chunks::<W>(n) {
+            let (x, r, b) = (c.get(x), c.get(ratio), c.get(bound));
+            let mut argument = [0.0; W];
+            for l in 0..W {
+                argument[l] = x[l] * r[l];
+            }
+            let t = kernels::tanh_chunk(&argument);
+            let mut v = [0.0; W];
+            for l in 0..W {
+                v[l] = t[l] * -b[l];
+            }
+            c.put(value, v);
+        }
+    }
+
+    /// [`GlobalController::values_and_slopes`] in chunks of W joints.
+    #[inline(always)]
+    fn values_and_slopes_in_chunks<const W: usize>(
+        &self,
+        x: &[f64],
+        value: &mut [f64],
+        slope: &mut [f64],
+    ) {
+        let n = value.len();
+        let (x, ratio) = (&x[..n], &self.ratio[..n]);
+        let (bound, gain, slope) = (&self.bound[..n], &self.gain[..n], &mut slope[..n]);
+        if n < W {
+            for j in 0..n {
+                value[j] = x[j] * ratio[j];
+            }
+            kernels::tanh_sech2_in_place(value, slope);
+            for j in 0..n {
+                value[j] *= -bound[j];
+                slope[j] *= -gain[j];
+            }
+            return;
+        }
+        for c in chunks::<W>(n) {
+            let (x, r) = (c.get(x), c.get(ratio));
+            let (b, k) = (c.get(bound), c.get(gain));
+            let mut argument = [0.0; W];
+            for l in 0..W {
+                argument[l] = x[l] * r[l];
+            }
+            let (t, s) = kernels::tanh_sech2_chunk(&argument);
+            let (mut v, mut d) = ([0.0; W], [0.0; W]);
+            for l in 0..W {
+                v[l] = t[l] * -b[l];
+                d[l] = s[l] * -k[l];
+            }
+            c.put(value, v);
+            c.put(slope, d);
+        }
+    }
 }
 
 impl GlobalController for TanhSaturation {
@@ -161,31 +234,23 @@ impl GlobalController for TanhSaturation {
     }
 
     // obligation: F.tanh
+    #[inline(always)]
     fn values(&self, x: &[f64], value: &mut [f64]) {
-        // The arguments k/b·x in place, one batched tanh pass, the bounds.
-        for ((v, &x), r) in value.iter_mut().zip(x).zip(&self.ratio) {
-            *v = x * r;
-        }
-        kernels::tanh_in_place(value);
-        for (v, b) in value.iter_mut().zip(&self.bound) {
-            *v *= -b;
+        // In the chunk width of the control step's form (the same bits either way).
+        if kernels::forms::runs_avx2() {
+            self.values_in_chunks::<WIDE>(x, value);
+        } else {
+            self.values_in_chunks::<BASELINE>(x, value);
         }
     }
 
     // obligation: F.tanh
+    #[inline(always)]
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
-        for ((v, &x), r) in value.iter_mut().zip(x).zip(&self.ratio) {
-            *v = x * r;
-        }
-        let n = value.len();
-        kernels::tanh_sech2_in_place(value, &mut slope[..n]);
-        for ((v, s), (b, k)) in value
-            .iter_mut()
-            .zip(slope.iter_mut())
-            .zip(self.bound.iter().zip(&self.gain))
-        {
-            *v *= -b;
-            *s *= -k;
+        if kernels::forms::runs_avx2() {
+            self.values_and_slopes_in_chunks::<WIDE>(x, value, slope);
+        } else {
+            self.values_and_slopes_in_chunks::<BASELINE>(x, value, slope);
         }
     }
 
@@ -328,6 +393,7 @@ impl GlobalController for Global {
         }
     }
 
+    #[inline(always)]
     fn values(&self, x: &[f64], value: &mut [f64]) {
         match self {
             Global::Tanh(g) => g.values(x, value),
@@ -336,6 +402,7 @@ impl GlobalController for Global {
         }
     }
 
+    #[inline(always)]
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
         match self {
             Global::Tanh(g) => g.values_and_slopes(x, value, slope),

@@ -17,7 +17,7 @@
 //! | 0 | [`obligation`] | the proof obligations' IDs as constants |
 //! | 0 | [`rng`] | a seeded deterministic generator for reproducible inputs |
 //! | 0 | `parallel` | independent jobs on the machine's cores, results in job order (the gain design's search, a run's figures) |
-//! | 0 | [`kernels`] | exp and tanh with certified error bounds (`proofs/fp/`), scalar, batched and dual; the monitors' derived rounding tolerance |
+//! | 0 | [`kernels`] | exp and tanh with certified error bounds (`proofs/fp/`), scalar, batched and dual; the monitors' derived rounding tolerance; the CPU forms (AVX2 or baseline) of the hot loops |
 //! | 1 | [`window`] | the adaptive Gaussian window (3), (5) and its adaptation law, for σ and ρ |
 //! | 2 | [`params`] | validated gains: every hypothesis of Theorems 1 and 2 holds by construction |
 //! | 3 | [`global`] | global controllers v_g1, v_g2 and the sector-condition checkers |

@@ -285,6 +285,7 @@ impl AdaptiveWindow {
     // obligation: L3.converging-input
     // obligation: W.rate
     // obligation: L3.asymptotic-gain
+    #[inline(always)]
     pub fn rate<D: DualNum<Primitive = f64> + Copy>(&self, value: D, state: D) -> D {
         rate_with(value, self.contraction, self.expansion, state)
     }

@@ -17,25 +17,34 @@ use nalgebra::DMatrix;
 
 const N: usize = 7;
 
-fn spec() -> GainSpec {
+/// The numbers of joints the law is compared on: fewer than a chunk of the lane passes (the
+/// joint-by-joint path), one chunk, chunks that overlap (7, 9) and chunks that do not (8).
+const DOFS: [usize; 6] = [1, 3, 4, N, 8, 9];
+
+/// The first n entries of `values`, repeated as far as needed.
+fn per_joint(values: [f64; 7], n: usize) -> Vec<f64> {
+    values.iter().copied().cycle().take(n).collect()
+}
+
+fn spec(n: usize) -> GainSpec {
     GainSpec {
-        k1: vec![10.0, 8.0, 12.0, 5.0, 7.0, 9.0, 11.0].into(),
+        k1: per_joint([10.0, 8.0, 12.0, 5.0, 7.0, 9.0, 11.0], n).into(),
         k2: 20.0.into(),
-        k3: vec![5.0, 4.0, 6.0, 3.0, 5.0, 2.0, 7.0].into(),
+        k3: per_joint([5.0, 4.0, 6.0, 3.0, 5.0, 2.0, 7.0], n).into(),
         h1: 10.0.into(),
-        h2: vec![10.0, 12.0, 9.0, 14.0, 10.0, 11.0, 13.0].into(),
+        h2: per_joint([10.0, 12.0, 9.0, 14.0, 10.0, 11.0, 13.0], n).into(),
         h3: 2.0.into(),
-        sigma_bar: vec![0.1, 0.2, 0.15, 0.05, 0.3, 0.12, 0.08].into(),
+        sigma_bar: per_joint([0.1, 0.2, 0.15, 0.05, 0.3, 0.12, 0.08], n).into(),
         rho_bar: 0.5.into(),
     }
 }
 
-fn globals() -> Vec<(Global, Global)> {
+fn globals(n: usize) -> Vec<(Global, Global)> {
     let tanh = |b: f64, k: f64| GlobalSpec::Tanh {
         bound: b.into(),
         gain: k.into(),
     };
-    let build = |s: GlobalSpec, r| s.build(r, N).unwrap();
+    let build = |s: GlobalSpec, r| s.build(r, n).unwrap();
     vec![
         (
             build(tanh(1.0, 2.0), GlobalRole::Downstream),
@@ -63,29 +72,40 @@ fn bits(x: &[f64]) -> Vec<u64> {
 }
 
 /// `C.law`, `F.exp`, `F.tanh`: every output of `evaluate`, and σ, ρ after `step`, equal the
-/// per-joint computation bit for bit, near and far from the desired trajectory.
+/// per-joint computation bit for bit, near and far from the desired trajectory, on every
+/// number of joints of [`DOFS`].
 #[test]
 fn batched_step_is_the_per_joint_law_bit_for_bit() {
-    let m = DMatrix::from_fn(N, N, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
-    let model = ConstantInertia::new(m, vec![0.5; N]).unwrap();
-    let gains = spec().validate(N).unwrap();
-    let mut rng = SplitMix(0xBA7C);
     let mut checked = 0;
-    for (g1, g2) in globals() {
+    for n in DOFS {
+        checked += compare_with_the_per_joint_law(n);
+    }
+    assert_eq!(checked, DOFS.len() * 3 * 4 * 40);
+}
+
+/// The comparison of [`batched_step_is_the_per_joint_law_bit_for_bit`] on n joints; the
+/// number of states compared.
+fn compare_with_the_per_joint_law(n: usize) -> usize {
+    let m = DMatrix::from_fn(n, n, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
+    let model = ConstantInertia::new(m, vec![0.5; n]).unwrap();
+    let gains = spec(n).validate(n).unwrap();
+    let mut rng = SplitMix(0xBA7C ^ n as u64);
+    let mut checked = 0;
+    for (g1, g2) in globals(n) {
         let down = Downstream::new(&gains, g1.clone()).unwrap();
         let up = Upstream::new(&gains, g2.clone()).unwrap();
         let mut ctrl = UnitingController::new(model.clone(), &gains, g1, g2).unwrap();
         for scale in [1e-3, 0.05, 1.0, 30.0] {
             for _ in 0..40 {
-                let (qd, vd, ad) = (rng.vector(N, 1.0), rng.vector(N, 1.0), rng.vector(N, 2.0));
+                let (qd, vd, ad) = (rng.vector(n, 1.0), rng.vector(n, 1.0), rng.vector(n, 2.0));
                 let q: Vec<f64> = qd.iter().map(|x| x + scale * rng.symmetric()).collect();
                 let v: Vec<f64> = vd.iter().map(|x| x + scale * rng.symmetric()).collect();
-                let sigma: Vec<f64> = (0..N).map(|_| rng.unit() * 0.5).collect();
-                let rho: Vec<f64> = (0..N).map(|_| rng.unit() * 2.0).collect();
+                let sigma: Vec<f64> = (0..n).map(|_| rng.unit() * 0.5).collect();
+                let rho: Vec<f64> = (0..n).map(|_| rng.unit() * 2.0).collect();
                 ctrl.set_state(&sigma, &rho).unwrap();
                 let desired = Desired::new(&qd, &vd, &ad);
                 let out = ctrl.evaluate(&q, &v, desired).unwrap().clone();
-                for j in 0..N {
+                for j in 0..n {
                     let e = q[j] - qd[j];
                     let d = down.terms(j, e, v[j] - vd[j], sigma[j], vd[j], ad[j]);
                     let u = up.terms(j, d.sliding, rho[j]);
@@ -106,7 +126,7 @@ fn batched_step_is_the_per_joint_law_bit_for_bit() {
                         assert_eq!(
                             batched.to_bits(),
                             single.to_bits(),
-                            "quantity {k}, joint {j}, scale {scale}: {batched} vs {single}"
+                            "{n} joints, quantity {k}, joint {j}, scale {scale}: {batched} vs {single}"
                         );
                     }
                 }
@@ -119,7 +139,7 @@ fn batched_step_is_the_per_joint_law_bit_for_bit() {
                     bits(&out.torque),
                     "same inputs, same bits"
                 );
-                for j in 0..N {
+                for j in 0..n {
                     let l =
                         down.windows()[j].advance_ln(out.xi_tilde[j], ls[j], out.e_sigma[j], dt);
                     assert_eq!(ctrl.sigma_ln()[j].to_bits(), l.to_bits());
@@ -132,7 +152,7 @@ fn batched_step_is_the_per_joint_law_bit_for_bit() {
             }
         }
     }
-    assert_eq!(checked, 3 * 4 * 40);
+    checked
 }
 
 /// `F.tanh`: the batched saturations are the per-joint calls bit for bit (also on fewer joints
@@ -140,10 +160,10 @@ fn batched_step_is_the_per_joint_law_bit_for_bit() {
 #[test]
 fn batched_saturations_are_the_per_joint_calls() {
     let mut rng = SplitMix(7);
-    for (g1, g2) in globals() {
+    for (g1, g2) in globals(N) {
         for g in [g1, g2] {
             for scale in [0.01, 0.3, 3.0, 300.0] {
-                for len in [0, 1, 3, N] {
+                for len in [0, 1, 3, 4, 5, N] {
                     let x: Vec<f64> = (0..len).map(|_| scale * rng.symmetric()).collect();
                     let (mut v, mut s, mut w) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
                     g.values_and_slopes(&x, &mut v, &mut s);
@@ -170,9 +190,9 @@ fn batched_saturations_are_the_per_joint_calls() {
 fn the_windows_rescaled_branch_is_the_per_joint_law() {
     let m = DMatrix::from_fn(N, N, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
     let model = ConstantInertia::new(m, vec![0.5; N]).unwrap();
-    let gains = spec().validate(N).unwrap();
+    let gains = spec(N).validate(N).unwrap();
     let mut rng = SplitMix(0x5CA1E);
-    for (g1, g2) in globals() {
+    for (g1, g2) in globals(N) {
         let down = Downstream::new(&gains, g1.clone()).unwrap();
         let up = Upstream::new(&gains, g2.clone()).unwrap();
         let mut ctrl = UnitingController::new(model.clone(), &gains, g1, g2).unwrap();

@@ -1,6 +1,10 @@
 //! The law's per-joint algebra as passes over the joint arrays, with the gains in flat arrays
-//! over the joints ([K1, K2, K3] and σ̄², [H1, H2, H3] and ρ̄² per joint), so that each pass is a
-//! branch-free loop the compiler vectorizes.
+//! over the joints (K1, K2, K3 and σ̄², H1, H2, H3 and ρ̄², one array each), so that each pass
+//! is branch-free and vectorizes. Each pass takes the joints in whole chunks of W
+//! ([`crate::kernels::chunks`]: 4 in the control step's AVX2 form, 2 in its baseline form; the
+//! last chunk overlaps the one before where n is not a multiple of W), reads a chunk of every
+//! input before it writes its outputs, and has no scalar remainder. The controller runs the law
+//! joint by joint for fewer joints than W.
 //!
 //! Each pass calls the very functions of the per-joint law ([`energy_in_spread`],
 //! [`partials_in_spread`], the cascade's `terms_at`), so that every equation is still written
@@ -11,18 +15,20 @@
 //! evaluates the whole law joint by joint instead.
 
 use crate::cascade::{DownstreamTerms, UpstreamTerms, downstream_terms_at, upstream_terms_at};
+use crate::error::non_finite_bit;
+use crate::kernels::chunks::{Chunk, chunks};
 use crate::window::{AdaptiveWindow, WindowValue, energy_in_spread, partials_in_spread};
 
 /// The law's gains in flat arrays over the joints (the per-joint windows hold them with the
-/// rest of their state). A separate array for each of K1, K2, K3 measured no faster.
+/// rest of their state), one array per gain, so that a chunk of each is one vector load.
 #[derive(Clone, Debug)]
 pub(super) struct LaneGains {
-    /// [K1, K2, K3] per joint.
-    down: Vec<[f64; 3]>,
+    /// K1, K2, K3, each per joint.
+    down: [Vec<f64>; 3],
     /// σ̄² per joint, with the bits of `width * width` in [`AdaptiveWindow::energy`].
     sigma_width_sq: Vec<f64>,
-    /// [H1, H2, H3] per joint.
-    up: Vec<[f64; 3]>,
+    /// H1, H2, H3, each per joint.
+    up: [Vec<f64>; 3],
     /// ρ̄² per joint.
     rho_width_sq: Vec<f64>,
 }
@@ -37,12 +43,31 @@ fn not_normal(x: f64) -> bool {
     !normal
 }
 
-/// The gains of one window as the lanes use them: [gain, c₂, c₃] and w̄².
-fn window_gains(gain: f64, w: &AdaptiveWindow) -> ([f64; 3], f64) {
+/// The gains of one subsystem as the lanes use them: [gain, c₂, c₃] per joint, and w̄².
+fn subsystem_gains(gain: &[f64], windows: &[AdaptiveWindow]) -> ([Vec<f64>; 3], Vec<f64>) {
     (
-        [gain, w.contraction_rate(), w.expansion_rate()],
-        w.width() * w.width(),
+        [
+            gain.to_vec(),
+            windows
+                .iter()
+                .map(AdaptiveWindow::contraction_rate)
+                .collect(),
+            windows.iter().map(AdaptiveWindow::expansion_rate).collect(),
+        ],
+        windows.iter().map(|w| w.width() * w.width()).collect(),
     )
+}
+
+/// The three gains of joint `l` of a chunk.
+#[inline(always)]
+fn lane_gains<const W: usize>(chunk: &[[f64; W]; 3], l: usize) -> [f64; 3] {
+    [chunk[0][l], chunk[1][l], chunk[2][l]]
+}
+
+/// Chunk `c` of three gain arrays.
+#[inline(always)]
+fn gains_at<const W: usize>(gains: &[Vec<f64>; 3], c: Chunk<W>) -> [[f64; W]; 3] {
+    [c.get(&gains[0]), c.get(&gains[1]), c.get(&gains[2])]
 }
 
 /// The inputs of the downstream pass for `n` joints, each re-sliced to n.
@@ -65,8 +90,8 @@ pub(super) struct DownstreamOutputs<'a> {
     pub v_r: &'a mut [f64],
     pub a_r: &'a mut [f64],
     pub sigma_dot: &'a mut [f64],
-    /// −V_ρ(s, ρ), E_ρ once exponentiated.
-    pub neg_rho_energy: &'a mut [f64],
+    /// V_ρ(s, ρ), (5).
+    pub rho_energy: &'a mut [f64],
 }
 
 impl LaneGains {
@@ -77,16 +102,8 @@ impl LaneGains {
         damping: &[f64],
         rho_windows: &[AdaptiveWindow],
     ) -> Self {
-        let (down, sigma_width_sq) = local_gain
-            .iter()
-            .zip(sigma_windows)
-            .map(|(k, w)| window_gains(*k, w))
-            .unzip();
-        let (up, rho_width_sq) = damping
-            .iter()
-            .zip(rho_windows)
-            .map(|(h, w)| window_gains(*h, w))
-            .unzip();
+        let (down, sigma_width_sq) = subsystem_gains(local_gain, sigma_windows);
+        let (up, rho_width_sq) = subsystem_gains(damping, rho_windows);
         Self {
             down,
             sigma_width_sq,
@@ -95,102 +112,101 @@ impl LaneGains {
         }
     }
 
-    /// ξ̃ = q − q_d, V_σ(ξ̃, σ) (3) into `energy` and −V_σ into `neg_energy` (E_σ once
-    /// exponentiated). False if a spread σ̄² + σ² is not normal: the outputs are then not V.
-    pub(super) fn downstream_energies(
+    /// ξ̃ = q − q_d and V_σ(ξ̃, σ) (3) into `energy`. False if a spread σ̄² + σ² is not normal: the outputs are then not V.
+    #[inline(always)]
+    pub(super) fn downstream_energies<const W: usize>(
         &self,
         [q, qd, sigma]: [&[f64]; 3],
         xi_tilde: &mut [f64],
         energy: &mut [f64],
-        neg_energy: &mut [f64],
     ) -> bool {
-        let n = xi_tilde.len();
-        energy_pass(
-            &q[..n],
-            &qd[..n],
-            &sigma[..n],
-            &self.sigma_width_sq[..n],
-            xi_tilde,
-            &mut energy[..n],
-            &mut neg_energy[..n],
-        )
+        energy_pass::<W>(q, qd, sigma, &self.sigma_width_sq, xi_tilde, energy)
     }
 
-    /// The downstream terms (6), (7), ξ̈_r, σ̇ (10d) with E_σ's partials, and −V_ρ(s, ρ) (5).
+    /// The downstream terms (6), (7), ξ̈_r, σ̇ (10d) with E_σ's partials, and V_ρ(s, ρ) (5).
     /// False if a spread ρ̄² + ρ² is not normal (the σ spreads were checked by
     /// [`LaneGains::downstream_energies`]).
-    pub(super) fn downstream_terms(
+    #[inline(always)]
+    pub(super) fn downstream_terms<const W: usize>(
         &self,
         input: &DownstreamInputs<'_>,
         out: &mut DownstreamOutputs<'_>,
     ) -> bool {
-        let n = out.s.len();
-        downstream_pass(
-            &self.down[..n],
-            &self.sigma_width_sq[..n],
-            &self.rho_width_sq[..n],
+        downstream_pass::<W>(
+            &self.down,
+            &self.sigma_width_sq,
+            &self.rho_width_sq,
             input,
-            &mut out.s[..n],
-            &mut out.v_r[..n],
-            &mut out.a_r[..n],
-            &mut out.sigma_dot[..n],
-            &mut out.neg_rho_energy[..n],
+            out.s,
+            out.v_r,
+            out.a_r,
+            out.sigma_dot,
+            out.rho_energy,
         )
     }
 
     /// The feedback (9) and ρ̇ (10b) from s, ρ, E_ρ and v_g2(s).
-    pub(super) fn upstream_terms(
+    #[inline(always)]
+    pub(super) fn upstream_terms<const W: usize>(
         &self,
         [s, rho, e_rho, v_g2]: [&[f64]; 4],
         feedback: &mut [f64],
         rho_dot: &mut [f64],
     ) {
-        let n = feedback.len();
-        let (s, rho, e_rho, v_g2) = (&s[..n], &rho[..n], &e_rho[..n], &v_g2[..n]);
-        let (gains, rho_dot) = (&self.up[..n], &mut rho_dot[..n]);
-        for j in 0..n {
-            let up: UpstreamTerms = upstream_terms_at(gains[j], s[j], rho[j], e_rho[j], v_g2[j]);
-            feedback[j] = up.feedback;
-            rho_dot[j] = up.rho_rate;
+        for c in chunks::<W>(feedback.len()) {
+            let (s, rho) = (c.get(s), c.get(rho));
+            let (e_rho, v_g2) = (c.get(e_rho), c.get(v_g2));
+            let gains = gains_at(&self.up, c);
+            let (mut f, mut r) = ([0.0; W], [0.0; W]);
+            for l in 0..W {
+                let up: UpstreamTerms =
+                    upstream_terms_at(lane_gains(&gains, l), s[l], rho[l], e_rho[l], v_g2[l]);
+                f[l] = up.feedback;
+                r[l] = up.rho_rate;
+            }
+            c.put(feedback, f);
+            c.put(rho_dot, r);
         }
     }
 }
 
-/// The loop of [`LaneGains::downstream_energies`], every slice an argument of its own (see
-/// [`downstream_pass`]).
+/// The pass of [`LaneGains::downstream_energies`], over chunks of joints, every slice an
+/// argument of its own (see [`downstream_pass`]).
 #[inline(always)]
-fn energy_pass(
+fn energy_pass<const W: usize>(
     q: &[f64],
     qd: &[f64],
     sigma: &[f64],
     width_sq: &[f64],
     xi_tilde: &mut [f64],
     energy: &mut [f64],
-    neg_energy: &mut [f64],
 ) -> bool {
-    let n = xi_tilde.len();
-    let (q, qd, sigma, width_sq) = (&q[..n], &qd[..n], &sigma[..n], &width_sq[..n]);
-    let (energy, neg_energy) = (&mut energy[..n], &mut neg_energy[..n]);
     let mut rare = false;
-    for j in 0..n {
-        let error = q[j] - qd[j];
-        // The operands in the order of `AdaptiveWindow::energy`: w² + w̄².
-        let spread = sigma[j] * sigma[j] + width_sq[j];
-        rare |= not_normal(spread);
-        let v_sigma = energy_in_spread(error, spread);
-        xi_tilde[j] = error;
-        energy[j] = v_sigma;
-        neg_energy[j] = -v_sigma;
+    for c in chunks::<W>(xi_tilde.len()) {
+        let (q, qd) = (c.get(q), c.get(qd));
+        let (sigma, width_sq) = (c.get(sigma), c.get(width_sq));
+        let (mut x, mut e) = ([0.0; W], [0.0; W]);
+        for l in 0..W {
+            let error = q[l] - qd[l];
+            // The operands in the order of `AdaptiveWindow::energy`: w² + w̄².
+            let spread = sigma[l] * sigma[l] + width_sq[l];
+            rare |= not_normal(spread);
+            let v_sigma = energy_in_spread(error, spread);
+            x[l] = error;
+            e[l] = v_sigma;
+        }
+        c.put(xi_tilde, x);
+        c.put(energy, e);
     }
     !rare
 }
 
-/// The loop of [`LaneGains::downstream_terms`], its outputs as arguments of their own, so that
-/// the compiler knows they overlap nothing and vectorizes it.
+/// The pass of [`LaneGains::downstream_terms`], over chunks of joints, its outputs as arguments
+/// of their own, so that the compiler knows they overlap nothing.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn downstream_pass(
-    gains: &[[f64; 3]],
+fn downstream_pass<const W: usize>(
+    gains: &[Vec<f64>; 3],
     sigma_width_sq: &[f64],
     rho_width_sq: &[f64],
     input: &DownstreamInputs<'_>,
@@ -198,49 +214,55 @@ fn downstream_pass(
     v_r: &mut [f64],
     a_r: &mut [f64],
     sigma_dot: &mut [f64],
-    neg_rho_energy: &mut [f64],
+    rho_energy: &mut [f64],
 ) -> bool {
-    let n = s.len();
-    let (v, vd, ad) = (
-        &input.v[..n],
-        &input.desired_velocity[..n],
-        &input.desired_acceleration[..n],
-    );
-    let (sigma, rho, error) = (&input.sigma[..n], &input.rho[..n], &input.xi_tilde[..n]);
-    let (energy, value) = (&input.energy[..n], &input.e_sigma[..n]);
-    let (v_g1, slope) = (&input.v_g1[..n], &input.slope[..n]);
-    let (gains, sigma_width_sq, rho_width_sq) =
-        (&gains[..n], &sigma_width_sq[..n], &rho_width_sq[..n]);
-    let (v_r, a_r, sigma_dot) = (&mut v_r[..n], &mut a_r[..n], &mut sigma_dot[..n]);
-    let neg_rho_energy = &mut neg_rho_energy[..n];
     let mut rare = false;
-    for j in 0..n {
-        // `AdaptiveWindow::partials` on its common branch: the spread in its order
-        // (w̄² + w², the same bits as the energy's), and 0 where E underflowed.
-        let spread = sigma_width_sq[j] + sigma[j] * sigma[j];
-        let (d_error, d_state) =
-            partials_in_spread(error[j], sigma[j], energy[j], value[j], spread);
-        let underflowed = value[j] == 0.0;
-        let ev = WindowValue {
-            energy: energy[j],
-            value: value[j],
-            d_error: if underflowed { 0.0 } else { d_error },
-            d_state: if underflowed { 0.0 } else { d_state },
-        };
-        let down: DownstreamTerms = downstream_terms_at(
-            gains[j],
-            [error[j], v[j] - vd[j], sigma[j], vd[j], ad[j]],
-            ev,
-            v_g1[j],
-            slope[j],
+    for c in chunks::<W>(s.len()) {
+        let (v, vd, ad) = (
+            c.get(input.v),
+            c.get(input.desired_velocity),
+            c.get(input.desired_acceleration),
         );
-        s[j] = down.sliding;
-        v_r[j] = down.reference_velocity;
-        a_r[j] = down.reference_acceleration;
-        sigma_dot[j] = down.sigma_rate;
-        let rho_spread = rho[j] * rho[j] + rho_width_sq[j];
-        rare |= not_normal(rho_spread);
-        neg_rho_energy[j] = -energy_in_spread(down.sliding, rho_spread);
+        let (sigma, rho) = (c.get(input.sigma), c.get(input.rho));
+        let (error, energy) = (c.get(input.xi_tilde), c.get(input.energy));
+        let (value, v_g1, slope) = (c.get(input.e_sigma), c.get(input.v_g1), c.get(input.slope));
+        let gains = gains_at(gains, c);
+        let (sigma_width_sq, rho_width_sq) = (c.get(sigma_width_sq), c.get(rho_width_sq));
+        let mut o = [[0.0; W]; 5];
+        for l in 0..W {
+            // `AdaptiveWindow::partials` on its common branch: the spread in its order
+            // (w̄² + w², the same bits as the energy's), and 0 where E underflowed.
+            let spread = sigma_width_sq[l] + sigma[l] * sigma[l];
+            let (d_error, d_state) =
+                partials_in_spread(error[l], sigma[l], energy[l], value[l], spread);
+            let underflowed = value[l] == 0.0;
+            let ev = WindowValue {
+                energy: energy[l],
+                value: value[l],
+                d_error: if underflowed { 0.0 } else { d_error },
+                d_state: if underflowed { 0.0 } else { d_state },
+            };
+            let down: DownstreamTerms = downstream_terms_at(
+                lane_gains(&gains, l),
+                [error[l], v[l] - vd[l], sigma[l], vd[l], ad[l]],
+                ev,
+                v_g1[l],
+                slope[l],
+            );
+            o[0][l] = down.sliding;
+            o[1][l] = down.reference_velocity;
+            o[2][l] = down.reference_acceleration;
+            o[3][l] = down.sigma_rate;
+            let rho_spread = rho[l] * rho[l] + rho_width_sq[l];
+            rare |= not_normal(rho_spread);
+            o[4][l] = energy_in_spread(down.sliding, rho_spread);
+        }
+        let [sliding, velocity, acceleration, rate, v_rho] = o;
+        c.put(s, sliding);
+        c.put(v_r, velocity);
+        c.put(a_r, acceleration);
+        c.put(sigma_dot, rate);
+        c.put(rho_energy, v_rho);
     }
     !rare
 }
@@ -253,7 +275,8 @@ fn downstream_pass(
 /// ([`AdaptiveWindow::advance_ln_to_ceiling`], `advance_ln`'s own branch there). A result that
 /// is NaN on its own is recomputed the same way, to the same NaN.
 // obligation: W.update
-pub(super) fn advance_windows(
+#[inline(always)]
+pub(super) fn advance_windows<const W: usize>(
     windows: &[AdaptiveWindow],
     [error, ln, value]: [&[f64]; 3],
     dt: f64,
@@ -261,12 +284,24 @@ pub(super) fn advance_windows(
 ) {
     let n = next.len();
     let (windows, error, ln, value) = (&windows[..n], &error[..n], &ln[..n], &value[..n]);
+    if n < W {
+        for j in 0..n {
+            next[j] = windows[j].advance_ln(error[j], ln[j], value[j], dt);
+        }
+        return;
+    }
     let mut all_decided = true;
-    for j in 0..n {
-        let (advanced, decided) =
-            windows[j].advance_ln_without_ceiling(error[j], ln[j], value[j], dt);
-        next[j] = if decided { advanced } else { f64::NAN };
-        all_decided &= decided;
+    for c in chunks::<W>(n) {
+        let windows = c.items(windows);
+        let (error, ln, value) = (c.get(error), c.get(ln), c.get(value));
+        let mut advanced = [0.0; W];
+        for l in 0..W {
+            let (ln_next, decided) =
+                windows[l].advance_ln_without_ceiling(error[l], ln[l], value[l], dt);
+            advanced[l] = if decided { ln_next } else { f64::NAN };
+            all_decided &= decided;
+        }
+        c.put(next, advanced);
     }
     if all_decided {
         return;
@@ -278,10 +313,79 @@ pub(super) fn advance_windows(
     }
 }
 
+/// Whether every entry of `K` slices of `n` entries each is finite (false if a length is
+/// not n): one pass over all of them in chunks of W joints, for the control step's inputs and
+/// outputs, whose first failure is then named slice by slice by [`crate::error::check_vector`].
+#[inline(always)]
+pub(super) fn all_finite_together<const K: usize, const W: usize>(
+    xs: [&[f64]; K],
+    n: usize,
+) -> bool {
+    if xs.iter().any(|x| x.len() != n) {
+        return false;
+    }
+    if n < W {
+        let mut any = 0;
+        for x in &xs {
+            for v in *x {
+                any |= non_finite_bit(*v);
+            }
+        }
+        return any == 0;
+    }
+    // In chunks of joints (the overlap of the last is harmless here), one accumulator per lane.
+    let mut any = [0; W];
+    for c in chunks::<W>(n) {
+        for x in &xs {
+            let chunk = c.get(x);
+            for l in 0..W {
+                any[l] |= non_finite_bit(chunk[l]);
+            }
+        }
+    }
+    any.iter().fold(0, |all, a| all | a) == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::chunks::{BASELINE, WIDE};
     use crate::window::WindowRole;
+
+    /// `all_finite_together` is `all_finite` of each slice, and false on a wrong length: on
+    /// fewer joints than a chunk, one chunk, and chunks with and without an overlap.
+    #[test]
+    fn all_finite_together_is_all_finite_of_each() {
+        assert!(all_finite_together::<2, 4>([&[], &[]], 0));
+        check_together::<4>();
+        check_together::<2>();
+    }
+
+    fn check_together<const W: usize>() {
+        for n in [1, 3, 4, 6, 8, 9] {
+            let good: Vec<f64> = (0..n).map(|j| j as f64 - 2.5).collect();
+            assert!(all_finite_together::<2, W>([&good, &good], n));
+            assert!(!all_finite_together::<2, W>([&good, &good[..n - 1]], n));
+            assert!(!all_finite_together::<2, W>(
+                [&good[..n - 1], &good[..n - 1]],
+                n
+            ));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for slot in 0..n {
+                    let mut x = good.clone();
+                    x[slot] = bad;
+                    assert!(
+                        !all_finite_together::<2, W>([&good, &x], n),
+                        "{n}: {bad} at {slot}"
+                    );
+                    assert!(
+                        !all_finite_together::<3, W>([&x, &good, &good], n),
+                        "{n}: {bad} at {slot}"
+                    );
+                }
+            }
+        }
+    }
 
     /// The lanes' normality test against `f64::is_normal` at the edges of the normal range.
     #[test]
@@ -303,7 +407,8 @@ mod tests {
         }
     }
 
-    /// `W.update`: the update pass is `advance_ln` per joint, bit for bit, on joints whose
+    /// `W.update`: the update pass (in both chunk widths) is `advance_ln` per joint, bit for
+    /// bit, on joints whose
     /// updates the branch-free pass decides and joints it leaves to the ceiling's `ln`, side by
     /// side in one call (with a zero state and a state at f64::MIN among them).
     #[test]
@@ -330,11 +435,17 @@ mod tests {
                 .collect();
             let value: Vec<f64> = (0..7).map(|_| rng.unit()).collect();
             let dt = if round % 2 == 0 { 1e-3 } else { 0.05 };
-            let mut next = [0.0; 7];
-            advance_windows(&windows, [&error, &ln, &value], dt, &mut next);
+            let (mut wide, mut narrow) = ([0.0; 7], [0.0; 7]);
+            advance_windows::<WIDE>(&windows, [&error, &ln, &value], dt, &mut wide);
+            advance_windows::<BASELINE>(&windows, [&error, &ln, &value], dt, &mut narrow);
             for j in 0..7 {
                 let want = windows[j].advance_ln(error[j], ln[j], value[j], dt);
-                assert_eq!(next[j].to_bits(), want.to_bits(), "round {round} joint {j}");
+                assert_eq!(wide[j].to_bits(), want.to_bits(), "round {round} joint {j}");
+                assert_eq!(
+                    narrow[j].to_bits(),
+                    want.to_bits(),
+                    "round {round} joint {j}"
+                );
                 if windows[j]
                     .advance_ln_without_ceiling(error[j], ln[j], value[j], dt)
                     .1
@@ -349,45 +460,65 @@ mod tests {
     }
 
     /// A spread that is not normal is reported by the pass that meets it: a σ or ρ beyond
-    /// 1e154 overflows w² + w̄².
+    /// 1e154 overflows w² + w̄². On five joints (chunks that overlap), at every joint, in both
+    /// chunk widths.
     #[test]
     fn the_passes_report_the_windows_rare_branch() {
+        rare_branch_is_reported::<WIDE>();
+        rare_branch_is_reported::<BASELINE>();
+    }
+
+    fn rare_branch_is_reported<const W: usize>() {
+        const N: usize = 5;
         let w = |role| AdaptiveWindow::new(role, 0, 0.5, 4.0, 1.0).unwrap();
         let lanes = LaneGains::new(
-            &[2.0],
-            &[w(WindowRole::Downstream)],
-            &[3.0],
-            &[w(WindowRole::Upstream)],
+            &[2.0; N],
+            &[w(WindowRole::Downstream); N],
+            &[3.0; N],
+            &[w(WindowRole::Upstream); N],
         );
-        let mut out = [[0.0; 1]; 3];
-        let [xi, energy, neg] = &mut out;
-        assert!(lanes.downstream_energies([&[1.0], &[0.5], &[0.2]], xi, energy, neg));
-        assert!(!lanes.downstream_energies([&[1.0], &[0.5], &[1e160]], xi, energy, neg));
-        let run = |rho: f64| {
-            let mut o = [[0.0; 1]; 5];
-            let [s, v_r, a_r, sigma_dot, neg_rho_energy] = &mut o;
-            let input = DownstreamInputs {
-                v: &[0.1],
-                desired_velocity: &[0.0],
-                desired_acceleration: &[0.0],
-                sigma: &[0.2],
-                rho: &[rho],
-                xi_tilde: &[0.5],
-                energy: &[0.3],
-                e_sigma: &[0.3f64.exp().recip()],
-                v_g1: &[0.0],
-                slope: &[0.0],
-            };
-            let mut output = DownstreamOutputs {
-                s,
-                v_r,
-                a_r,
-                sigma_dot,
-                neg_rho_energy,
-            };
-            lanes.downstream_terms(&input, &mut output)
+        let at_joint = |j: usize, huge: bool, usual: f64| {
+            let mut x = [usual; N];
+            if huge {
+                x[j] = 1e160;
+            }
+            x
         };
-        assert!(run(0.4));
-        assert!(!run(1e160));
+        for j in 0..N {
+            let mut out = [[0.0; N]; 2];
+            let [xi, energy] = &mut out;
+            for huge in [false, true] {
+                let sigma = at_joint(j, huge, 0.2);
+                let normal =
+                    lanes.downstream_energies::<W>([&[1.0; N], &[0.5; N], &sigma], xi, energy);
+                assert_eq!(normal, !huge, "joint {j}");
+            }
+            let run = |rho: [f64; N]| {
+                let mut o = [[0.0; N]; 5];
+                let [s, v_r, a_r, sigma_dot, rho_energy] = &mut o;
+                let input = DownstreamInputs {
+                    v: &[0.1; N],
+                    desired_velocity: &[0.0; N],
+                    desired_acceleration: &[0.0; N],
+                    sigma: &[0.2; N],
+                    rho: &rho,
+                    xi_tilde: &[0.5; N],
+                    energy: &[0.3; N],
+                    e_sigma: &[0.3f64.exp().recip(); N],
+                    v_g1: &[0.0; N],
+                    slope: &[0.0; N],
+                };
+                let mut output = DownstreamOutputs {
+                    s,
+                    v_r,
+                    a_r,
+                    sigma_dot,
+                    rho_energy,
+                };
+                lanes.downstream_terms::<W>(&input, &mut output)
+            };
+            assert!(run(at_joint(j, false, 0.4)), "joint {j}");
+            assert!(!run(at_joint(j, true, 0.4)), "joint {j}");
+        }
     }
 }

@@ -11,34 +11,23 @@
 //! [`TreeModel`]'s f64 entry points (the [`RobotModel`](crate::model::RobotModel) and
 //! [`ForwardDynamics`](crate::model::ForwardDynamics) methods, `inverse_dynamics`,
 //! `forward_dynamics`) call these; [`super::algorithms`] stays the baseline form, generic over
-//! the scalar.
+//! the scalar. The control step's law has an AVX2 form too, chosen the same way
+//! ([`crate::kernels::forms`], re-exported here).
 
 use super::algorithms;
 use super::{TreeModel, TreeWorkspace};
 use nalgebra::DMatrix;
 
-/// Whether this CPU has AVX2, so that the functions of this module run their AVX2 form (the
-/// standard library's detection, cached after the first call). False off x86-64.
-#[inline]
-pub fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
+pub use crate::kernels::forms::{has_avx2, runs_avx2, set_baseline_only};
 
-/// One recursion twice: `$name` runs `$avx2` where [`has_avx2`], else the baseline `$body`.
+/// One recursion twice: `$name` runs `$avx2` where [`runs_avx2`], else the baseline `$body`.
 macro_rules! dispatched {
     ($(#[$doc:meta])* $name:ident, $avx2:ident, $body:path, ($($arg:ident: $ty:ty),*)) => {
         $(#[$doc])*
         #[inline]
         pub fn $name(model: &TreeModel<f64>, ws: &mut TreeWorkspace<f64>, $($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
-            if has_avx2() {
+            if runs_avx2() {
                 // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
                 unsafe { $avx2(model, ws, $($arg),*) };
                 return;

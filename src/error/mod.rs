@@ -14,7 +14,7 @@
 
 mod param;
 mod state;
-pub(crate) use state::{all_finite, all_finite_together};
+pub(crate) use state::{all_finite, non_finite_bit};
 
 pub use param::{ParamError, Parameter};
 pub use state::{

@@ -249,27 +249,9 @@ pub(crate) fn all_finite(x: &[f64]) -> bool {
     x.iter().fold(0, |any, v| any | non_finite_bit(*v)) == 0
 }
 
-/// Whether every entry of `K` slices of `n` entries each is finite (false if a length is
-/// not n): one pass over all of them, for the control step's inputs and outputs, whose first
-/// failure is then named slice by slice by [`check_vector`].
-#[inline]
-pub(crate) fn all_finite_together<const K: usize>(xs: [&[f64]; K], n: usize) -> bool {
-    if xs.iter().any(|x| x.len() != n) {
-        return false;
-    }
-    let xs = xs.map(|x| &x[..n]);
-    let mut any = 0;
-    for j in 0..n {
-        for x in &xs {
-            any |= non_finite_bit(x[j]);
-        }
-    }
-    any == 0
-}
-
 /// 1 if x is NaN or ±∞, else 0: its 11 exponent bits are all ones exactly then.
 #[inline(always)]
-fn non_finite_bit(x: f64) -> u64 {
+pub(crate) fn non_finite_bit(x: f64) -> u64 {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     ((x.to_bits() & EXPONENT) + (1 << 52)) >> 63
 }
@@ -360,27 +342,6 @@ mod tests {
         );
         assert_eq!(check_dof("x", 3, Some(3)), Ok(()));
         assert_eq!(check_dof("x", 3, None), Ok(()));
-    }
-
-    /// `all_finite_together` is `all_finite` of each slice, and false on a wrong length.
-    #[test]
-    fn all_finite_together_is_all_finite_of_each() {
-        let good = [1.0, -2.0, 0.0];
-        assert!(all_finite_together([&good, &good], 3));
-        assert!(all_finite_together::<2>([&[], &[]], 0));
-        assert!(!all_finite_together([&good, &good[..2]], 3));
-        assert!(!all_finite_together([&good[..2], &good[..2]], 3));
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            for slot in 0..3 {
-                let mut x = good;
-                x[slot] = bad;
-                assert!(!all_finite_together([&good, &x], 3), "{bad} at {slot}");
-                assert!(
-                    !all_finite_together([&x, &good, &good], 3),
-                    "{bad} at {slot}"
-                );
-            }
-        }
     }
 
     /// The bit test of `all_finite` is `f64::is_finite` on every class of double.

@@ -56,13 +56,16 @@
 //!   them.
 
 mod batch;
+pub(crate) mod chunks;
 mod dual;
 mod exp;
 mod exp_table;
+pub mod forms;
 mod sincos;
 mod tanh;
 pub mod tolerance;
 
+pub(crate) use batch::{exp_chunks, exp_of_negated, tanh_chunk, tanh_sech2_chunk};
 pub use batch::{
     exp_in_place, exp_slice, exp4, tanh_in_place, tanh_sech2_in_place, tanh_sech2_slice,
     tanh_sech24, tanh_slice, tanh4,
