@@ -8,7 +8,7 @@
 //! violation at run time as a negative margin.
 
 use crate::kernels;
-use crate::kernels::chunks::{BASELINE, WIDE, chunks};
+use crate::kernels::chunks::{WIDE, chunks};
 use crate::params::{ParamError, Parameter, PerJoint};
 use num_dual::{Dual64, DualNum};
 use serde::{Deserialize, Serialize};
@@ -236,22 +236,15 @@ impl GlobalController for TanhSaturation {
     // obligation: F.tanh
     #[inline(always)]
     fn values(&self, x: &[f64], value: &mut [f64]) {
-        // In the chunk width of the control step's form (the same bits either way).
-        if kernels::forms::runs_avx2() {
-            self.values_in_chunks::<WIDE>(x, value);
-        } else {
-            self.values_in_chunks::<BASELINE>(x, value);
-        }
+        // Chunks of four in both forms of the control step: at two, the compiler leaves the
+        // baseline form's tanh scalar (SSE2), which costs more than the overlap at four.
+        self.values_in_chunks::<WIDE>(x, value);
     }
 
     // obligation: F.tanh
     #[inline(always)]
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
-        if kernels::forms::runs_avx2() {
-            self.values_and_slopes_in_chunks::<WIDE>(x, value, slope);
-        } else {
-            self.values_and_slopes_in_chunks::<BASELINE>(x, value, slope);
-        }
+        self.values_and_slopes_in_chunks::<WIDE>(x, value, slope);
     }
 
     fn dof(&self) -> Option<usize> {

@@ -7,7 +7,8 @@
 //! ABA, CRBA) and the control step's law and window update
 //! ([`UnitingController::step`](crate::UnitingController::step),
 //! [`UnitingController::evaluate`](crate::UnitingController::evaluate)), whose passes take
-//! the joints in chunks of four in the AVX2 form and of two in the baseline form.
+//! the joints in chunks of four in the AVX2 form and of two in the baseline form (the
+//! saturations' tanh in chunks of four in both: at two the compiler leaves it scalar on SSE2).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
