@@ -39,6 +39,10 @@ pub trait GlobalController {
     /// the degrees of freedom): the control step's batched pass. Must give, bit for bit, the
     /// per-joint `value(j, x[j])` (the default does exactly that call); override to evaluate
     /// all joints in one vectorizable pass ([`TanhSaturation`] does, with the batched kernel).
+    ///
+    /// # Panics
+    /// [`TanhSaturation`]'s, if `x` is shorter than `value` or `value` is longer than its
+    /// degrees of freedom (as its `value(j, ·)` does for a joint beyond them).
     fn values(&self, x: &[f64], value: &mut [f64]) {
         for (j, (v, &x)) in value.iter_mut().zip(x).enumerate() {
             *v = self.value(j, x);
@@ -46,7 +50,8 @@ pub trait GlobalController {
     }
 
     /// `(value[j], slope[j]) = value_and_slope(j, x[j])` for every joint at once, bit for bit
-    /// (the default calls it per joint); see [`GlobalController::values`].
+    /// (the default calls it per joint); see [`GlobalController::values`], also for the
+    /// panics (and if `slope` is shorter than `value`).
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
         for (j, ((v, s), &x)) in value.iter_mut().zip(slope.iter_mut()).zip(x).enumerate() {
             (*v, *s) = self.value_and_slope(j, x);

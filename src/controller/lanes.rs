@@ -112,7 +112,8 @@ impl LaneGains {
         }
     }
 
-    /// ξ̃ = q − q_d and V_σ(ξ̃, σ) (3) into `energy`. False if a spread σ̄² + σ² is not normal: the outputs are then not V.
+    /// ξ̃ = q − q_d and V_σ(ξ̃, σ) (3) into `energy`. False if a spread σ̄² + σ² is not
+    /// normal: the outputs are then not V.
     #[inline(always)]
     pub(super) fn downstream_energies<const W: usize>(
         &self,

@@ -1,13 +1,14 @@
 //! The kernels over joint arrays: slices of any length, and fixed lanes of 4.
 //!
 //! Each is the scalar kernel applied element by element: the scalar kernels are branch-free
-//! (selects only) and inlined, and the slices are taken in whole chunks of four
-//! ([`super::chunks`], the last one overlapping where the length is not a multiple of four),
-//! so that each chunk is straight-line vector code; every lane gives exactly the bits of the
-//! scalar call (`tests/kernels.rs` checks this). Nothing allocates. The tanh forms check once
-//! per chunk whether every argument is below the branch point (near the desired trajectory
-//! they all are) and then run the rational branch alone: the same bits, about a third of the
-//! work.
+//! (selects only) and inlined, so every lane gives exactly the bits of the scalar call
+//! (`tests/kernels.rs` checks this). The `_slice` forms and `exp_in_place` take the slices in
+//! whole chunks of four ([`super::chunks`], the last one overlapping where the length is not a
+//! multiple of four), so that each chunk is straight-line vector code; `tanh_in_place` and
+//! `tanh_sech2_in_place` are plain loops that the compiler vectorizes. Nothing allocates. The
+//! tanh forms check once per chunk (the in-place ones once per call) whether every argument is
+//! below the branch point (near the desired trajectory they all are) and then run the rational
+//! branch alone: the same bits, about a third of the work.
 
 use super::chunks::{WIDE, chunks, map_in_place};
 use super::exp::exp;
@@ -166,13 +167,14 @@ pub fn tanh_sech2_in_place(value: &mut [f64], slope: &mut [f64]) {
         slope.len(),
         "tanh_sech2_in_place: lengths differ"
     );
-    let small = all_small(value);
-    for (v, s) in value.iter_mut().zip(slope.iter_mut()) {
-        (*v, *s) = if small {
-            tanh_sech2_small(*v)
-        } else {
-            tanh_sech2(*v)
-        };
+    if all_small(value) {
+        for (v, s) in value.iter_mut().zip(slope.iter_mut()) {
+            (*v, *s) = tanh_sech2_small(*v);
+        }
+    } else {
+        for (v, s) in value.iter_mut().zip(slope.iter_mut()) {
+            (*v, *s) = tanh_sech2(*v);
+        }
     }
 }
 
@@ -183,13 +185,14 @@ pub fn exp_in_place(x: &mut [f64]) {
 
 /// `x[i] = tanh(x[i])` in place (the same bits as [`tanh_slice`]).
 pub fn tanh_in_place(x: &mut [f64]) {
-    let small = all_small(x);
-    for v in x {
-        *v = if small {
-            tanh_sech2_small(*v).0
-        } else {
-            tanh(*v)
-        };
+    if all_small(x) {
+        for v in x {
+            *v = tanh_sech2_small(*v).0;
+        }
+    } else {
+        for v in x {
+            *v = tanh(*v);
+        }
     }
 }
 
