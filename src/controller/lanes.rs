@@ -203,7 +203,7 @@ fn energy_pass<const W: usize>(
 }
 
 /// The pass of [`LaneGains::downstream_terms`], over chunks of joints, its outputs as arguments
-/// of their own, so that the compiler knows they overlap nothing.
+/// of their own.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn downstream_pass<const W: usize>(

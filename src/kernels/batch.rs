@@ -10,7 +10,7 @@
 //! below the branch point (near the desired trajectory they all are) and then run the rational
 //! branch alone: the same bits, about a third of the work.
 
-use super::chunks::{WIDE, chunks, map_in_place};
+use super::chunks::{WIDE, chunks, map_chunks, map_in_place};
 use super::exp::exp;
 use super::tanh::{BRANCH, tanh, tanh_sech2, tanh_sech2_small};
 
@@ -59,44 +59,14 @@ pub(crate) fn tanh_sech2_chunk<const W: usize>(x: &[f64; W]) -> ([f64; W], [f64;
 /// control step's passes in the width of its form.
 #[inline(always)]
 pub(crate) fn exp_chunks<const W: usize>(x: &[f64], out: &mut [f64]) {
-    assert_eq!(x.len(), out.len(), "exp_slice: lengths differ");
-    let n = x.len();
-    if n < W {
-        for (o, &x) in out.iter_mut().zip(x) {
-            *o = exp(x);
-        }
-        return;
-    }
-    for c in chunks::<W>(n) {
-        let x = c.get(x);
-        let mut o = [0.0; W];
-        for l in 0..W {
-            o[l] = exp(x[l]);
-        }
-        c.put(out, o);
-    }
+    map_chunks::<W>(x, out, exp);
 }
 
 /// `out[i] = exp(−x[i])` in chunks of W (element by element below W): the windows'
 /// E = exp(−V) from V, the bits of [`exp`] of the negated value (negation is exact).
 #[inline(always)]
 pub(crate) fn exp_of_negated<const W: usize>(x: &[f64], out: &mut [f64]) {
-    assert_eq!(x.len(), out.len(), "exp_of_negated: lengths differ");
-    let n = x.len();
-    if n < W {
-        for (o, &x) in out.iter_mut().zip(x) {
-            *o = exp(-x);
-        }
-        return;
-    }
-    for c in chunks::<W>(n) {
-        let x = c.get(x);
-        let mut o = [0.0; W];
-        for l in 0..W {
-            o[l] = exp(-x[l]);
-        }
-        c.put(out, o);
-    }
+    map_chunks::<W>(x, out, |v| exp(-v));
 }
 
 /// `out[i] = exp(x[i])`; see [`exp`] for the certified accuracy.

@@ -72,6 +72,30 @@ pub(crate) fn chunks<const W: usize>(n: usize) -> impl Iterator<Item = Chunk<W>>
     })
 }
 
+/// `out[i] = f(x[i])` for every i, in chunks of W (element by element for n < W).
+///
+/// # Panics
+/// If `out` and `x` differ in length.
+#[inline(always)]
+pub(crate) fn map_chunks<const W: usize>(x: &[f64], out: &mut [f64], f: impl Fn(f64) -> f64) {
+    assert_eq!(x.len(), out.len(), "map_chunks: lengths differ");
+    let n = x.len();
+    if n < W {
+        for (o, &x) in out.iter_mut().zip(x) {
+            *o = f(x);
+        }
+        return;
+    }
+    for c in chunks::<W>(n) {
+        let x = c.get(x);
+        let mut o = [0.0; W];
+        for l in 0..W {
+            o[l] = f(x[l]);
+        }
+        c.put(out, o);
+    }
+}
+
 /// `x[i] = f(x[i])` for every i, in chunks of W: the last chunk's inputs are read before any
 /// chunk is written, so the overlap is computed from the inputs, not from outputs. For n < W
 /// element by element.
