@@ -51,7 +51,9 @@ pub(crate) fn sin_cos<T: Scalar>(q: T) -> (T, T) {
 /// `(sin[i], cos[i]) = sin_cos(q[i])` for the first `sin.len()` joints, the bits of
 /// [`sin_cos`]: on `f64` the kernel's branch-free form over every joint (it vectorizes, off the
 /// recursions' dependency chains), then libm's for any angle beyond its range.
-#[inline]
+// Always inlined: called apart, it ran in the baseline form (SSE2) from the recursions' AVX2
+// form. (In whole chunks of four, as the law's passes, the compiler left it scalar.)
+#[inline(always)]
 // obligation: F.sincos
 pub(crate) fn joint_sin_cos<T: Scalar>(q: &[T], sin: &mut [T], cos: &mut [T]) {
     let n = sin.len();
