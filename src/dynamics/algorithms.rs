@@ -45,8 +45,10 @@
 // the natural form here.
 #![allow(clippy::needless_range_loop)]
 
+use super::body_chunks::passivity_forces;
 use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, half, joint_sin_cos};
 use super::tree::{TreeModel, TreeWorkspace};
+use crate::kernels::chunks::WIDE;
 use nalgebra::DMatrix;
 
 #[inline(always)]
@@ -93,15 +95,18 @@ pub fn passivity_torque<T: Scalar>(
     let a0 = base_acceleration(model);
     let n = model.joints.len();
     joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
+    // v_i, w_i, a_i and f_i as columns over the bodies, each n long.
+    let [cv, cw, ca, cf] = &mut ws.columns;
+    let (mut cv, mut cw, mut ca) = (cv.columns_mut(n), cw.columns_mut(n), ca.columns_mut(n));
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let (qd, qrd) = (v[i], v_r[i]);
         let (vp, wp, ap) = match j.parent {
             Some(p) => (
-                x.inv_act_motion(&ws.v[p]),
-                x.inv_act_motion(&ws.w[p]),
-                x.inv_act_motion(&ws.a[p]),
+                x.inv_act_motion(&cv.motion(p)),
+                x.inv_act_motion(&cw.motion(p)),
+                x.inv_act_motion(&ca.motion(p)),
             ),
             None => (Motion::zero(), Motion::zero(), x.inv_act_motion(&a0)),
         };
@@ -109,17 +114,25 @@ pub fn passivity_torque<T: Scalar>(
         let wi = j.add_motion(wp, qrd);
         // ½(v_i × S q̇r + w_i × S q̇) = (½(q̇r v_i + q̇ w_i)) × S.
         let ai = j.add_motion(ap, a_r[i]) + j.cross_subspace(&((vi * qrd + wi * qd) * h));
-        let inertia = &j.inertia;
-        let fi = inertia.mul_motion(&ai)
-            + (vi.cross_force(&inertia.mul_motion(&wi)) + wi.cross_force(&inertia.mul_motion(&vi)))
-                * h;
         ws.x[i] = x;
-        ws.v[i] = vi;
-        ws.w[i] = wi;
-        ws.a[i] = ai;
-        ws.f[i] = fi;
+        cv.set_motion(i, &vi);
+        cw.set_motion(i, &wi);
+        ca.set_motion(i, &ai);
     }
-    backward(model, ws, tau);
+    // f_i = I_i a_i + ½(v_i ×* I_i w_i + w_i ×* I_i v_i) depends on body i alone: over the
+    // bodies in chunks (one vector operation for four), outside the recursion.
+    let mut cf = cf.columns_mut(n);
+    passivity_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &cw, &ca], h, &mut cf);
+    // The backward sweep, as `backward`, on the forces' columns.
+    for i in (0..n).rev() {
+        let j = &model.joints[i];
+        let fi = cf.force(i);
+        tau[i] = j.project(&fi);
+        if let Some(p) = j.parent {
+            let fp = ws.x[i].act_force(&fi);
+            cf.add_force(p, &fp);
+        }
+    }
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (RNEA):

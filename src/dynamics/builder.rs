@@ -2,6 +2,7 @@
 //! validated at the door and named in its errors ([`ModelError`]).
 
 use super::algorithms;
+use super::body_chunks::InertiaColumns;
 use super::joint::{Axis, Joint, JointKind, JointLimits};
 use super::spatial::{Inertia, Transform};
 use super::tree::TreeModel;
@@ -291,6 +292,7 @@ impl TreeBuilder {
         }
         let model = TreeModel {
             name: self.name,
+            inertias: InertiaColumns::of(&self.joints),
             joints: self.joints,
             gravity: self.gravity,
             unrelated,

@@ -69,6 +69,7 @@
 //! ```
 
 pub mod algorithms;
+mod body_chunks;
 mod builder;
 mod closed_form;
 mod joint;

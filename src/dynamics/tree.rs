@@ -5,6 +5,7 @@
 //! `q[i]`. Its parent is a body of smaller index, or the fixed base (`None`), so that a forward
 //! sweep `0..n` visits parents before children and a backward sweep visits children first.
 
+use super::body_chunks::{InertiaColumns, SpatialColumns};
 use super::joint::Joint;
 use super::spatial::{ArticulatedInertia, Force, Inertia, Motion, Scalar, Transform};
 use nalgebra::{Matrix3, Vector3};
@@ -22,6 +23,8 @@ pub struct TreeModel<T = f64> {
     /// The pairs (i, k), k < i, of bodies neither of which is an ancestor of the other: the
     /// structural zeros of M, which the CRBA writes instead of clearing the whole matrix.
     pub(crate) unrelated: Vec<(usize, usize)>,
+    /// The joints' body inertias as columns, for the fused pass's forces in chunks.
+    pub(crate) inertias: InertiaColumns<T>,
 }
 
 impl<T: Scalar> TreeModel<T> {
@@ -56,9 +59,11 @@ impl<T: Scalar> TreeModel<T> {
 impl TreeModel<f64> {
     /// The same model over another scalar (e.g. `num_dual::Dual64`). Allocates.
     pub fn cast<U: Scalar>(&self) -> TreeModel<U> {
+        let joints: Vec<Joint<U>> = self.joints.iter().map(Joint::cast).collect();
         TreeModel {
             name: self.name.clone(),
-            joints: self.joints.iter().map(Joint::cast).collect(),
+            inertias: InertiaColumns::of(&joints),
+            joints,
             gravity: self.gravity.cast(),
             unrelated: self.unrelated.clone(),
         }
@@ -80,6 +85,8 @@ pub struct TreeWorkspace<T = f64> {
     pub(crate) a: Vec<Motion<T>>,
     /// Body forces.
     pub(crate) f: Vec<Force<T>>,
+    /// v_i, w_i, a_i and f_i of the fused passivity pass, as columns.
+    pub(crate) columns: [SpatialColumns<T>; 4],
     /// Composite rigid-body inertias (CRBA).
     pub(crate) ic: Vec<Inertia<T>>,
     /// Articulated inertias (ABA).
@@ -105,6 +112,7 @@ impl<T: Scalar> TreeWorkspace<T> {
             w: vec![Motion::zero(); dof],
             a: vec![Motion::zero(); dof],
             f: vec![Force::zero(); dof],
+            columns: std::array::from_fn(|_| SpatialColumns::new(dof)),
             ic: vec![Inertia::zero(); dof],
             ia: vec![
                 ArticulatedInertia {

@@ -47,6 +47,14 @@ impl<const W: usize> Chunk<W> {
             .expect("a chunk is W long")
     }
 
+    /// The chunk of a slice of any items, borrowed mutably.
+    #[inline(always)]
+    pub(crate) fn items_mut<T>(self, x: &mut [T]) -> &mut [T; W] {
+        (&mut x[self.start..self.start + W])
+            .try_into()
+            .expect("a chunk is W long")
+    }
+
     /// Writes the chunk of `x`.
     #[inline(always)]
     pub(crate) fn put(self, x: &mut [f64], chunk: [f64; W]) {
