@@ -18,7 +18,7 @@ use crate::error::{
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
 use crate::kernels;
-use crate::kernels::chunks::{BASELINE, WIDE};
+use crate::kernels::chunks::{BASELINE, WIDE, zip_chunks};
 use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
 use crate::window::{LN_MAX_STATE, state_ln, state_value};
@@ -597,10 +597,13 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             &out.a_r,
             &mut out.model_torque,
         );
-        for j in 0..self.sigma.len() {
-            // (8): u = M ξ̈_r + C ξ̇_r + g + v.
-            out.torque[j] = out.model_torque[j] + out.feedback[j];
-        }
+        // (8): u = M ξ̈_r + C ξ̇_r + g + v.
+        zip_chunks::<W>(
+            &out.model_torque[..n],
+            &out.feedback[..n],
+            &mut out.torque[..n],
+            |model, feedback| model + feedback,
+        );
         if !all_finite_together::<3, W>([&out.torque, &out.sigma_dot, &out.rho_dot], n) {
             check_output(Input::Torque, &out.torque)?;
             check_output(Input::Sigma, &out.sigma_dot)?;

@@ -66,8 +66,19 @@ fn lane_gains<const W: usize>(chunk: &[[f64; W]; 3], l: usize) -> [f64; 3] {
 
 /// Chunk `c` of three gain arrays.
 #[inline(always)]
-fn gains_at<const W: usize>(gains: &[Vec<f64>; 3], c: Chunk<W>) -> [[f64; W]; 3] {
-    [c.get(&gains[0]), c.get(&gains[1]), c.get(&gains[2])]
+fn gains_at<const W: usize>(gains: &[&[f64]; 3], c: Chunk<W>) -> [[f64; W]; 3] {
+    [c.get(gains[0]), c.get(gains[1]), c.get(gains[2])]
+}
+
+/// Every slice cut to its first n entries: a pass cuts its arrays once, so that a chunk's
+/// bounds check is the same for all of them (one check, not one per array).
+#[inline(always)]
+fn first<const K: usize>(mut xs: [&[f64]; K], n: usize) -> [&[f64]; K] {
+    // A loop, not `map`: `map` may be compiled apart, without the caller's target features.
+    for x in &mut xs {
+        *x = &x[..n];
+    }
+    xs
 }
 
 /// The inputs of the downstream pass for `n` joints, each re-sliced to n.
@@ -154,10 +165,14 @@ impl LaneGains {
         feedback: &mut [f64],
         rho_dot: &mut [f64],
     ) {
-        for c in chunks::<W>(feedback.len()) {
+        let n = feedback.len();
+        let [s, rho, e_rho, v_g2] = first([s, rho, e_rho, v_g2], n);
+        let up = first([&self.up[0], &self.up[1], &self.up[2]], n);
+        let rho_dot = &mut rho_dot[..n];
+        for c in chunks::<W>(n) {
             let (s, rho) = (c.get(s), c.get(rho));
             let (e_rho, v_g2) = (c.get(e_rho), c.get(v_g2));
-            let gains = gains_at(&self.up, c);
+            let gains = gains_at(&up, c);
             let (mut f, mut r) = ([0.0; W], [0.0; W]);
             for l in 0..W {
                 let up: UpstreamTerms =
@@ -182,8 +197,11 @@ fn energy_pass<const W: usize>(
     xi_tilde: &mut [f64],
     energy: &mut [f64],
 ) -> bool {
+    let n = xi_tilde.len();
+    let [q, qd, sigma, width_sq] = first([q, qd, sigma, width_sq], n);
+    let energy = &mut energy[..n];
     let mut rare = false;
-    for c in chunks::<W>(xi_tilde.len()) {
+    for c in chunks::<W>(n) {
         let (q, qd) = (c.get(q), c.get(qd));
         let (sigma, width_sq) = (c.get(sigma), c.get(width_sq));
         let (mut x, mut e) = ([0.0; W], [0.0; W]);
@@ -217,17 +235,33 @@ fn downstream_pass<const W: usize>(
     sigma_dot: &mut [f64],
     rho_energy: &mut [f64],
 ) -> bool {
+    let n = s.len();
+    let [v, vd, ad, sigma, rho, error, energy, value, v_g1, slope] = first(
+        [
+            input.v,
+            input.desired_velocity,
+            input.desired_acceleration,
+            input.sigma,
+            input.rho,
+            input.xi_tilde,
+            input.energy,
+            input.e_sigma,
+            input.v_g1,
+            input.slope,
+        ],
+        n,
+    );
+    let gains = first([&gains[0], &gains[1], &gains[2]], n);
+    let [sigma_width_sq, rho_width_sq] = first([sigma_width_sq, rho_width_sq], n);
+    let (v_r, a_r) = (&mut v_r[..n], &mut a_r[..n]);
+    let (sigma_dot, rho_energy) = (&mut sigma_dot[..n], &mut rho_energy[..n]);
     let mut rare = false;
-    for c in chunks::<W>(s.len()) {
-        let (v, vd, ad) = (
-            c.get(input.v),
-            c.get(input.desired_velocity),
-            c.get(input.desired_acceleration),
-        );
-        let (sigma, rho) = (c.get(input.sigma), c.get(input.rho));
-        let (error, energy) = (c.get(input.xi_tilde), c.get(input.energy));
-        let (value, v_g1, slope) = (c.get(input.e_sigma), c.get(input.v_g1), c.get(input.slope));
-        let gains = gains_at(gains, c);
+    for c in chunks::<W>(n) {
+        let (v, vd, ad) = (c.get(v), c.get(vd), c.get(ad));
+        let (sigma, rho) = (c.get(sigma), c.get(rho));
+        let (error, energy) = (c.get(error), c.get(energy));
+        let (value, v_g1, slope) = (c.get(value), c.get(v_g1), c.get(slope));
+        let gains = gains_at(&gains, c);
         let (sigma_width_sq, rho_width_sq) = (c.get(sigma_width_sq), c.get(rho_width_sq));
         let mut o = [[0.0; W]; 5];
         for l in 0..W {

@@ -104,6 +104,38 @@ pub(crate) fn map_chunks<const W: usize>(x: &[f64], out: &mut [f64], f: impl Fn(
     }
 }
 
+/// `out[i] = f(x[i], y[i])` for every i, in chunks of W (element by element for n < W).
+///
+/// # Panics
+/// If `out`, `x` and `y` differ in length.
+#[inline(always)]
+pub(crate) fn zip_chunks<const W: usize>(
+    x: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+    f: impl Fn(f64, f64) -> f64,
+) {
+    assert!(
+        x.len() == out.len() && y.len() == out.len(),
+        "zip_chunks: lengths differ"
+    );
+    let n = out.len();
+    if n < W {
+        for i in 0..n {
+            out[i] = f(x[i], y[i]);
+        }
+        return;
+    }
+    for c in chunks::<W>(n) {
+        let (x, y) = (c.get(x), c.get(y));
+        let mut o = [0.0; W];
+        for l in 0..W {
+            o[l] = f(x[l], y[l]);
+        }
+        c.put(out, o);
+    }
+}
+
 /// `x[i] = f(x[i])` for every i, in chunks of W: the last chunk's inputs are read before any
 /// chunk is written, so the overlap is computed from the inputs, not from outputs. For n < W
 /// element by element.
@@ -170,6 +202,28 @@ mod tests {
     #[should_panic(expected = "fewer than a chunk")]
     fn fewer_joints_than_a_chunk_are_refused() {
         let _ = chunks::<WIDE>(3);
+    }
+
+    /// `zip_chunks` is the element-wise map at every length, in both widths.
+    #[test]
+    fn zip_chunks_maps_each_pair() {
+        for n in 0..20u32 {
+            let (x, y): (Vec<f64>, Vec<f64>) =
+                (0..n).map(|i| (f64::from(i), f64::from(3 * i))).unzip();
+            let want: Vec<f64> = (0..n)
+                .map(|i| f64::from(i) - f64::from(3 * i) / 2.0)
+                .collect();
+            for width in [WIDE, BASELINE] {
+                let mut out = vec![f64::NAN; n as usize];
+                let f = |a: f64, b: f64| a - b / 2.0;
+                if width == WIDE {
+                    zip_chunks::<WIDE>(&x, &y, &mut out, f);
+                } else {
+                    zip_chunks::<BASELINE>(&x, &y, &mut out, f);
+                }
+                assert_eq!(out, want, "{n}, W = {width}");
+            }
+        }
     }
 
     /// In place, the overlap is computed from the inputs: a map that is not idempotent (x + 1)
