@@ -470,6 +470,9 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
             return unsafe { self.checked_law_avx2(q, v, d) };
         }
+        if self.dof() < BASELINE {
+            return self.checked_law_inlined::<1>(q, v, d);
+        }
         self.checked_law_inlined::<BASELINE>(q, v, d)
     }
 
@@ -481,6 +484,10 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
+        // Fewer joints than a chunk: the same passes one joint at a time (chunks of one).
+        if self.dof() < WIDE {
+            return self.checked_law_inlined::<1>(q, v, d);
+        }
         self.checked_law_inlined::<WIDE>(q, v, d)
     }
 
@@ -506,12 +513,18 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             unsafe { self.advance_windows_avx2(dt) };
             return;
         }
+        if self.dof() < BASELINE {
+            return self.advance_windows_inlined::<1>(dt);
+        }
         self.advance_windows_inlined::<BASELINE>(dt);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn advance_windows_avx2(&mut self, dt: f64) {
+        if self.dof() < WIDE {
+            return self.advance_windows_inlined::<1>(dt);
+        }
         self.advance_windows_inlined::<WIDE>(dt);
     }
 
