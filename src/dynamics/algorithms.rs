@@ -45,8 +45,8 @@
 // the natural form here.
 #![allow(clippy::needless_range_loop)]
 
-use super::body_chunks::passivity_forces;
-use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, half, joint_sin_cos};
+use super::body_chunks::{Columns, passivity_forces, rnea_forces};
+use super::spatial::{ArticulatedInertia, Force, Motion, Scalar, Transform, half, joint_sin_cos};
 use super::tree::{TreeModel, TreeWorkspace};
 use crate::kernels::chunks::WIDE;
 use nalgebra::DMatrix;
@@ -67,6 +67,25 @@ fn backward<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, tau: &mu
         if let Some(p) = j.parent {
             let fp = ws.x[i].act_force(&fi);
             ws.f[p] += fp;
+        }
+    }
+}
+
+/// [`backward`] on forces held as columns: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
+#[inline(always)]
+fn backward_on_columns<T: Scalar>(
+    model: &TreeModel<T>,
+    x: &[Transform<T>],
+    f: &mut Columns<'_, T>,
+    tau: &mut [T],
+) {
+    for i in (0..model.joints.len()).rev() {
+        let j = &model.joints[i];
+        let fi = f.force(i);
+        tau[i] = j.project(&fi);
+        if let Some(p) = j.parent {
+            let fp = x[i].act_force(&fi);
+            f.add_force(p, &fp);
         }
     }
 }
@@ -123,16 +142,7 @@ pub fn passivity_torque<T: Scalar>(
     // bodies in chunks (one vector operation for four), outside the recursion.
     let mut cf = cf.columns_mut(n);
     passivity_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &cw, &ca], h, &mut cf);
-    // The backward sweep, as `backward`, on the forces' columns.
-    for i in (0..n).rev() {
-        let j = &model.joints[i];
-        let fi = cf.force(i);
-        tau[i] = j.project(&fi);
-        if let Some(p) = j.parent {
-            let fp = ws.x[i].act_force(&fi);
-            cf.add_force(p, &fp);
-        }
-    }
+    backward_on_columns(model, &ws.x, &mut cf, tau);
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (RNEA):
@@ -155,25 +165,31 @@ pub fn rnea<T: Scalar>(
     let a0 = base_acceleration(model);
     let n = model.joints.len();
     joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
+    // v_i, a_i and f_i as columns over the bodies, each n long (as in `passivity_torque`).
+    let [cv, _, ca, cf] = &mut ws.columns;
+    let (mut cv, mut ca) = (cv.columns_mut(n), ca.columns_mut(n));
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let qd = v[i];
         let (vp, ap) = match j.parent {
-            Some(p) => (x.inv_act_motion(&ws.v[p]), x.inv_act_motion(&ws.a[p])),
+            Some(p) => (
+                x.inv_act_motion(&cv.motion(p)),
+                x.inv_act_motion(&ca.motion(p)),
+            ),
             None => (Motion::zero(), x.inv_act_motion(&a0)),
         };
         let vi = j.add_motion(vp, qd);
         // v_i × S q̇ = (q̇ v_i) × S.
         let ai = j.add_motion(ap, a[i]) + j.cross_subspace(&(vi * qd));
-        let inertia = &j.inertia;
-        let fi = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
         ws.x[i] = x;
-        ws.v[i] = vi;
-        ws.a[i] = ai;
-        ws.f[i] = fi;
+        cv.set_motion(i, &vi);
+        ca.set_motion(i, &ai);
     }
-    backward(model, ws, tau);
+    // f_i = I_i a_i + v_i ×* I_i v_i, over the bodies in chunks.
+    let mut cf = cf.columns_mut(n);
+    rnea_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &ca], &mut cf);
+    backward_on_columns(model, &ws.x, &mut cf, tau);
 }
 
 /// The gravity torque `g(q)` (the RNEA with v = a = 0), O(n).

@@ -280,6 +280,41 @@ pub(crate) fn passivity_force<T: Scalar>(
         + (v.cross_force(&inertia.mul_motion(w)) + w.cross_force(&inertia.mul_motion(v))) * half
 }
 
+/// The force of the RNEA on one body, `f = I a + v ×* I v`: the expression whose bits every
+/// lane of [`rnea_forces`] gives.
+#[inline(always)]
+pub(crate) fn rnea_force<T: Scalar>(inertia: &Inertia<T>, [v, a]: [&Motion<T>; 2]) -> Force<T> {
+    inertia.mul_motion(a) + v.cross_force(&inertia.mul_motion(v))
+}
+
+/// The inertia columns of the first n bodies, each cut to n (one bounds check per chunk).
+struct InertiaChunks<'a, T> {
+    mass: &'a [T],
+    first_moment: [&'a [T]; 3],
+    rotational: [[&'a [T]; 3]; 3],
+}
+
+impl<'a, T: Scalar> InertiaChunks<'a, T> {
+    #[inline(always)]
+    fn of(inertias: &'a InertiaColumns<T>, n: usize) -> Self {
+        let column = |e: usize| &inertias.column(e)[..n];
+        Self {
+            mass: column(0),
+            first_moment: each3(|k| column(1 + k)),
+            rotational: each3(|r| each3(|c| column(4 + 3 * r + c))),
+        }
+    }
+
+    #[inline(always)]
+    fn chunk<const W: usize>(&self, c: Chunk<W>) -> InertiaLanes<T, W> {
+        InertiaLanes {
+            mass: *c.items(self.mass),
+            first_moment: each3(|k| *c.items(self.first_moment[k])),
+            rotational: each3(|r| each3(|k| *c.items(self.rotational[r][k]))),
+        }
+    }
+}
+
 /// [`passivity_force`] for every body: in chunks of W bodies, or body by body for fewer than
 /// W.
 ///
@@ -297,25 +332,15 @@ pub(crate) fn passivity_forces<T: Scalar, const W: usize>(
     let n = joints.len();
     if n < W {
         for (i, joint) in joints.iter().enumerate() {
-            let fi = passivity_force(
-                &joint.inertia,
-                [&v.motion(i), &w.motion(i), &a.motion(i)],
-                half,
-            );
+            let motions = [&v.motion(i), &w.motion(i), &a.motion(i)];
+            let fi = passivity_force(&joint.inertia, motions, half);
             f.set_parts(i, &fi.linear, &fi.angular);
         }
         return;
     }
-    let column = |e: usize| &inertias.column(e)[..n];
-    let mass = column(0);
-    let first_moment = each3(|k| column(1 + k));
-    let rotational = each3(|r| each3(|c| column(4 + 3 * r + c)));
+    let inertias = InertiaChunks::of(inertias, n);
     for c in chunks::<W>(n) {
-        let inertia = InertiaLanes {
-            mass: *c.items(mass),
-            first_moment: each3(|k| *c.items(first_moment[k])),
-            rotational: each3(|r| each3(|k| *c.items(rotational[r][k]))),
-        };
+        let inertia = inertias.chunk(c);
         let (v, w, a) = (
             SpatialLanes::of_columns(v, c),
             SpatialLanes::of_columns(w, c),
@@ -325,6 +350,37 @@ pub(crate) fn passivity_forces<T: Scalar, const W: usize>(
             .cross_force(&w.momentum(&inertia))
             .add(&w.cross_force(&v.momentum(&inertia)));
         a.momentum(&inertia).add(&products.scale(half)).put(f, c);
+    }
+}
+
+/// [`rnea_force`] for every body, as [`passivity_forces`].
+///
+/// # Panics
+/// If the columns are for other bodies than the joints.
+#[inline(always)]
+pub(crate) fn rnea_forces<T: Scalar, const W: usize>(
+    joints: &[Joint<T>],
+    inertias: &InertiaColumns<T>,
+    [v, a]: [&Columns<'_, T>; 2],
+    f: &mut Columns<'_, T>,
+) {
+    let n = joints.len();
+    if n < W {
+        for (i, joint) in joints.iter().enumerate() {
+            let fi = rnea_force(&joint.inertia, [&v.motion(i), &a.motion(i)]);
+            f.set_parts(i, &fi.linear, &fi.angular);
+        }
+        return;
+    }
+    let inertias = InertiaChunks::of(inertias, n);
+    for c in chunks::<W>(n) {
+        let inertia = inertias.chunk(c);
+        let (v, a) = (
+            SpatialLanes::of_columns(v, c),
+            SpatialLanes::of_columns(a, c),
+        );
+        let product = v.cross_force(&v.momentum(&inertia));
+        a.momentum(&inertia).add(&product).put(f, c);
     }
 }
 
@@ -482,6 +538,43 @@ mod tests {
             regrouped_differs,
             "the halved-apart grouping was not flagged"
         );
+    }
+
+    /// The RNEA's forces in chunks of both widths are the per-body expression's bits, and the
+    /// fused pass's forces with w = v (½(x + x) = x exactly).
+    #[test]
+    fn the_chunked_rnea_forces_are_the_per_body_bits() {
+        let mut rng = SplitMix(9);
+        for n in 1..=13 {
+            let joints = random_chain(n, &mut rng);
+            let motions = random_motions(n, &mut rng);
+            let mut columns: [SpatialColumns<f64>; 4] =
+                std::array::from_fn(|_| SpatialColumns::new(n));
+            let [cv, ca, cf, cg] = &mut columns;
+            let (mut cv, mut ca) = (cv.columns_mut(n), ca.columns_mut(n));
+            let (mut cf, mut cg) = (cf.columns_mut(n), cg.columns_mut(n));
+            for (i, [v, _, a]) in motions.iter().enumerate() {
+                cv.set_motion(i, v);
+                ca.set_motion(i, a);
+            }
+            let inertias = InertiaColumns::of(&joints);
+            rnea_forces::<f64, WIDE>(&joints, &inertias, [&cv, &ca], &mut cf);
+            rnea_forces::<f64, BASELINE>(&joints, &inertias, [&cv, &ca], &mut cg);
+            let fused: Vec<[Motion<f64>; 3]> =
+                motions.iter().map(|[v, _, a]| [*v, *v, *a]).collect();
+            let fused = chunked::<f64, WIDE>(&joints, &fused, 0.5);
+            for (i, j) in joints.iter().enumerate() {
+                let [v, _, a] = &motions[i];
+                let want = bits(&rnea_force(&j.inertia, [v, a]));
+                assert_eq!(bits(&cf.force(i)), want, "n = {n}, W = {WIDE}, body {i}");
+                assert_eq!(
+                    bits(&cg.force(i)),
+                    want,
+                    "n = {n}, W = {BASELINE}, body {i}"
+                );
+                assert_eq!(bits(&fused[i]), want, "n = {n}, the fused pass, body {i}");
+            }
+        }
     }
 
     /// On dual numbers the chunks give the per-body expression's values and derivatives.
