@@ -315,8 +315,8 @@ impl<'a, T: Scalar> InertiaChunks<'a, T> {
     }
 }
 
-/// [`passivity_force`] for every body: in chunks of W bodies, or body by body for fewer than
-/// W.
+/// [`passivity_force`] for every body: in chunks of W bodies, of two for fewer than W, or body
+/// by body for one.
 ///
 /// # Panics
 /// If the columns are for other bodies than the joints.
@@ -330,14 +330,32 @@ pub(crate) fn passivity_forces<T: Scalar, const W: usize>(
     f: &mut Columns<'_, T>,
 ) {
     let n = joints.len();
-    if n < W {
+    if n >= W {
+        passivity_chunks::<T, W>(inertias, [v, w, a], half, f, n);
+    } else if n >= PAIR {
+        passivity_chunks::<T, PAIR>(inertias, [v, w, a], half, f, n);
+    } else {
         for (i, joint) in joints.iter().enumerate() {
             let motions = [&v.motion(i), &w.motion(i), &a.motion(i)];
             let fi = passivity_force(&joint.inertia, motions, half);
             f.set_parts(i, &fi.linear, &fi.angular);
         }
-        return;
     }
+}
+
+/// Fewer bodies than a chunk but at least two: chunks of two (SSE2's width), which cost less
+/// than body by body.
+const PAIR: usize = 2;
+
+/// The chunk loop of [`passivity_forces`], for n ≥ W bodies.
+#[inline(always)]
+fn passivity_chunks<T: Scalar, const W: usize>(
+    inertias: &InertiaColumns<T>,
+    [v, w, a]: [&Columns<'_, T>; 3],
+    half: T,
+    f: &mut Columns<'_, T>,
+    n: usize,
+) {
     let inertias = InertiaChunks::of(inertias, n);
     for c in chunks::<W>(n) {
         let inertia = inertias.chunk(c);
@@ -365,13 +383,26 @@ pub(crate) fn rnea_forces<T: Scalar, const W: usize>(
     f: &mut Columns<'_, T>,
 ) {
     let n = joints.len();
-    if n < W {
+    if n >= W {
+        rnea_chunks::<T, W>(inertias, [v, a], f, n);
+    } else if n >= PAIR {
+        rnea_chunks::<T, PAIR>(inertias, [v, a], f, n);
+    } else {
         for (i, joint) in joints.iter().enumerate() {
             let fi = rnea_force(&joint.inertia, [&v.motion(i), &a.motion(i)]);
             f.set_parts(i, &fi.linear, &fi.angular);
         }
-        return;
     }
+}
+
+/// The chunk loop of [`rnea_forces`], for n ≥ W bodies.
+#[inline(always)]
+fn rnea_chunks<T: Scalar, const W: usize>(
+    inertias: &InertiaColumns<T>,
+    [v, a]: [&Columns<'_, T>; 2],
+    f: &mut Columns<'_, T>,
+    n: usize,
+) {
     let inertias = InertiaChunks::of(inertias, n);
     for c in chunks::<W>(n) {
         let inertia = inertias.chunk(c);
