@@ -56,24 +56,9 @@ fn base_acceleration<T: Scalar>(model: &TreeModel<T>) -> Motion<T> {
     Motion::new(-model.gravity, nalgebra::Vector3::zeros())
 }
 
-/// Backward sweep: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
+/// The backward sweep, on forces held as columns: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
 #[inline(always)]
-fn backward<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, tau: &mut [T]) {
-    let n = model.joints.len();
-    for i in (0..n).rev() {
-        let j = &model.joints[i];
-        let fi = ws.f[i];
-        tau[i] = j.project(&fi);
-        if let Some(p) = j.parent {
-            let fp = ws.x[i].act_force(&fi);
-            ws.f[p] += fp;
-        }
-    }
-}
-
-/// [`backward`] on forces held as columns: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
-#[inline(always)]
-fn backward_on_columns<T: Scalar>(
+fn backward<T: Scalar>(
     model: &TreeModel<T>,
     x: &[Transform<T>],
     f: &mut Columns<'_, T>,
@@ -142,7 +127,7 @@ pub fn passivity_torque<T: Scalar>(
     // bodies in chunks (one vector operation for four), outside the recursion.
     let mut cf = cf.columns_mut(n);
     passivity_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &cw, &ca], h, &mut cf);
-    backward_on_columns(model, &ws.x, &mut cf, tau);
+    backward(model, &ws.x, &mut cf, tau);
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (RNEA):
@@ -189,7 +174,7 @@ pub fn rnea<T: Scalar>(
     // f_i = I_i a_i + v_i ×* I_i v_i, over the bodies in chunks.
     let mut cf = cf.columns_mut(n);
     rnea_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &ca], &mut cf);
-    backward_on_columns(model, &ws.x, &mut cf, tau);
+    backward(model, &ws.x, &mut cf, tau);
 }
 
 /// The gravity torque `g(q)` (the RNEA with v = a = 0), O(n).
@@ -200,18 +185,20 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
     let a0 = base_acceleration(model);
     let n = model.joints.len();
     joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
+    let [_, _, ca, cf] = &mut ws.columns;
+    let (mut ca, mut cf) = (ca.columns_mut(n), cf.columns_mut(n));
     for i in 0..n {
         let j = &model.joints[i];
         let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let ai = match j.parent {
-            Some(p) => x.inv_act_motion(&ws.a[p]),
+            Some(p) => x.inv_act_motion(&ca.motion(p)),
             None => x.inv_act_motion(&a0),
         };
         ws.x[i] = x;
-        ws.a[i] = ai;
-        ws.f[i] = j.inertia.mul_motion(&ai);
+        ca.set_motion(i, &ai);
+        cf.set_force(i, &j.inertia.mul_motion(&ai));
     }
-    backward(model, ws, g);
+    backward(model, &ws.x, &mut cf, g);
 }
 
 /// The mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA), O(n·depth); both

@@ -132,6 +132,12 @@ impl<T: Scalar> Columns<'_, T> {
         self.set_parts(i, &m.linear, &m.angular);
     }
 
+    /// Sets body i's entry to a force.
+    #[inline(always)]
+    pub(crate) fn set_force(&mut self, i: usize, f: &Force<T>) {
+        self.set_parts(i, &f.linear, &f.angular);
+    }
+
     /// Adds a force to body i's entry (as `Force`'s `+=`).
     #[inline(always)]
     pub(crate) fn add_force(&mut self, i: usize, f: &Force<T>) {
@@ -338,7 +344,7 @@ pub(crate) fn passivity_forces<T: Scalar, const W: usize>(
         for (i, joint) in joints.iter().enumerate() {
             let motions = [&v.motion(i), &w.motion(i), &a.motion(i)];
             let fi = passivity_force(&joint.inertia, motions, half);
-            f.set_parts(i, &fi.linear, &fi.angular);
+            f.set_force(i, &fi);
         }
     }
 }
@@ -390,7 +396,7 @@ pub(crate) fn rnea_forces<T: Scalar, const W: usize>(
     } else {
         for (i, joint) in joints.iter().enumerate() {
             let fi = rnea_force(&joint.inertia, [&v.motion(i), &a.motion(i)]);
-            f.set_parts(i, &fi.linear, &fi.angular);
+            f.set_force(i, &fi);
         }
     }
 }

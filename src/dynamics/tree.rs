@@ -23,7 +23,8 @@ pub struct TreeModel<T = f64> {
     /// The pairs (i, k), k < i, of bodies neither of which is an ancestor of the other: the
     /// structural zeros of M, which the CRBA writes instead of clearing the whole matrix.
     pub(crate) unrelated: Vec<(usize, usize)>,
-    /// The joints' body inertias as columns, for the fused pass's forces in chunks.
+    /// The joints' body inertias as columns, for the body forces of the fused pass and the RNEA
+    /// in chunks (`body_chunks`).
     pub(crate) inertias: InertiaColumns<T>,
 }
 
@@ -85,7 +86,8 @@ pub struct TreeWorkspace<T = f64> {
     pub(crate) a: Vec<Motion<T>>,
     /// Body forces.
     pub(crate) f: Vec<Force<T>>,
-    /// v_i, w_i, a_i and f_i of the fused passivity pass, as columns.
+    /// v_i, w_i, a_i and f_i as columns over the bodies: the fused passivity pass, the RNEA and
+    /// the gravity torque.
     pub(crate) columns: [SpatialColumns<T>; 4],
     /// Composite rigid-body inertias (CRBA).
     pub(crate) ic: Vec<Inertia<T>>,
