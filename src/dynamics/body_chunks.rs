@@ -1,7 +1,9 @@
-//! The body forces of the fused passivity pass, for W bodies at once.
+//! The body forces of the fused passivity pass and the RNEA, for W bodies at once, and the
+//! columns the recursions keep their motions and forces in.
 //!
 //! The forward recursion carries v_i, w_i and a_i from parent to child; the force
-//! `f_i = I_i a_i + ½(v_i ×* I_i w_i + w_i ×* I_i v_i)` then depends on body i alone. Inside
+//! `f_i = I_i a_i + ½(v_i ×* I_i w_i + w_i ×* I_i v_i)` (the RNEA's `I_i a_i + v_i ×* I_i v_i`)
+//! then depends on body i alone. Inside
 //! the recursion it is three 3-vector products at a time, which the compiler splits into pairs
 //! and singles with shuffles between them; over the bodies, in chunks of W consecutive bodies
 //! with each component held as W lanes ([`crate::kernels::chunks`]), it is straight-line code
