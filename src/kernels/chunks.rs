@@ -58,7 +58,7 @@ impl<const W: usize> Chunk<W> {
     /// Writes the chunk of `x`.
     #[inline(always)]
     pub(crate) fn put(self, x: &mut [f64], chunk: [f64; W]) {
-        x[self.start..self.start + W].copy_from_slice(&chunk);
+        *self.items_mut(x) = chunk;
     }
 }
 
