@@ -304,12 +304,22 @@ struct InertiaChunks<'a, T> {
 
 impl<'a, T: Scalar> InertiaChunks<'a, T> {
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // Index loops: the iterators cost 10 instructions.
     fn of(inertias: &'a InertiaColumns<T>, n: usize) -> Self {
-        let column = |e: usize| &inertias.column(e)[..n];
+        // Loops, not closures: called 13 times, the closures were compiled apart (without the
+        // caller's target features), at 120 instructions a call of the torque.
+        let mut first_moment: [&[T]; 3] = [&[]; 3];
+        let mut rotational: [[&[T]; 3]; 3] = [[&[]; 3]; 3];
+        for k in 0..3 {
+            first_moment[k] = &inertias.column(1 + k)[..n];
+            for c in 0..3 {
+                rotational[k][c] = &inertias.column(4 + 3 * k + c)[..n];
+            }
+        }
         Self {
-            mass: column(0),
-            first_moment: each3(|k| column(1 + k)),
-            rotational: each3(|r| each3(|c| column(4 + 3 * r + c))),
+            mass: &inertias.column(0)[..n],
+            first_moment,
+            rotational,
         }
     }
 
