@@ -484,11 +484,12 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
-        // Fewer joints than a chunk: the same passes one joint at a time (chunks of one).
-        if self.dof() < WIDE {
-            return self.checked_law_inlined::<1>(q, v, d);
+        // Fewer joints than a chunk: the same passes in chunks of two (one at a time for one).
+        match self.dof() {
+            n if n >= WIDE => self.checked_law_inlined::<WIDE>(q, v, d),
+            n if n >= BASELINE => self.checked_law_inlined::<BASELINE>(q, v, d),
+            _ => self.checked_law_inlined::<1>(q, v, d),
         }
-        self.checked_law_inlined::<WIDE>(q, v, d)
     }
 
     /// The body of both forms of [`UnitingController::checked_law`], in chunks of W joints.
@@ -522,10 +523,11 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn advance_windows_avx2(&mut self, dt: f64) {
-        if self.dof() < WIDE {
-            return self.advance_windows_inlined::<1>(dt);
+        match self.dof() {
+            n if n >= WIDE => self.advance_windows_inlined::<WIDE>(dt),
+            n if n >= BASELINE => self.advance_windows_inlined::<BASELINE>(dt),
+            _ => self.advance_windows_inlined::<1>(dt),
         }
-        self.advance_windows_inlined::<WIDE>(dt);
     }
 
     /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints.

@@ -8,7 +8,7 @@
 //! violation at run time as a negative margin.
 
 use crate::kernels;
-use crate::kernels::chunks::{WIDE, chunks};
+use crate::kernels::chunks::{BASELINE, WIDE, chunks};
 use crate::params::{ParamError, Parameter, PerJoint};
 use num_dual::{Dual64, DualNum};
 use serde::{Deserialize, Serialize};
@@ -150,23 +150,13 @@ impl TanhSaturation {
         &self.gain
     }
 
-    /// [`GlobalController::values`] in chunks of W joints.
+    /// [`GlobalController::values`] in chunks of W joints (n ≥ W, or none).
     #[inline(always)]
     fn values_in_chunks<const W: usize>(&self, x: &[f64], value: &mut [f64]) {
         let n = value.len();
         let (x, ratio, bound) = (&x[..n], &self.ratio[..n], &self.bound[..n]);
-        if n < W {
-            for j in 0..n {
-                value[j] = x[j] * ratio[j];
-            }
-            kernels::tanh_in_place(value);
-            for (v, b) in value.iter_mut().zip(bound) {
-                *v *= -b;
-            }
-            return;
-        }
-        // Per chunk: the arguments k/b·x, one batched tanh, the bounds (the same operations,
-        // in the same order, as the three passes above).
+        // Per chunk: the arguments k/b·x, one batched tanh, the bounds (the operations of
+        // `value`, in its order).
         for c in chunks::<W>(n) {
             let (x, r, b) = (c.get(x), c.get(ratio), c.get(bound));
             let mut argument = [0.0; W];
@@ -182,7 +172,7 @@ impl TanhSaturation {
         }
     }
 
-    /// [`GlobalController::values_and_slopes`] in chunks of W joints.
+    /// [`GlobalController::values_and_slopes`] in chunks of W joints (n ≥ W, or none).
     #[inline(always)]
     fn values_and_slopes_in_chunks<const W: usize>(
         &self,
@@ -193,17 +183,6 @@ impl TanhSaturation {
         let n = value.len();
         let (x, ratio) = (&x[..n], &self.ratio[..n]);
         let (bound, gain, slope) = (&self.bound[..n], &self.gain[..n], &mut slope[..n]);
-        if n < W {
-            for j in 0..n {
-                value[j] = x[j] * ratio[j];
-            }
-            kernels::tanh_sech2_in_place(value, slope);
-            for j in 0..n {
-                value[j] *= -bound[j];
-                slope[j] *= -gain[j];
-            }
-            return;
-        }
         for c in chunks::<W>(n) {
             let (x, r) = (c.get(x), c.get(ratio));
             let (b, k) = (c.get(bound), c.get(gain));
@@ -243,13 +222,22 @@ impl GlobalController for TanhSaturation {
     fn values(&self, x: &[f64], value: &mut [f64]) {
         // Chunks of four in both forms of the control step: at two, the compiler leaves the
         // baseline form's tanh scalar (SSE2), which costs more than the overlap at four.
-        self.values_in_chunks::<WIDE>(x, value);
+        // Fewer joints: chunks of two, or one.
+        match value.len() {
+            n if n >= WIDE => self.values_in_chunks::<WIDE>(x, value),
+            n if n >= BASELINE => self.values_in_chunks::<BASELINE>(x, value),
+            _ => self.values_in_chunks::<1>(x, value),
+        }
     }
 
     // obligation: F.tanh
     #[inline(always)]
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
-        self.values_and_slopes_in_chunks::<WIDE>(x, value, slope);
+        match value.len() {
+            n if n >= WIDE => self.values_and_slopes_in_chunks::<WIDE>(x, value, slope),
+            n if n >= BASELINE => self.values_and_slopes_in_chunks::<BASELINE>(x, value, slope),
+            _ => self.values_and_slopes_in_chunks::<1>(x, value, slope),
+        }
     }
 
     fn dof(&self) -> Option<usize> {

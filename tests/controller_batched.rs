@@ -17,9 +17,10 @@ use nalgebra::DMatrix;
 
 const N: usize = 7;
 
-/// The numbers of joints the law is compared on: fewer than a chunk of the lane passes (the
-/// joint-by-joint path), one chunk, chunks that overlap (7, 9) and chunks that do not (8).
-const DOFS: [usize; 6] = [1, 3, 4, N, 8, 9];
+/// The numbers of joints the law is compared on: fewer than a chunk of four (chunks of one at
+/// 1, of two at 2 and 3, overlapping at 3), one chunk, chunks that overlap (7, 9) and chunks
+/// that do not (8).
+const DOFS: [usize; 7] = [1, 2, 3, 4, N, 8, 9];
 
 /// The first n entries of `values`, repeated as far as needed.
 fn per_joint(values: [f64; 7], n: usize) -> Vec<f64> {
@@ -163,7 +164,7 @@ fn batched_saturations_are_the_per_joint_calls() {
     for (g1, g2) in globals(N) {
         for g in [g1, g2] {
             for scale in [0.01, 0.3, 3.0, 300.0] {
-                for len in [0, 1, 3, 4, 5, N] {
+                for len in [0, 1, 2, 3, 4, 5, N] {
                     let x: Vec<f64> = (0..len).map(|_| scale * rng.symmetric()).collect();
                     let (mut v, mut s, mut w) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
                     g.values_and_slopes(&x, &mut v, &mut s);
