@@ -304,22 +304,15 @@ struct InertiaChunks<'a, T> {
 
 impl<'a, T: Scalar> InertiaChunks<'a, T> {
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // Index loops: the iterators cost 10 instructions.
     fn of(inertias: &'a InertiaColumns<T>, n: usize) -> Self {
-        // Loops, not closures: called 13 times, the closures were compiled apart (without the
-        // caller's target features), at 120 instructions a call of the torque.
-        let mut first_moment: [&[T]; 3] = [&[]; 3];
-        let mut rotational: [[&[T]; 3]; 3] = [[&[]; 3]; 3];
-        for k in 0..3 {
-            first_moment[k] = &inertias.column(1 + k)[..n];
-            for c in 0..3 {
-                rotational[k][c] = &inertias.column(4 + 3 * k + c)[..n];
-            }
-        }
+        // The closures run out of line (about 120 instructions a torque call). Cut in inlined
+        // loops instead, the step took 140 fewer instructions but 5-10 % more CPU time on the
+        // ur5 and the panda (nine alternated rounds): kept as it is.
+        let column = |e: usize| &inertias.column(e)[..n];
         Self {
-            mass: &inertias.column(0)[..n],
-            first_moment,
-            rotational,
+            mass: column(0),
+            first_moment: each3(|k| column(1 + k)),
+            rotational: each3(|r| each3(|c| column(4 + 3 * r + c))),
         }
     }
 
