@@ -483,9 +483,10 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
-        // Fewer joints than a chunk: the same passes in chunks of two (one at a time for one).
+        // Fewer joints than a chunk of four: the same passes in one chunk of all of them.
         match self.dof() {
             n if n >= WIDE => self.checked_law_inlined::<WIDE>(q, v, d),
+            3 => self.checked_law_inlined::<3>(q, v, d),
             n if n >= BASELINE => self.checked_law_inlined::<BASELINE>(q, v, d),
             _ => self.checked_law_inlined::<1>(q, v, d),
         }
@@ -536,6 +537,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     ) -> Result<(), ControlError> {
         match self.dof() {
             n if n >= WIDE => self.checked_step_inlined::<WIDE>(q, v, d, dt),
+            3 => self.checked_step_inlined::<3>(q, v, d, dt),
             n if n >= BASELINE => self.checked_step_inlined::<BASELINE>(q, v, d, dt),
             _ => self.checked_step_inlined::<1>(q, v, d, dt),
         }

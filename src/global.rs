@@ -222,9 +222,10 @@ impl GlobalController for TanhSaturation {
     fn values(&self, x: &[f64], value: &mut [f64]) {
         // Chunks of four in both forms of the control step: at two, the compiler leaves the
         // baseline form's tanh scalar (SSE2), which costs more than the overlap at four.
-        // Fewer joints: chunks of two, or one.
+        // Fewer joints: one chunk of all of them.
         match value.len() {
             n if n >= WIDE => self.values_in_chunks::<WIDE>(x, value),
+            3 => self.values_in_chunks::<3>(x, value),
             n if n >= BASELINE => self.values_in_chunks::<BASELINE>(x, value),
             _ => self.values_in_chunks::<1>(x, value),
         }
@@ -235,6 +236,7 @@ impl GlobalController for TanhSaturation {
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
         match value.len() {
             n if n >= WIDE => self.values_and_slopes_in_chunks::<WIDE>(x, value, slope),
+            3 => self.values_and_slopes_in_chunks::<3>(x, value, slope),
             n if n >= BASELINE => self.values_and_slopes_in_chunks::<BASELINE>(x, value, slope),
             _ => self.values_and_slopes_in_chunks::<1>(x, value, slope),
         }

@@ -17,9 +17,9 @@ use nalgebra::DMatrix;
 
 const N: usize = 7;
 
-/// The numbers of joints the law is compared on: fewer than a chunk of four (chunks of one at
-/// 1, of two at 2 and 3, overlapping at 3), one chunk, chunks that overlap (7, 9) and chunks
-/// that do not (8).
+/// The numbers of joints the law is compared on: fewer than a chunk of four (one chunk of n in
+/// the AVX2 form; in the baseline form chunks of two, overlapping at 3), one chunk, chunks that
+/// overlap (7, 9) and chunks that do not (8).
 const DOFS: [usize; 7] = [1, 2, 3, 4, N, 8, 9];
 
 /// The first n entries of `values`, repeated as far as needed.

@@ -4,7 +4,7 @@
 //! ([`crate::kernels::chunks`]: 4 in the control step's AVX2 form, 2 in its baseline form; the
 //! last chunk overlaps the one before where n is not a multiple of W), reads a chunk of every
 //! input before it writes its outputs, and has no scalar remainder. For fewer joints than W the
-//! controller runs the same passes in chunks of one.
+//! controller runs the same passes in one chunk of n (1, 2 or 3 lanes).
 //!
 //! Each pass calls the very functions of the per-joint law ([`energy_in_spread`],
 //! [`partials_in_spread`], the cascade's `terms_at`), so that every equation is still written
