@@ -455,7 +455,10 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     ) -> Result<&ControlOutput, ControlError> {
         check_time_step(dt)?;
         check_limit(Input::TimeStep, dt, MAX_TIME_STEP)?;
-        self.checked_step(q, v, &desired, dt)?;
+        // Two dispatches: one AVX2 function for both took 100 fewer instructions but 4-9 % more
+        // time on the ur5 and the panda (docs/performance.md, "Fewer joints than a chunk").
+        self.checked_law(q, v, &desired)?;
+        self.advance_windows(dt);
         Ok(&self.out)
     }
 
@@ -504,61 +507,34 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         self.compute::<W>(q, v, d)
     }
 
-    /// The law evaluated as by [`UnitingController::checked_law`], then ln σ, ln ρ advanced over
-    /// `dt` and σ, ρ from them: the body of [`UnitingController::step`], in AVX2 where the CPU
-    /// has it, with one dispatch for both (the same bits either way).
+    /// ln σ, ln ρ over `dt` and σ, ρ from them, after the law; in AVX2 where the CPU has it, as
+    /// [`UnitingController::checked_law`].
     #[inline]
-    fn checked_step(
-        &mut self,
-        q: &[f64],
-        v: &[f64],
-        d: &Desired<'_>,
-        dt: f64,
-    ) -> Result<(), ControlError> {
+    fn advance_windows(&mut self, dt: f64) {
         #[cfg(target_arch = "x86_64")]
         if kernels::forms::runs_avx2() {
             // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
-            return unsafe { self.checked_step_avx2(q, v, d, dt) };
+            unsafe { self.advance_windows_avx2(dt) };
+            return;
         }
         if self.dof() < BASELINE {
-            return self.checked_step_inlined::<1>(q, v, d, dt);
+            return self.advance_windows_inlined::<1>(dt);
         }
-        self.checked_step_inlined::<BASELINE>(q, v, d, dt)
+        self.advance_windows_inlined::<BASELINE>(dt);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn checked_step_avx2(
-        &mut self,
-        q: &[f64],
-        v: &[f64],
-        d: &Desired<'_>,
-        dt: f64,
-    ) -> Result<(), ControlError> {
+    fn advance_windows_avx2(&mut self, dt: f64) {
         match self.dof() {
-            n if n >= WIDE => self.checked_step_inlined::<WIDE>(q, v, d, dt),
-            3 => self.checked_step_inlined::<3>(q, v, d, dt),
-            n if n >= BASELINE => self.checked_step_inlined::<BASELINE>(q, v, d, dt),
-            _ => self.checked_step_inlined::<1>(q, v, d, dt),
+            n if n >= WIDE => self.advance_windows_inlined::<WIDE>(dt),
+            3 => self.advance_windows_inlined::<3>(dt),
+            n if n >= BASELINE => self.advance_windows_inlined::<BASELINE>(dt),
+            _ => self.advance_windows_inlined::<1>(dt),
         }
     }
 
-    /// The body of both forms of [`UnitingController::checked_step`], in chunks of W joints:
-    /// the windows advance only once the law and its outputs have passed their checks.
-    #[inline(always)]
-    fn checked_step_inlined<const W: usize>(
-        &mut self,
-        q: &[f64],
-        v: &[f64],
-        d: &Desired<'_>,
-        dt: f64,
-    ) -> Result<(), ControlError> {
-        self.checked_law_inlined::<W>(q, v, d)?;
-        self.advance_windows_inlined::<W>(dt);
-        Ok(())
-    }
-
-    /// ln σ, ln ρ advanced over `dt` and σ, ρ from them, after the law, in chunks of W joints.
+    /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints.
     #[inline(always)]
     fn advance_windows_inlined<const W: usize>(&mut self, dt: f64) {
         let n = self.sigma.len();
@@ -665,52 +641,52 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         if n < W {
             return false;
         }
-        // Every array cut to n once, here: a cut in each pass reloads the length and checks it.
         let (sigma, rho) = (&self.sigma[..n], &self.rho[..n]);
-        let (energy, slope) = (&mut self.energy[..n], &mut self.slope[..n]);
-        let rho_energy = &mut self.rho_energy[..n];
         let out = &mut self.out;
-        let (xi_tilde, e_sigma) = (&mut out.xi_tilde[..n], &mut out.e_sigma[..n]);
-        let (v_g1, v_g2) = (&mut out.v_g1[..n], &mut out.v_g2[..n]);
-        let (s, e_rho) = (&mut out.s[..n], &mut out.e_rho[..n]);
-        let (feedback, rho_dot) = (&mut out.feedback[..n], &mut out.rho_dot[..n]);
-        if !self
-            .lanes
-            .downstream_energies::<W>([q, d.position, sigma], xi_tilde, energy)
-        {
+        if !self.lanes.downstream_energies::<W>(
+            [q, d.position, sigma],
+            &mut out.xi_tilde[..n],
+            &mut self.energy[..n],
+        ) {
             return false;
         }
-        kernels::exp_of_negated::<W>(energy, e_sigma);
-        self.downstream
-            .global()
-            .values_and_slopes(xi_tilde, v_g1, slope);
+        kernels::exp_of_negated::<W>(&self.energy[..n], &mut out.e_sigma[..n]);
+        self.downstream.global().values_and_slopes(
+            &out.xi_tilde[..n],
+            &mut out.v_g1[..n],
+            &mut self.slope[..n],
+        );
         let input = DownstreamInputs {
             v,
             desired_velocity: d.velocity,
             desired_acceleration: d.acceleration,
             sigma,
             rho,
-            xi_tilde,
-            energy,
-            e_sigma,
-            v_g1,
-            slope,
+            xi_tilde: &out.xi_tilde,
+            energy: &self.energy,
+            e_sigma: &out.e_sigma,
+            v_g1: &out.v_g1,
+            slope: &self.slope,
         };
         let mut output = DownstreamOutputs {
-            s,
+            s: &mut out.s[..n],
             v_r: &mut out.v_r[..n],
             a_r: &mut out.a_r[..n],
             sigma_dot: &mut out.sigma_dot[..n],
-            rho_energy,
+            rho_energy: &mut self.rho_energy[..n],
         };
         if !self.lanes.downstream_terms::<W>(&input, &mut output) {
             return false;
         }
-        let (s, rho_energy) = (&*output.s, &*output.rho_energy);
-        kernels::exp_of_negated::<W>(rho_energy, e_rho);
-        self.upstream.global().values(s, v_g2);
-        self.lanes
-            .upstream_terms::<W>([s, rho, e_rho, v_g2], feedback, rho_dot);
+        kernels::exp_of_negated::<W>(&self.rho_energy[..n], &mut out.e_rho[..n]);
+        self.upstream
+            .global()
+            .values(&out.s[..n], &mut out.v_g2[..n]);
+        self.lanes.upstream_terms::<W>(
+            [&out.s, rho, &out.e_rho, &out.v_g2],
+            &mut out.feedback[..n],
+            &mut out.rho_dot[..n],
+        );
         true
     }
 
