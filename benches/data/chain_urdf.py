@@ -1,7 +1,7 @@
 """Serial chains of N revolute joints, for timing the control step on robots other than the
 shipped arms (docs/performance.md, "Fewer joints than a chunk").
 
-    python3 benches/data/chain_urdf.py 1 3 4 5   # writes benches/data/chainN.urdf
+    python3 benches/data/chain_urdf.py 1 3 4 5 6 7 8   # writes benches/data/chainN.urdf
 
 Each link has its own mass, first moment and a full (non-diagonal) inertia; the axes cycle
 through z, y, y, x, y, z, y and each joint frame is offset and rolled, so that no transform is
