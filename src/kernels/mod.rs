@@ -39,14 +39,13 @@
 //!   state's ln|w|, the ceiling's ln w*) stay libm's `ln`.
 //! - `global::stable_tanh<D>` is [`tanh_dual`]; `TanhSaturation::value_and_slope` is
 //!   [`tanh_sech2`] (its slope −k·sech² has no 1 − t² cancellation); the batched
-//!   `GlobalController::values` and `values_and_slopes` of `TanhSaturation` are
-//!   [`tanh_in_place`] and [`tanh_sech2_in_place`].
+//!   `GlobalController::values` and `values_and_slopes` of `TanhSaturation` are [`tanh`] and
+//!   [`tanh_sech2`] in chunks of joints (one chunk of all of them below four joints).
 //! - `UnitingController::compute`/`step`: one pass per kernel over the joint arrays instead of
-//!   one call per joint: −V_σ into `out.e_sigma`, [`exp_in_place`]; the downstream saturation
-//!   (values and slopes); the algebra of (6), (7), ξ̈_r and −V_ρ into `out.e_rho` (a lane
-//!   pass, `controller::lanes`), [`exp_in_place`]; the upstream saturation; the feedback (9);
-//!   after the update of ln σ, ln ρ, [`exp_in_place`] over them. Bit for bit the per-joint
-//!   calls.
+//!   one call per joint, in chunks of joints: E_σ = exp(−V_σ) into `out.e_sigma`; the
+//!   downstream saturation (values and slopes); the algebra of (6), (7), ξ̈_r and V_ρ (a lane
+//!   pass, `controller::lanes`), E_ρ = exp(−V_ρ); the upstream saturation; the feedback (9);
+//!   after the update of ln σ, ln ρ, [`exp`] over them. Bit for bit the per-joint calls.
 //! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
 //!   wanted, a user slack on top).
 //! - Every recursion of `dynamics::algorithms` (the passivity torque, RNEA, ABA, CRBA, the
