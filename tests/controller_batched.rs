@@ -18,8 +18,8 @@ use nalgebra::DMatrix;
 const N: usize = 7;
 
 /// The numbers of joints the law is compared on: fewer than a chunk of four (one chunk of n in
-/// the AVX2 form; in the baseline form chunks of two, overlapping at 3), one chunk, chunks that
-/// overlap (7, 9) and chunks that do not (8).
+/// the AVX2 form; in the baseline form the law's passes in chunks of two, overlapping at 3),
+/// one chunk, chunks that overlap (7, 9) and chunks that do not (8).
 const DOFS: [usize; 7] = [1, 2, 3, 4, N, 8, 9];
 
 /// The first n entries of `values`, repeated as far as needed.

@@ -79,7 +79,8 @@ fn trajectory_bits(model: &TreeModel, seed: u64, avx2: bool, nudge: bool) -> Vec
 /// `C.law`, `W.update`, `F.exp`, `F.tanh`: the law's AVX2 form is its baseline form bit for
 /// bit. 60 random trees of 1 to 12 joints (fewer joints than a chunk of four, in one chunk of
 /// n or in chunks of two; one chunk; chunks with and without an overlap) and the shipped
-/// robots, 60 steps each. The comparison is sharp: one position moved by 1e-12 relative changes the bits.
+/// robots, 60 steps each. The comparison is sharp: one position moved by 1e-12 relative
+/// changes the bits.
 #[test]
 fn the_laws_avx2_form_is_the_baseline_bit_for_bit() {
     eprintln!("AVX2 forms in use: {}", wide::has_avx2());
