@@ -233,10 +233,9 @@ pub struct UnitingController<R: RobotModel, G1 = Global, G2 = Global> {
     /// Where [`UnitingController::evaluate_at`] holds σ and ρ while it evaluates at others.
     held_sigma: Vec<f64>,
     held_rho: Vec<f64>,
-    /// Per-joint scratch of the batched passes, sized in `new`: V_σ, v_g1′ and V_ρ.
+    /// Per-joint scratch of the batched passes, sized in `new`: V_σ and v_g1′.
     energy: Vec<f64>,
     slope: Vec<f64>,
-    rho_energy: Vec<f64>,
     /// ln σ and ln ρ after the period, before they replace `sigma_ln` and `rho_ln` (swapped in,
     /// so that a state is never half advanced).
     next_sigma_ln: Vec<f64>,
@@ -285,7 +284,6 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             held_rho: vec![0.0; n],
             energy: vec![0.0; n],
             slope: vec![0.0; n],
-            rho_energy: vec![0.0; n],
             next_sigma_ln: vec![0.0; n],
             next_rho_ln: vec![0.0; n],
             model,
@@ -538,21 +536,22 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     #[inline(always)]
     fn advance_windows_inlined<const W: usize>(&mut self, dt: f64) {
         let n = self.sigma.len();
-        let (down, up) = (
-            &self.downstream.windows()[..n],
-            &self.upstream.windows()[..n],
-        );
         let o = &self.out;
         let (xi_tilde, e_sigma, s, e_rho) =
             (&o.xi_tilde[..n], &o.e_sigma[..n], &o.s[..n], &o.e_rho[..n]);
         // Per window AdaptiveWindow::advance_ln, in one branch-free pass per subsystem.
         lanes::advance_windows::<W>(
-            down,
+            &self.lanes.sigma_windows,
             [xi_tilde, &self.sigma_ln, e_sigma],
             dt,
             &mut self.next_sigma_ln[..n],
         );
-        lanes::advance_windows::<W>(up, [s, &self.rho_ln, e_rho], dt, &mut self.next_rho_ln[..n]);
+        lanes::advance_windows::<W>(
+            &self.lanes.rho_windows,
+            [s, &self.rho_ln, e_rho],
+            dt,
+            &mut self.next_rho_ln[..n],
+        );
         std::mem::swap(&mut self.sigma_ln, &mut self.next_sigma_ln);
         std::mem::swap(&mut self.rho_ln, &mut self.next_rho_ln);
         // σ = exp(ln σ), ρ = exp(ln ρ): two batched passes of the certified exp, the bits of
@@ -631,8 +630,9 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         Ok(())
     }
 
-    /// The law (6)–(10) in lane passes ([`lanes`]): ξ̃ and V_σ; E_σ = exp(−V_σ); (v_g1,
-    /// v_g1′); the downstream terms and V_ρ; E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
+    /// The law (6)–(10) in five lane passes ([`lanes`]): ξ̃, V_σ and E_σ = exp(−V_σ); (v_g1,
+    /// v_g1′); the downstream terms, V_ρ and E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
+    /// (Each exp in the pass of its V: a pass of its own cost 35–40 instructions a step more.)
     /// False, with the outputs partly written, where a window spread is not a normal number, and
     /// at once for fewer joints than a chunk of the lanes.
     #[inline(always)]
@@ -645,12 +645,14 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         let out = &mut self.out;
         if !self.lanes.downstream_energies::<W>(
             [q, d.position, sigma],
-            &mut out.xi_tilde[..n],
-            &mut self.energy[..n],
+            [
+                &mut out.xi_tilde[..n],
+                &mut self.energy[..n],
+                &mut out.e_sigma[..n],
+            ],
         ) {
             return false;
         }
-        kernels::exp_of_negated::<W>(&self.energy[..n], &mut out.e_sigma[..n]);
         self.downstream.global().values_and_slopes(
             &out.xi_tilde[..n],
             &mut out.v_g1[..n],
@@ -673,12 +675,11 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             v_r: &mut out.v_r[..n],
             a_r: &mut out.a_r[..n],
             sigma_dot: &mut out.sigma_dot[..n],
-            rho_energy: &mut self.rho_energy[..n],
+            e_rho: &mut out.e_rho[..n],
         };
         if !self.lanes.downstream_terms::<W>(&input, &mut output) {
             return false;
         }
-        kernels::exp_of_negated::<W>(&self.rho_energy[..n], &mut out.e_rho[..n]);
         self.upstream
             .global()
             .values(&out.s[..n], &mut out.v_g2[..n]);

@@ -57,6 +57,9 @@ impl WindowRole {
     }
 }
 
+/// The number of fields of an [`AdaptiveWindow`] ([`AdaptiveWindow::to_fields`]).
+pub(crate) const WINDOW_FIELDS: usize = 6;
+
 /// One joint's adaptive window: base width w̄ > 0, contraction rate c₂ > expansion rate c₃ > 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveWindow {
@@ -222,6 +225,43 @@ impl AdaptiveWindow {
                 0.0
             },
         })
+    }
+
+    /// The window's six numbers in the order of [`AdaptiveWindow::from_fields`]: the control
+    /// step's lanes hold them field by field, in flat arrays over the joints, so that a chunk
+    /// of windows is six vector loads rather than a transpose of four structs.
+    pub(crate) fn to_fields(self) -> [f64; WINDOW_FIELDS] {
+        [
+            self.width,
+            self.contraction,
+            self.expansion,
+            self.growth_threshold,
+            self.opening_error,
+            self.ceiling_divisor,
+        ]
+    }
+
+    /// The window whose [`AdaptiveWindow::to_fields`] these are: only for the fields of a
+    /// window [`AdaptiveWindow::new`] built (they are not checked again here).
+    #[inline(always)]
+    pub(crate) fn from_fields(
+        [
+            width,
+            contraction,
+            expansion,
+            growth_threshold,
+            opening_error,
+            ceiling_divisor,
+        ]: [f64; WINDOW_FIELDS],
+    ) -> Self {
+        Self {
+            width,
+            contraction,
+            expansion,
+            growth_threshold,
+            opening_error,
+            ceiling_divisor,
+        }
     }
 
     /// Base width w̄ (σ̄ or ρ̄).
@@ -649,6 +689,18 @@ mod tests {
 
     fn window() -> AdaptiveWindow {
         AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, 20.0, 5.0).unwrap()
+    }
+
+    /// The fields round-trip, each in its place: the accessors read them back.
+    #[test]
+    fn fields_round_trip() {
+        let w = AdaptiveWindow::new(WindowRole::Upstream, 2, 0.3, 12.0, 4.0).unwrap();
+        let fields = w.to_fields();
+        assert_eq!(AdaptiveWindow::from_fields(fields), w);
+        assert_eq!(fields[0], w.width());
+        assert_eq!(fields[1], w.contraction_rate());
+        assert_eq!(fields[2], w.expansion_rate());
+        assert_eq!(fields[3], w.growth_threshold());
     }
 
     /// `W.window`: V and E at known points, including where w̄² + w² overflows.

@@ -17,7 +17,10 @@
 use crate::cascade::{DownstreamTerms, UpstreamTerms, downstream_terms_at, upstream_terms_at};
 use crate::error::non_finite_bit;
 use crate::kernels::chunks::{Chunk, chunks};
-use crate::window::{AdaptiveWindow, WindowValue, energy_in_spread, partials_in_spread};
+use crate::kernels::exp;
+use crate::window::{
+    AdaptiveWindow, WINDOW_FIELDS, WindowValue, energy_in_spread, partials_in_spread,
+};
 
 /// The law's gains in flat arrays over the joints (the per-joint windows hold them with the
 /// rest of their state), one array per gain, so that a chunk of each is one vector load.
@@ -31,6 +34,52 @@ pub(super) struct LaneGains {
     up: [Vec<f64>; 3],
     /// ρ̄² per joint.
     rho_width_sq: Vec<f64>,
+    /// The σ windows field by field, for their update.
+    pub(super) sigma_windows: WindowColumns,
+    /// The ρ windows field by field.
+    pub(super) rho_windows: WindowColumns,
+}
+
+/// One subsystem's windows field by field ([`AdaptiveWindow::to_fields`]), one array per
+/// field over the joints: a chunk of windows is then one vector load per field, where
+/// `&[AdaptiveWindow]` costs a transpose of W structs in every chunk of the update.
+#[derive(Clone, Debug)]
+pub(super) struct WindowColumns {
+    fields: [Vec<f64>; WINDOW_FIELDS],
+}
+
+impl WindowColumns {
+    pub(super) fn new(windows: &[AdaptiveWindow]) -> Self {
+        Self {
+            fields: std::array::from_fn(|k| windows.iter().map(|w| w.to_fields()[k]).collect()),
+        }
+    }
+
+    /// Window `j`.
+    fn window(&self, j: usize) -> AdaptiveWindow {
+        AdaptiveWindow::from_fields(std::array::from_fn(|k| self.fields[k][j]))
+    }
+
+    /// The windows of chunk `c` of `fields` (this struct's fields, cut to the joint count),
+    /// lane by lane.
+    #[inline(always)]
+    fn chunk<const W: usize>(fields: &[&[f64]; WINDOW_FIELDS], c: Chunk<W>) -> [AdaptiveWindow; W] {
+        // Loops, not `from_fn`: a closure may be compiled apart, without the caller's target
+        // features.
+        let mut columns = [[0.0; W]; WINDOW_FIELDS];
+        for k in 0..WINDOW_FIELDS {
+            columns[k] = c.get(fields[k]);
+        }
+        let mut lanes = [AdaptiveWindow::from_fields([0.0; WINDOW_FIELDS]); W];
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            let mut window = [0.0; WINDOW_FIELDS];
+            for k in 0..WINDOW_FIELDS {
+                window[k] = columns[k][l];
+            }
+            *lane = AdaptiveWindow::from_fields(window);
+        }
+        lanes
+    }
 }
 
 /// Whether x is zero, subnormal, infinite or NaN: not a normal number (two comparisons, which
@@ -101,8 +150,8 @@ pub(super) struct DownstreamOutputs<'a> {
     pub v_r: &'a mut [f64],
     pub a_r: &'a mut [f64],
     pub sigma_dot: &'a mut [f64],
-    /// V_ρ(s, ρ), (5).
-    pub rho_energy: &'a mut [f64],
+    /// E_ρ = exp(−V_ρ(s, ρ)), with V_ρ (5).
+    pub e_rho: &'a mut [f64],
 }
 
 impl LaneGains {
@@ -120,22 +169,30 @@ impl LaneGains {
             sigma_width_sq,
             up,
             rho_width_sq,
+            sigma_windows: WindowColumns::new(sigma_windows),
+            rho_windows: WindowColumns::new(rho_windows),
         }
     }
 
-    /// ξ̃ = q − q_d and V_σ(ξ̃, σ) (3) into `energy`. False if a spread σ̄² + σ² is not
-    /// normal: the outputs are then not V.
+    /// ξ̃ = q − q_d, V_σ(ξ̃, σ) (3) into `energy` and E_σ = exp(−V_σ) into `value`. False if
+    /// a spread σ̄² + σ² is not normal: the outputs are then not V and E.
     #[inline(always)]
     pub(super) fn downstream_energies<const W: usize>(
         &self,
         [q, qd, sigma]: [&[f64]; 3],
-        xi_tilde: &mut [f64],
-        energy: &mut [f64],
+        [xi_tilde, energy, value]: [&mut [f64]; 3],
     ) -> bool {
-        energy_pass::<W>(q, qd, sigma, &self.sigma_width_sq, xi_tilde, energy)
+        energy_pass::<W>(
+            q,
+            qd,
+            sigma,
+            &self.sigma_width_sq,
+            [xi_tilde, energy, value],
+        )
     }
 
-    /// The downstream terms (6), (7), ξ̈_r, σ̇ (10d) with E_σ's partials, and V_ρ(s, ρ) (5).
+    /// The downstream terms (6), (7), ξ̈_r, σ̇ (10d) with E_σ's partials, and E_ρ = exp(−V_ρ)
+    /// with V_ρ(s, ρ) (5).
     /// False if a spread ρ̄² + ρ² is not normal (the σ spreads were checked by
     /// [`LaneGains::downstream_energies`]).
     #[inline(always)]
@@ -153,7 +210,7 @@ impl LaneGains {
             out.v_r,
             out.a_r,
             out.sigma_dot,
-            out.rho_energy,
+            out.e_rho,
         )
     }
 
@@ -194,17 +251,16 @@ fn energy_pass<const W: usize>(
     qd: &[f64],
     sigma: &[f64],
     width_sq: &[f64],
-    xi_tilde: &mut [f64],
-    energy: &mut [f64],
+    [xi_tilde, energy, value]: [&mut [f64]; 3],
 ) -> bool {
     let n = xi_tilde.len();
     let [q, qd, sigma, width_sq] = first([q, qd, sigma, width_sq], n);
-    let energy = &mut energy[..n];
+    let (energy, value) = (&mut energy[..n], &mut value[..n]);
     let mut rare = false;
     for c in chunks::<W>(n) {
         let (q, qd) = (c.get(q), c.get(qd));
         let (sigma, width_sq) = (c.get(sigma), c.get(width_sq));
-        let (mut x, mut e) = ([0.0; W], [0.0; W]);
+        let (mut x, mut e, mut ev) = ([0.0; W], [0.0; W], [0.0; W]);
         for l in 0..W {
             let error = q[l] - qd[l];
             // The operands in the order of `AdaptiveWindow::energy`: w² + w̄².
@@ -213,9 +269,11 @@ fn energy_pass<const W: usize>(
             let v_sigma = energy_in_spread(error, spread);
             x[l] = error;
             e[l] = v_sigma;
+            ev[l] = exp(-v_sigma);
         }
         c.put(xi_tilde, x);
         c.put(energy, e);
+        c.put(value, ev);
     }
     !rare
 }
@@ -233,7 +291,7 @@ fn downstream_pass<const W: usize>(
     v_r: &mut [f64],
     a_r: &mut [f64],
     sigma_dot: &mut [f64],
-    rho_energy: &mut [f64],
+    e_rho: &mut [f64],
 ) -> bool {
     let n = s.len();
     let [v, vd, ad, sigma, rho, error, energy, value, v_g1, slope] = first(
@@ -254,7 +312,7 @@ fn downstream_pass<const W: usize>(
     let gains = first([&gains[0], &gains[1], &gains[2]], n);
     let [sigma_width_sq, rho_width_sq] = first([sigma_width_sq, rho_width_sq], n);
     let (v_r, a_r) = (&mut v_r[..n], &mut a_r[..n]);
-    let (sigma_dot, rho_energy) = (&mut sigma_dot[..n], &mut rho_energy[..n]);
+    let (sigma_dot, e_rho) = (&mut sigma_dot[..n], &mut e_rho[..n]);
     let mut rare = false;
     for c in chunks::<W>(n) {
         let (v, vd, ad) = (c.get(v), c.get(vd), c.get(ad));
@@ -290,19 +348,20 @@ fn downstream_pass<const W: usize>(
             o[3][l] = down.sigma_rate;
             let rho_spread = rho[l] * rho[l] + rho_width_sq[l];
             rare |= not_normal(rho_spread);
-            o[4][l] = energy_in_spread(down.sliding, rho_spread);
+            o[4][l] = exp(-energy_in_spread(down.sliding, rho_spread));
         }
-        let [sliding, velocity, acceleration, rate, v_rho] = o;
+        let [sliding, velocity, acceleration, rate, value] = o;
         c.put(s, sliding);
         c.put(v_r, velocity);
         c.put(a_r, acceleration);
         c.put(sigma_dot, rate);
-        c.put(rho_energy, v_rho);
+        c.put(e_rho, value);
     }
     !rare
 }
 
-/// The window update of one subsystem over a period, all joints at once: `next[j]` is
+/// The window update of one subsystem over a period, all joints at once (the windows given
+/// field by field, [`WindowColumns`]): `next[j]` is
 /// [`AdaptiveWindow::advance_ln`]`(error[j], ln[j], value[j], dt)` for window j, bit for bit. One
 /// branch-free pass of [`AdaptiveWindow::advance_ln_without_ceiling`] (it vectorizes) marks the
 /// joints that need the ceiling's `ln` (a window growing or contracting near its ceiling) with
@@ -312,27 +371,31 @@ fn downstream_pass<const W: usize>(
 // obligation: W.update
 #[inline(always)]
 pub(super) fn advance_windows<const W: usize>(
-    windows: &[AdaptiveWindow],
+    columns: &WindowColumns,
     [error, ln, value]: [&[f64]; 3],
     dt: f64,
     next: &mut [f64],
 ) {
     let n = next.len();
-    let (windows, error, ln, value) = (&windows[..n], &error[..n], &ln[..n], &value[..n]);
+    let (error, ln, value) = (&error[..n], &ln[..n], &value[..n]);
     if n < W {
         for j in 0..n {
-            next[j] = windows[j].advance_ln(error[j], ln[j], value[j], dt);
+            next[j] = columns.window(j).advance_ln(error[j], ln[j], value[j], dt);
         }
         return;
     }
+    let mut fields = [&[][..]; WINDOW_FIELDS];
+    for (cut, field) in fields.iter_mut().zip(&columns.fields) {
+        *cut = &field[..n];
+    }
     let mut all_decided = true;
     for c in chunks::<W>(n) {
-        let windows = c.items(windows);
+        let lanes = WindowColumns::chunk(&fields, c);
         let (error, ln, value) = (c.get(error), c.get(ln), c.get(value));
         let mut advanced = [0.0; W];
         for l in 0..W {
             let (ln_next, decided) =
-                windows[l].advance_ln_without_ceiling(error[l], ln[l], value[l], dt);
+                lanes[l].advance_ln_without_ceiling(error[l], ln[l], value[l], dt);
             advanced[l] = if decided { ln_next } else { f64::NAN };
             all_decided &= decided;
         }
@@ -343,7 +406,9 @@ pub(super) fn advance_windows<const W: usize>(
     }
     for j in 0..n {
         if next[j].is_nan() {
-            next[j] = windows[j].advance_ln_to_ceiling(error[j], ln[j], value[j], dt);
+            next[j] = columns
+                .window(j)
+                .advance_ln_to_ceiling(error[j], ln[j], value[j], dt);
         }
     }
 }
@@ -471,8 +536,10 @@ mod tests {
             let value: Vec<f64> = (0..7).map(|_| rng.unit()).collect();
             let dt = if round % 2 == 0 { 1e-3 } else { 0.05 };
             let (mut wide, mut narrow) = ([0.0; 7], [0.0; 7]);
-            advance_windows::<WIDE>(&windows, [&error, &ln, &value], dt, &mut wide);
-            advance_windows::<BASELINE>(&windows, [&error, &ln, &value], dt, &mut narrow);
+            let columns = WindowColumns::new(&windows);
+            let inputs = [&error[..], &ln, &value];
+            advance_windows::<WIDE>(&columns, inputs, dt, &mut wide);
+            advance_windows::<BASELINE>(&columns, inputs, dt, &mut narrow);
             for j in 0..7 {
                 let want = windows[j].advance_ln(error[j], ln[j], value[j], dt);
                 assert_eq!(wide[j].to_bits(), want.to_bits(), "round {round} joint {j}");
@@ -520,17 +587,17 @@ mod tests {
             x
         };
         for j in 0..N {
-            let mut out = [[0.0; N]; 2];
-            let [xi, energy] = &mut out;
+            let mut out = [[0.0; N]; 3];
+            let [xi, energy, value] = &mut out;
             for huge in [false, true] {
                 let sigma = at_joint(j, huge, 0.2);
-                let normal =
-                    lanes.downstream_energies::<W>([&[1.0; N], &[0.5; N], &sigma], xi, energy);
+                let normal = lanes
+                    .downstream_energies::<W>([&[1.0; N], &[0.5; N], &sigma], [xi, energy, value]);
                 assert_eq!(normal, !huge, "joint {j}");
             }
             let run = |rho: [f64; N]| {
                 let mut o = [[0.0; N]; 5];
-                let [s, v_r, a_r, sigma_dot, rho_energy] = &mut o;
+                let [s, v_r, a_r, sigma_dot, e_rho] = &mut o;
                 let input = DownstreamInputs {
                     v: &[0.1; N],
                     desired_velocity: &[0.0; N],
@@ -548,7 +615,7 @@ mod tests {
                     v_r,
                     a_r,
                     sigma_dot,
-                    rho_energy,
+                    e_rho,
                 };
                 lanes.downstream_terms::<W>(&input, &mut output)
             };

@@ -62,13 +62,6 @@ pub(crate) fn exp_chunks<const W: usize>(x: &[f64], out: &mut [f64]) {
     map_chunks::<W>(x, out, exp);
 }
 
-/// `out[i] = exp(−x[i])` in chunks of W (element by element below W): the windows'
-/// E = exp(−V) from V, the bits of [`exp`] of the negated value (negation is exact).
-#[inline(always)]
-pub(crate) fn exp_of_negated<const W: usize>(x: &[f64], out: &mut [f64]) {
-    map_chunks::<W>(x, out, |v| exp(-v));
-}
-
 /// `out[i] = exp(x[i])`; see [`exp`] for the certified accuracy.
 ///
 /// # Panics

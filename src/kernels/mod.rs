@@ -41,11 +41,12 @@
 //!   [`tanh_sech2`] (its slope −k·sech² has no 1 − t² cancellation); the batched
 //!   `GlobalController::values` and `values_and_slopes` of `TanhSaturation` are [`tanh`] and
 //!   [`tanh_sech2`] in chunks of joints (one chunk of all of them below four joints).
-//! - `UnitingController::compute`/`step`: one pass per kernel over the joint arrays instead of
-//!   one call per joint, in chunks of joints: E_σ = exp(−V_σ) into `out.e_sigma`; the
-//!   downstream saturation (values and slopes); the algebra of (6), (7), ξ̈_r and V_ρ (a lane
-//!   pass, `controller::lanes`), E_ρ = exp(−V_ρ); the upstream saturation; the feedback (9);
-//!   after the update of ln σ, ln ρ, [`exp`] over them. Bit for bit the per-joint calls.
+//! - `UnitingController::compute`/`step`: passes over the joint arrays instead of one call per
+//!   joint, in chunks of joints: ξ̃, V_σ and E_σ = exp(−V_σ) into `out.e_sigma` (one lane
+//!   pass, `controller::lanes`); the downstream saturation (values and slopes); the algebra of
+//!   (6), (7), ξ̈_r, V_ρ and E_ρ = exp(−V_ρ) (one lane pass); the upstream saturation; the
+//!   feedback (9); after the update of ln σ, ln ρ, [`exp`] over them. Bit for bit the
+//!   per-joint calls.
 //! - `lyapunov::upstream_report`: `tolerance` = [`tolerance::upstream_margin`] (plus, if
 //!   wanted, a user slack on top).
 //! - Every recursion of `dynamics::algorithms` (the passivity torque, RNEA, ABA, CRBA, the
@@ -64,7 +65,7 @@ mod sincos;
 mod tanh;
 pub mod tolerance;
 
-pub(crate) use batch::{exp_chunks, exp_of_negated, tanh_chunk, tanh_sech2_chunk};
+pub(crate) use batch::{exp_chunks, tanh_chunk, tanh_sech2_chunk};
 pub use batch::{
     exp_in_place, exp_slice, exp4, tanh_in_place, tanh_sech2_in_place, tanh_sech2_slice,
     tanh_sech24, tanh_slice, tanh4,
