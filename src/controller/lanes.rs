@@ -269,7 +269,11 @@ fn energy_pass<const W: usize>(
             let v_sigma = energy_in_spread(error, spread);
             x[l] = error;
             e[l] = v_sigma;
-            ev[l] = exp(-v_sigma);
+        }
+        // The exp in a loop of its own: a clean block for the vectorizer (one loop with the
+        // above cost 60 instructions more per chunk of three).
+        for l in 0..W {
+            ev[l] = exp(-e[l]);
         }
         c.put(xi_tilde, x);
         c.put(energy, e);
@@ -348,7 +352,10 @@ fn downstream_pass<const W: usize>(
             o[3][l] = down.sigma_rate;
             let rho_spread = rho[l] * rho[l] + rho_width_sq[l];
             rare |= not_normal(rho_spread);
-            o[4][l] = exp(-energy_in_spread(down.sliding, rho_spread));
+            o[4][l] = energy_in_spread(down.sliding, rho_spread);
+        }
+        for v_rho in &mut o[4] {
+            *v_rho = exp(-*v_rho);
         }
         let [sliding, velocity, acceleration, rate, value] = o;
         c.put(s, sliding);
