@@ -18,7 +18,7 @@ use crate::error::{
 use crate::error::{ParamError, Parameter};
 use crate::global::{Global, GlobalController};
 use crate::kernels;
-use crate::kernels::chunks::{BASELINE, WIDE, zip_chunks};
+use crate::kernels::chunks::{BASELINE, by_chunk_width, zip_chunks};
 use crate::model::RobotModel;
 use crate::params::{UnitingGains, check_window_state};
 use crate::window::{LN_MAX_STATE, state_ln, state_value};
@@ -485,12 +485,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
         // Fewer joints than a chunk of four: the same passes in one chunk of all of them.
-        match self.dof() {
-            n if n >= WIDE => self.checked_law_inlined::<WIDE>(q, v, d),
-            3 => self.checked_law_inlined::<3>(q, v, d),
-            n if n >= BASELINE => self.checked_law_inlined::<BASELINE>(q, v, d),
-            _ => self.checked_law_inlined::<1>(q, v, d),
-        }
+        by_chunk_width!(self.dof(), W => self.checked_law_inlined::<W>(q, v, d))
     }
 
     /// The body of both forms of [`UnitingController::checked_law`], in chunks of W joints.
@@ -524,12 +519,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn advance_windows_avx2(&mut self, dt: f64) {
-        match self.dof() {
-            n if n >= WIDE => self.advance_windows_inlined::<WIDE>(dt),
-            3 => self.advance_windows_inlined::<3>(dt),
-            n if n >= BASELINE => self.advance_windows_inlined::<BASELINE>(dt),
-            _ => self.advance_windows_inlined::<1>(dt),
-        }
+        by_chunk_width!(self.dof(), W => self.advance_windows_inlined::<W>(dt))
     }
 
     /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints.

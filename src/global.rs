@@ -8,7 +8,7 @@
 //! violation at run time as a negative margin.
 
 use crate::kernels;
-use crate::kernels::chunks::{BASELINE, WIDE, chunks};
+use crate::kernels::chunks::{by_chunk_width, chunks};
 use crate::params::{ParamError, Parameter, PerJoint};
 use num_dual::{Dual64, DualNum};
 use serde::{Deserialize, Serialize};
@@ -223,23 +223,13 @@ impl GlobalController for TanhSaturation {
         // Chunks of four in both forms of the control step: at two, the compiler leaves the
         // baseline form's tanh scalar (SSE2), which costs more than the overlap at four.
         // Fewer joints: one chunk of all of them.
-        match value.len() {
-            n if n >= WIDE => self.values_in_chunks::<WIDE>(x, value),
-            3 => self.values_in_chunks::<3>(x, value),
-            n if n >= BASELINE => self.values_in_chunks::<BASELINE>(x, value),
-            _ => self.values_in_chunks::<1>(x, value),
-        }
+        by_chunk_width!(value.len(), W => self.values_in_chunks::<W>(x, value))
     }
 
     // obligation: F.tanh
     #[inline(always)]
     fn values_and_slopes(&self, x: &[f64], value: &mut [f64], slope: &mut [f64]) {
-        match value.len() {
-            n if n >= WIDE => self.values_and_slopes_in_chunks::<WIDE>(x, value, slope),
-            3 => self.values_and_slopes_in_chunks::<3>(x, value, slope),
-            n if n >= BASELINE => self.values_and_slopes_in_chunks::<BASELINE>(x, value, slope),
-            _ => self.values_and_slopes_in_chunks::<1>(x, value, slope),
-        }
+        by_chunk_width!(value.len(), W => self.values_and_slopes_in_chunks::<W>(x, value, slope))
     }
 
     fn dof(&self) -> Option<usize> {

@@ -18,6 +18,34 @@ pub(crate) const WIDE: usize = 4;
 /// The chunk width of the control step's baseline form.
 pub(crate) const BASELINE: usize = 2;
 
+/// `$body` with the const `$w` the chunk width of a pass over `$n` joints: [`WIDE`] from four
+/// joints on, and below four one chunk of all of them (3, [`BASELINE`] = 2, or 1). The AVX2
+/// form of the control step and the batched saturations dispatch through it; each arm is a
+/// copy of `$body` for its width.
+macro_rules! by_chunk_width {
+    ($n:expr, $w:ident => $body:expr) => {
+        match $n {
+            n if n >= $crate::kernels::chunks::WIDE => {
+                const $w: usize = $crate::kernels::chunks::WIDE;
+                $body
+            }
+            3 => {
+                const $w: usize = 3;
+                $body
+            }
+            n if n >= $crate::kernels::chunks::BASELINE => {
+                const $w: usize = $crate::kernels::chunks::BASELINE;
+                $body
+            }
+            _ => {
+                const $w: usize = 1;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use by_chunk_width;
+
 /// One chunk of W joints, `start..start + W`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Chunk<const W: usize> {
