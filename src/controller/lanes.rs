@@ -1,6 +1,7 @@
 //! The law's per-joint algebra as passes over the joint arrays, with the gains in flat arrays
-//! over the joints (K1, K2, K3 and σ̄², H1, H2, H3 and ρ̄², one array each), so that each pass
-//! is branch-free and vectorizes. Each pass takes the joints in whole chunks of W
+//! over the joints (K1, K2, K3 and σ̄², H1, H2, H3 and ρ̄², one array each; for the window
+//! update, each window's six numbers, [`WindowColumns`]), so that each pass is branch-free and
+//! vectorizes. Each pass takes the joints in whole chunks of W
 //! ([`crate::kernels::chunks`]: 4 in the control step's AVX2 form, 2 in its baseline form; the
 //! last chunk overlaps the one before where n is not a multiple of W), reads a chunk of every
 //! input before it writes its outputs, and has no scalar remainder. For fewer joints than W the
@@ -49,6 +50,7 @@ pub(super) struct WindowColumns {
 }
 
 impl WindowColumns {
+    /// The columns of `windows`, one entry per joint in each.
     pub(super) fn new(windows: &[AdaptiveWindow]) -> Self {
         Self {
             fields: std::array::from_fn(|k| windows.iter().map(|w| w.to_fields()[k]).collect()),
@@ -270,8 +272,8 @@ fn energy_pass<const W: usize>(
             x[l] = error;
             e[l] = v_sigma;
         }
-        // The exp in a loop of its own: a clean block for the vectorizer (one loop with the
-        // above cost 60 instructions more per chunk of three).
+        // The exp in a loop of its own: in the loop above, this exp and E_ρ's cost a chunk of
+        // three joints 176 instructions more a step.
         for l in 0..W {
             ev[l] = exp(-e[l]);
         }
