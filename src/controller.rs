@@ -622,7 +622,7 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
 
     /// The law (6)–(10) in five lane passes ([`lanes`]): ξ̃, V_σ and E_σ = exp(−V_σ); (v_g1,
     /// v_g1′); the downstream terms, V_ρ and E_ρ = exp(−V_ρ); v_g2; the feedback (9) and ρ̇.
-    /// (Each exp in the pass of its V: a pass of its own cost 35–40 instructions a step more.)
+    /// (Each exp in the pass of its V: a pass of its own cost 35–43 instructions a step more.)
     /// False, with the outputs partly written, where a window spread is not a normal number, and
     /// at once for fewer joints than a chunk of the lanes.
     #[inline(always)]
