@@ -5,7 +5,8 @@
 //! `benches/`) and their side-by-side comparison with Pinocchio are in `docs/performance.md`.
 //! The recursions are timed in the form the model's entry points and the control step run
 //! ([`crate::dynamics::wide`]: AVX2 where the CPU has it), so that the step minus the fused
-//! torque is the law's own cost.
+//! torque is the law's own cost; the two are timed in alternated batches, so that their
+//! difference is taken on the same machine speed.
 
 use crate::controller::{ControlError, UnitingController};
 use crate::desired::Desired;
@@ -35,10 +36,11 @@ pub struct CostReport {
     /// One [`UnitingController::step`] with fixed gains (the operations do not depend on their
     /// values).
     pub control_step_ns: f64,
-    /// The law's own cost per joint: (`control_step_ns` − `passivity_torque_ns`) / `dof`, the
-    /// step without its fused torque (input and output checks, the law (6)–(9) with ξ̈_r, the
-    /// window update). A difference of two medians measured on the same states one after the
-    /// other: on a loaded machine it is the noisiest figure of the report.
+    /// The law's own cost per joint: the step without its fused torque (input and output
+    /// checks, the law (6)–(9) with ξ̈_r, the window update), divided by `dof`. The torque and
+    /// the step are timed in alternated batches on the same states, and this is the median over
+    /// the pairs of (step − torque) / `dof`, steadier on a loaded machine than the difference
+    /// of the two medians (which it equals on a steady one).
     pub law_ns_per_joint: f64,
 }
 
@@ -63,22 +65,57 @@ impl Default for CostOptions {
     }
 }
 
+/// The mean time per call of `f(k)` over one batch of calls, k cycling over the states.
+fn batch_mean_ns(options: &CostOptions, states: usize, f: &mut impl FnMut(usize)) -> f64 {
+    let calls = options.calls.max(1);
+    let start = Instant::now();
+    for k in 0..calls {
+        f(k % states);
+    }
+    start.elapsed().as_nanos() as f64 / calls as f64
+}
+
+/// The median of a non-empty list.
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
 /// The median over `batches` of the mean time per call of `f(k)`, k cycling over the states.
 fn median_ns(options: &CostOptions, states: usize, mut f: impl FnMut(usize)) -> f64 {
     for k in 0..states {
         f(k); // warm up caches and branch predictors
     }
-    let mut means: Vec<f64> = (0..options.batches.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            for k in 0..options.calls.max(1) {
-                f(k % states);
-            }
-            start.elapsed().as_nanos() as f64 / options.calls.max(1) as f64
-        })
-        .collect();
-    means.sort_by(f64::total_cmp);
-    means[means.len() / 2]
+    median(
+        (0..options.batches.max(1))
+            .map(|_| batch_mean_ns(options, states, &mut f))
+            .collect(),
+    )
+}
+
+/// The medians of `f`'s and `g`'s times per call, their batches alternated (f, g, f, g, …),
+/// and the median over the pairs of g's time minus f's. A shared machine changes speed from
+/// one batch to the next; the two batches of a pair see nearly the same speed, so the paired
+/// difference is steadier than the difference of the two medians.
+fn paired_median_ns(
+    options: &CostOptions,
+    states: usize,
+    mut f: impl FnMut(usize),
+    mut g: impl FnMut(usize),
+) -> (f64, f64, f64) {
+    for k in 0..states {
+        f(k);
+        g(k);
+    }
+    let (mut fs, mut gs, mut differences) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..options.batches.max(1) {
+        let a = batch_mean_ns(options, states, &mut f);
+        let b = batch_mean_ns(options, states, &mut g);
+        fs.push(a);
+        gs.push(b);
+        differences.push(b - a);
+    }
+    (median(fs), median(gs), median(differences))
 }
 
 /// Times the passivity torque, RNEA, CRBA, ABA and one control step on `model`.
@@ -103,11 +140,6 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
     let mut out = vec![0.0; n];
     let mut mass = DMatrix::zeros(n, n);
 
-    let passivity_torque_ns = median_ns(options, STATES, |k| {
-        let [q, v, vr, ar] = &states[k];
-        wide::passivity_torque(model, &mut ws, q, v, vr, ar, &mut out);
-        black_box(&out);
-    });
     let rnea_ns = median_ns(options, STATES, |k| {
         let [q, v, _, a] = &states[k];
         wide::rnea(model, &mut ws, q, v, a, &mut out);
@@ -154,16 +186,27 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
         .map(|_| [rng.vector(n, 1.0), rng.vector(n, 1.0), rng.vector(n, 1.0)])
         .collect();
     let mut failure = None;
-    let control_step_ns = median_ns(options, STATES, |k| {
-        let [q, v, ..] = &states[k];
-        let [qd, vd, ad] = &desired[k];
-        match controller.step(q, v, Desired::new(qd, vd, ad), 1e-3) {
-            Ok(o) => {
-                black_box(&o.torque);
+    // The torque and the step in alternated batches: the law's figure is their paired
+    // difference.
+    let (passivity_torque_ns, control_step_ns, law_ns) = paired_median_ns(
+        options,
+        STATES,
+        |k| {
+            let [q, v, vr, ar] = &states[k];
+            wide::passivity_torque(model, &mut ws, q, v, vr, ar, &mut out);
+            black_box(&out);
+        },
+        |k| {
+            let [q, v, ..] = &states[k];
+            let [qd, vd, ad] = &desired[k];
+            match controller.step(q, v, Desired::new(qd, vd, ad), 1e-3) {
+                Ok(o) => {
+                    black_box(&o.torque);
+                }
+                Err(e) => failure = Some(e),
             }
-            Err(e) => failure = Some(e),
-        }
-    });
+        },
+    );
     if let Some(e) = failure {
         return Err(e);
     }
@@ -174,13 +217,21 @@ pub fn measure(model: &TreeModel, options: &CostOptions) -> Result<CostReport, C
         crba_ns,
         aba_ns,
         control_step_ns,
-        law_ns_per_joint: (control_step_ns - passivity_torque_ns) / n.max(1) as f64,
+        law_ns_per_joint: law_ns / n.max(1) as f64,
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The middle entry of an odd list, the upper middle of an even one, whatever the order.
+    #[test]
+    fn median_is_the_middle_entry() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 3.0);
+        assert_eq!(median(vec![7.5]), 7.5);
+    }
 
     #[test]
     fn measures_every_entry_on_a_real_arm() {
@@ -203,8 +254,7 @@ mod tests {
         ] {
             assert!(ns.is_finite() && ns > 0.0, "{r:?}");
         }
-        let law = (r.control_step_ns - r.passivity_torque_ns) / 6.0;
-        assert_eq!(r.law_ns_per_joint, law);
+        assert!(r.law_ns_per_joint.is_finite(), "{r:?}");
         let json = serde_json::to_value(r).unwrap();
         for key in [
             "dof",

@@ -12,7 +12,7 @@ the fused passivity torque M(q)a_r + C(q,v)v_r + g(q) of the control law (8), RN
 mass matrix), ABA (forward dynamics) and one full step of the uniting controller with fixed \
 gains (a step performs the same operations whatever their values), and prints the median nanoseconds per call, \
 and the law's own cost per joint: the step minus the fused torque, divided by the degrees of \
-freedom.\n\nMeasure on a quiet machine; compare \
+freedom (the two timed in alternated batches, the median over the pairs).\n\nMeasure on a quiet machine; compare \
 figures taken in the same minute on the same machine, as ratios. Mesh files named in the URDF \
 are not opened.";
 
