@@ -39,8 +39,8 @@ pub struct CostReport {
     /// The law's own cost per joint: the step without its fused torque (input and output
     /// checks, the law (6)–(9) with ξ̈_r, the window update), divided by `dof`. The torque and
     /// the step are timed in alternated batches on the same states, and this is the median over
-    /// the pairs of (step − torque) / `dof`, steadier on a loaded machine than the difference
-    /// of the two medians (which it equals on a steady one).
+    /// the pairs of (step − torque) / `dof`: on a steady machine close to the difference of
+    /// the two medians, on a loaded one much steadier than it.
     pub law_ns_per_joint: f64,
 }
 
