@@ -230,6 +230,7 @@ impl AdaptiveWindow {
     /// The window's six numbers in the order of [`AdaptiveWindow::from_fields`]: the control
     /// step's lanes hold them field by field, in flat arrays over the joints, so that a chunk
     /// of windows is six vector loads rather than a transpose of four structs.
+    // obligation: W.update
     pub(crate) fn to_fields(self) -> [f64; WINDOW_FIELDS] {
         [
             self.width,
@@ -243,6 +244,7 @@ impl AdaptiveWindow {
 
     /// The window whose [`AdaptiveWindow::to_fields`] these are: only for the fields of a
     /// window [`AdaptiveWindow::new`] built (they are not checked again here).
+    // obligation: W.update
     #[inline(always)]
     pub(crate) fn from_fields(
         [
@@ -691,7 +693,8 @@ mod tests {
         AdaptiveWindow::new(WindowRole::Downstream, 0, 0.2, 20.0, 5.0).unwrap()
     }
 
-    /// The fields round-trip, each in its place: the accessors read them back.
+    /// `W.update`: the fields the update reads round-trip, each in its place (the accessors read
+    /// them back).
     #[test]
     fn fields_round_trip() {
         let w = AdaptiveWindow::new(WindowRole::Upstream, 2, 0.3, 12.0, 4.0).unwrap();

@@ -72,9 +72,9 @@ fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
-/// `C.law`, `F.exp`, `F.tanh`: every output of `evaluate`, and σ, ρ after `step`, equal the
-/// per-joint computation bit for bit, near and far from the desired trajectory, on every
-/// number of joints of [`DOFS`].
+/// `C.law`, `F.exp`, `F.tanh`, `W.update`: every output of `evaluate`, and σ, ρ after `step`,
+/// equal the per-joint computation bit for bit, near and far from the desired trajectory, on
+/// every number of joints of [`DOFS`].
 #[test]
 fn batched_step_is_the_per_joint_law_bit_for_bit() {
     let mut checked = 0;

@@ -64,6 +64,7 @@ impl WindowColumns {
 
     /// The windows of chunk `c` of `fields` (this struct's fields, cut to the joint count),
     /// lane by lane.
+    // obligation: W.update
     #[inline(always)]
     fn chunk<const W: usize>(fields: &[&[f64]; WINDOW_FIELDS], c: Chunk<W>) -> [AdaptiveWindow; W] {
         // Loops, not `from_fn`: a closure may be compiled apart, without the caller's target
@@ -247,6 +248,7 @@ impl LaneGains {
 
 /// The pass of [`LaneGains::downstream_energies`], over chunks of joints, every slice an
 /// argument of its own (see [`downstream_pass`]).
+// obligation: F.exp
 #[inline(always)]
 fn energy_pass<const W: usize>(
     q: &[f64],
@@ -286,6 +288,7 @@ fn energy_pass<const W: usize>(
 
 /// The pass of [`LaneGains::downstream_terms`], over chunks of joints, its outputs as arguments
 /// of their own.
+// obligation: F.exp
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn downstream_pass<const W: usize>(
