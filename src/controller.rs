@@ -471,9 +471,9 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             return unsafe { self.checked_law_avx2(q, v, d) };
         }
         if self.dof() < BASELINE {
-            return self.checked_law_inlined::<1>(q, v, d);
+            return self.checked_law_inlined::<1>(self.dof(), q, v, d);
         }
-        self.checked_law_inlined::<BASELINE>(q, v, d)
+        self.checked_law_inlined::<BASELINE>(self.dof(), q, v, d)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -484,20 +484,25 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
-        // Fewer joints than a chunk of four: the same passes in one chunk of all of them.
-        by_chunk_width!(self.dof(), W => self.checked_law_inlined::<W>(q, v, d))
+        // Fewer joints than a chunk of four: the same passes in one chunk of all of them, the
+        // joint count a constant.
+        by_chunk_width!(self.dof(), W, n => self.checked_law_inlined::<W>(n, q, v, d))
     }
 
-    /// The body of both forms of [`UnitingController::checked_law`], in chunks of W joints.
+    /// The body of both forms of [`UnitingController::checked_law`], in chunks of W joints;
+    /// `n` is [`UnitingController::dof`], a constant below a chunk of four in the AVX2 form (one
+    /// chunk, no loop: 290 fewer instructions a step on one joint, `docs/performance.md`).
     #[inline(always)]
     fn checked_law_inlined<const W: usize>(
         &mut self,
+        n: usize,
         q: &[f64],
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
-        self.check_inputs::<W>(q, v, d)?;
-        self.compute::<W>(q, v, d)
+        debug_assert_eq!(n, self.dof());
+        self.check_inputs::<W>(n, q, v, d)?;
+        self.compute::<W>(n, q, v, d)
     }
 
     /// ln σ, ln ρ over `dt` and σ, ρ from them, after the law; in AVX2 where the CPU has it, as
@@ -511,21 +516,22 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
             return;
         }
         if self.dof() < BASELINE {
-            return self.advance_windows_inlined::<1>(dt);
+            return self.advance_windows_inlined::<1>(self.dof(), dt);
         }
-        self.advance_windows_inlined::<BASELINE>(dt);
+        self.advance_windows_inlined::<BASELINE>(self.dof(), dt);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn advance_windows_avx2(&mut self, dt: f64) {
-        by_chunk_width!(self.dof(), W => self.advance_windows_inlined::<W>(dt))
+        by_chunk_width!(self.dof(), W, n => self.advance_windows_inlined::<W>(n, dt))
     }
 
-    /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints.
+    /// The body of both forms of [`UnitingController::advance_windows`], in chunks of W joints,
+    /// over `n` = [`UnitingController::dof`] joints (as [`UnitingController::checked_law_inlined`]).
     #[inline(always)]
-    fn advance_windows_inlined<const W: usize>(&mut self, dt: f64) {
-        let n = self.sigma.len();
+    fn advance_windows_inlined<const W: usize>(&mut self, n: usize, dt: f64) {
+        debug_assert_eq!(n, self.dof());
         let o = &self.out;
         let (xi_tilde, e_sigma, s, e_rho) =
             (&o.xi_tilde[..n], &o.e_sigma[..n], &o.s[..n], &o.e_rho[..n]);
@@ -553,11 +559,11 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     #[inline(always)]
     fn check_inputs<const W: usize>(
         &self,
+        n: usize,
         q: &[f64],
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), StateError> {
-        let n = self.dof();
         // One pass over all five; the first failure named in this order only if there is one.
         if all_finite_together::<5, W>([q, v, d.position, d.velocity, d.acceleration], n) {
             return Ok(());
@@ -581,14 +587,14 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     #[inline(always)]
     fn compute<const W: usize>(
         &mut self,
+        n: usize,
         q: &[f64],
         v: &[f64],
         d: &Desired<'_>,
     ) -> Result<(), ControlError> {
-        if !self.law_in_lanes::<W>(q, v, d) {
+        if !self.law_in_lanes::<W>(n, q, v, d) {
             self.law_per_joint(q, v, d);
         }
-        let n = self.sigma.len();
         let (q, v) = (&q[..n], &v[..n]);
         let out = &mut self.out;
         // Overflow in the law would reach the model as a non-finite reference. Each group in
@@ -626,8 +632,13 @@ impl<R: RobotModel, G1: GlobalController, G2: GlobalController> UnitingControlle
     /// False, with the outputs partly written, where a window spread is not a normal number, and
     /// at once for fewer joints than a chunk of the lanes.
     #[inline(always)]
-    fn law_in_lanes<const W: usize>(&mut self, q: &[f64], v: &[f64], d: &Desired<'_>) -> bool {
-        let n = self.sigma.len();
+    fn law_in_lanes<const W: usize>(
+        &mut self,
+        n: usize,
+        q: &[f64],
+        v: &[f64],
+        d: &Desired<'_>,
+    ) -> bool {
         if n < W {
             return false;
         }

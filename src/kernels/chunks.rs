@@ -19,26 +19,42 @@ pub(crate) const WIDE: usize = 4;
 pub(crate) const BASELINE: usize = 2;
 
 /// `$body` with the const `$w` the chunk width of a pass over `$n` joints: [`WIDE`] from four
-/// joints on, and below four one chunk of all of them (3, [`BASELINE`] = 2, or 1). The AVX2
+/// joints on, and below four one chunk of all of them (3, 2 or 1). The AVX2
 /// form of the control step and the batched saturations dispatch through it; each arm is a
 /// copy of `$body` for its width.
+///
+/// With a third name, `$len` is `$n` in `$body`, and a literal below four joints: a body that
+/// takes its joint count from it has no loop over chunks there (its one chunk is known), where a
+/// count read from a slice leaves the loop, the compiler's vector form of it for a width of one,
+/// and that form's overlap checks.
 macro_rules! by_chunk_width {
     ($n:expr, $w:ident => $body:expr) => {
+        $crate::kernels::chunks::by_chunk_width!($n, $w, _joints => $body)
+    };
+    ($n:expr, $w:ident, $len:ident => $body:expr) => {
         match $n {
-            n if n >= $crate::kernels::chunks::WIDE => {
+            $len if $len >= $crate::kernels::chunks::WIDE => {
                 const $w: usize = $crate::kernels::chunks::WIDE;
                 $body
             }
             3 => {
                 const $w: usize = 3;
+                let $len = 3;
                 $body
             }
-            n if n >= $crate::kernels::chunks::BASELINE => {
-                const $w: usize = $crate::kernels::chunks::BASELINE;
+            2 => {
+                const $w: usize = 2;
+                let $len = 2;
+                $body
+            }
+            1 => {
+                const $w: usize = 1;
+                let $len = 1;
                 $body
             }
             _ => {
                 const $w: usize = 1;
+                let $len = 0;
                 $body
             }
         }
