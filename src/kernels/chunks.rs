@@ -23,10 +23,10 @@ pub(crate) const BASELINE: usize = 2;
 /// form of the control step and the batched saturations dispatch through it; each arm is a
 /// copy of `$body` for its width.
 ///
-/// With a third name, `$len` is `$n` in `$body`, and a literal below four joints: a body that
-/// takes its joint count from it has no loop over chunks there (its one chunk is known), where a
-/// count read from a slice leaves the loop, the compiler's vector form of it for a width of one,
-/// and that form's overlap checks.
+/// With a third name `$len`, the body also gets the joint count `$n` under that name, a literal
+/// below four joints. A pass that takes its count from it runs its one chunk with no loop; a
+/// count read at run time leaves the loop over chunks in place (and at a width of one the
+/// compiler's vector form of that loop, with its overlap checks).
 macro_rules! by_chunk_width {
     ($n:expr, $w:ident => $body:expr) => {
         $crate::kernels::chunks::by_chunk_width!($n, $w, _joints => $body)
@@ -53,6 +53,7 @@ macro_rules! by_chunk_width {
                 $body
             }
             _ => {
+                // No joints: the passes run no chunk.
                 const $w: usize = 1;
                 let $len = 0;
                 $body
