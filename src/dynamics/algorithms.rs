@@ -56,16 +56,19 @@ fn base_acceleration<T: Scalar>(model: &TreeModel<T>) -> Motion<T> {
     Motion::new(-model.gravity, nalgebra::Vector3::zeros())
 }
 
-/// The backward sweep, on forces held as columns: τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
+/// The backward sweep over the first n = `model.dof()` joints, on forces held as columns:
+/// τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
 #[inline(always)]
 fn backward<T: Scalar>(
     model: &TreeModel<T>,
+    n: usize,
     x: &[Transform<T>],
     f: &mut Columns<'_, T>,
     tau: &mut [T],
 ) {
-    for i in (0..model.joints.len()).rev() {
-        let j = &model.joints[i];
+    let joints = &model.joints[..n];
+    for i in (0..n).rev() {
+        let j = &joints[i];
         let fi = f.force(i);
         tau[i] = j.project(&fi);
         if let Some(p) = j.parent {
@@ -94,16 +97,35 @@ pub fn passivity_torque<T: Scalar>(
     a_r: &[T],
     tau: &mut [T],
 ) {
+    // obligation: M.christoffel
+    passivity_torque_with_count(model, ws, model.joints.len(), q, v, v_r, a_r, tau);
+}
+
+/// [`passivity_torque`], with the joint count n = `model.dof()` given: a caller that has it as
+/// a literal gets the loops over the bodies unrolled (`super::wide`, for one and two joints).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn passivity_torque_with_count<T: Scalar>(
+    model: &TreeModel<T>,
+    ws: &mut TreeWorkspace<T>,
+    n: usize,
+    q: &[T],
+    v: &[T],
+    v_r: &[T],
+    a_r: &[T],
+    tau: &mut [T],
+) {
     // obligation: M.christoffel (C(q,x)y = C(q,y)x and C(q,v)v = h make C v_r the polarization)
+    debug_assert_eq!(n, model.joints.len());
     let h = half::<T>();
     let a0 = base_acceleration(model);
-    let n = model.joints.len();
+    let joints = &model.joints[..n];
     joint_sin_cos(q, &mut ws.sin[..n], &mut ws.cos[..n]);
     // v_i, w_i, a_i and f_i as columns over the bodies, each n long.
     let [cv, cw, ca, cf] = &mut ws.columns;
     let (mut cv, mut cw, mut ca) = (cv.columns_mut(n), cw.columns_mut(n), ca.columns_mut(n));
     for i in 0..n {
-        let j = &model.joints[i];
+        let j = &joints[i];
         let x = j.transform_with(q[i], ws.sin[i], ws.cos[i]);
         let (qd, qrd) = (v[i], v_r[i]);
         let (vp, wp, ap) = match j.parent {
@@ -126,8 +148,8 @@ pub fn passivity_torque<T: Scalar>(
     // f_i = I_i a_i + ½(v_i ×* I_i w_i + w_i ×* I_i v_i) depends on body i alone: over the
     // bodies in chunks (one vector operation for four), outside the recursion.
     let mut cf = cf.columns_mut(n);
-    passivity_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &cw, &ca], h, &mut cf);
-    backward(model, &ws.x, &mut cf, tau);
+    passivity_forces::<T, WIDE>(joints, &model.inertias, [&cv, &cw, &ca], h, &mut cf);
+    backward(model, n, &ws.x, &mut cf, tau);
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (RNEA):
@@ -174,7 +196,7 @@ pub fn rnea<T: Scalar>(
     // f_i = I_i a_i + v_i ×* I_i v_i, over the bodies in chunks.
     let mut cf = cf.columns_mut(n);
     rnea_forces::<T, WIDE>(&model.joints, &model.inertias, [&cv, &ca], &mut cf);
-    backward(model, &ws.x, &mut cf, tau);
+    backward(model, n, &ws.x, &mut cf, tau);
 }
 
 /// The gravity torque `g(q)` (the RNEA with v = a = 0), O(n).
@@ -198,7 +220,7 @@ pub fn gravity<T: Scalar>(model: &TreeModel<T>, ws: &mut TreeWorkspace<T>, q: &[
         ca.set_motion(i, &ai);
         cf.set_force(i, &j.inertia.mul_motion(&ai));
     }
-    backward(model, &ws.x, &mut cf, g);
+    backward(model, n, &ws.x, &mut cf, g);
 }
 
 /// The mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA), O(n·depth); both

@@ -43,18 +43,74 @@ macro_rules! dispatched {
     };
 }
 
-dispatched!(
-    /// [`super::algorithms::passivity_torque`] on f64, the same bits, with AVX2 where the CPU
-    /// has it.
-    ///
-    /// # Panics
-    /// As `algorithms::passivity_torque`: if a slice is shorter than `model.dof()` or the
-    /// workspace is too small.
-    passivity_torque,
-    passivity_torque_avx2,
-    algorithms::passivity_torque,
-    (q: &[f64], v: &[f64], v_r: &[f64], a_r: &[f64], tau: &mut [f64])
-);
+/// [`super::algorithms::passivity_torque`] on f64, the same bits, with AVX2 where the CPU has
+/// it.
+///
+/// # Panics
+/// As `algorithms::passivity_torque`: if a slice is shorter than `model.dof()` or the
+/// workspace is too small.
+#[inline]
+pub fn passivity_torque(
+    model: &TreeModel<f64>,
+    ws: &mut TreeWorkspace<f64>,
+    q: &[f64],
+    v: &[f64],
+    v_r: &[f64],
+    a_r: &[f64],
+    tau: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if runs_avx2() {
+        // SAFETY: the functions' one requirement is a CPU with AVX2, detected here.
+        unsafe {
+            if matches!(model.joints.len(), 1 | 2) {
+                passivity_torque_few_avx2(model, ws, q, v, v_r, a_r, tau);
+            } else {
+                passivity_torque_avx2(model, ws, q, v, v_r, a_r, tau);
+            }
+        }
+        return;
+    }
+    algorithms::passivity_torque(model, ws, q, v, v_r, a_r, tau);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn passivity_torque_avx2(
+    model: &TreeModel<f64>,
+    ws: &mut TreeWorkspace<f64>,
+    q: &[f64],
+    v: &[f64],
+    v_r: &[f64],
+    a_r: &[f64],
+    tau: &mut [f64],
+) {
+    algorithms::passivity_torque(model, ws, q, v, v_r, a_r, tau);
+}
+
+/// One or two joints, the count a literal: the loops over the bodies unrolled, 115 fewer
+/// instructions a control step on one joint and 89 on two (`docs/performance.md`). A function
+/// of its own, so that the general form compiles as it did (a match in it moved the ur5's
+/// torque by 74 instructions); at three joints the same took 19 more.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn passivity_torque_few_avx2(
+    model: &TreeModel<f64>,
+    ws: &mut TreeWorkspace<f64>,
+    q: &[f64],
+    v: &[f64],
+    v_r: &[f64],
+    a_r: &[f64],
+    tau: &mut [f64],
+) {
+    match model.joints.len() {
+        1 => algorithms::passivity_torque_with_count(model, ws, 1, q, v, v_r, a_r, tau),
+        n => {
+            debug_assert_eq!(n, 2);
+            algorithms::passivity_torque_with_count(model, ws, 2, q, v, v_r, a_r, tau);
+        }
+    }
+}
 
 dispatched!(
     /// [`super::algorithms::rnea`] on f64, the same bits, with AVX2 where the CPU has it.
