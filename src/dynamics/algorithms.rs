@@ -56,7 +56,7 @@ fn base_acceleration<T: Scalar>(model: &TreeModel<T>) -> Motion<T> {
     Motion::new(-model.gravity, nalgebra::Vector3::zeros())
 }
 
-/// The backward sweep over the first n = `model.dof()` joints, on forces held as columns:
+/// The backward sweep over the n = `model.dof()` joints, on forces held as columns:
 /// τ_i = S_iᵀ f_i and f_λ(i) += X_i f_i.
 #[inline(always)]
 fn backward<T: Scalar>(
@@ -101,8 +101,9 @@ pub fn passivity_torque<T: Scalar>(
     passivity_torque_with_count(model, ws, model.joints.len(), q, v, v_r, a_r, tau);
 }
 
-/// [`passivity_torque`], with the joint count n = `model.dof()` given: a caller that has it as
-/// a literal gets the loops over the bodies unrolled (`super::wide`, for one and two joints).
+/// [`passivity_torque`], with the joint count n = `model.dof()` given (checked in debug
+/// builds): a caller that has it as a literal gets the loops over the bodies unrolled
+/// (`super::wide`, for one and two joints).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn passivity_torque_with_count<T: Scalar>(

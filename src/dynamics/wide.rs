@@ -90,8 +90,8 @@ fn passivity_torque_avx2(
 
 /// One or two joints, the count a literal: the loops over the bodies unrolled, 115 fewer
 /// instructions a control step on one joint and 89 on two (`docs/performance.md`). A function
-/// of its own, so that the general form compiles as it did (a match in it moved the ur5's
-/// torque by 74 instructions); at three joints the same took 19 more.
+/// of its own, so that the general form compiles as it did: with the match inside it, the
+/// ur5's torque took 74 more instructions. At three joints a literal count took 19 more.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn passivity_torque_few_avx2(
