@@ -61,12 +61,12 @@ pub fn passivity_torque(
 ) {
     #[cfg(target_arch = "x86_64")]
     if runs_avx2() {
-        // SAFETY: the functions' one requirement is a CPU with AVX2, detected here.
+        // SAFETY: the function's one requirement is a CPU with AVX2, detected here.
         unsafe {
-            if matches!(model.joints.len(), 1 | 2) {
-                passivity_torque_few_avx2(model, ws, q, v, v_r, a_r, tau);
-            } else {
-                passivity_torque_avx2(model, ws, q, v, v_r, a_r, tau);
+            match model.joints.len() {
+                1 => passivity_torque_avx2::<1>(model, ws, q, v, v_r, a_r, tau),
+                2 => passivity_torque_avx2::<2>(model, ws, q, v, v_r, a_r, tau),
+                _ => passivity_torque_avx2::<RUN_TIME_COUNT>(model, ws, q, v, v_r, a_r, tau),
             }
         }
         return;
@@ -74,27 +74,20 @@ pub fn passivity_torque(
     algorithms::passivity_torque(model, ws, q, v, v_r, a_r, tau);
 }
 
+/// The `N` of [`passivity_torque_avx2`] that reads the joint count at run time.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn passivity_torque_avx2(
-    model: &TreeModel<f64>,
-    ws: &mut TreeWorkspace<f64>,
-    q: &[f64],
-    v: &[f64],
-    v_r: &[f64],
-    a_r: &[f64],
-    tau: &mut [f64],
-) {
-    algorithms::passivity_torque(model, ws, q, v, v_r, a_r, tau);
-}
+const RUN_TIME_COUNT: usize = 0;
 
-/// One or two joints, the count a literal: the loops over the bodies unrolled, 115 fewer
-/// instructions a control step on one joint and 89 on two (`docs/performance.md`). A function
-/// of its own, so that the general form compiles as it did: with the match inside it, the
-/// ur5's torque took 74 more instructions. At three joints a literal count took 19 more.
+/// The fused torque in AVX2, over `N` joints, or over `model.dof()` for [`RUN_TIME_COUNT`].
+///
+/// One and two joints run with the count a literal: the loops over the bodies unrolled, 116
+/// fewer instructions a control step on one joint and 73 on two (`docs/performance.md`). Each
+/// `N` is a function of its own, so that the general form compiles as it did: with a match on
+/// the count inside it, the ur5's torque took 74 more instructions. At three joints a literal
+/// count took 19 more.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn passivity_torque_few_avx2(
+fn passivity_torque_avx2<const N: usize>(
     model: &TreeModel<f64>,
     ws: &mut TreeWorkspace<f64>,
     q: &[f64],
@@ -103,13 +96,12 @@ fn passivity_torque_few_avx2(
     a_r: &[f64],
     tau: &mut [f64],
 ) {
-    match model.joints.len() {
-        1 => algorithms::passivity_torque_with_count(model, ws, 1, q, v, v_r, a_r, tau),
-        n => {
-            debug_assert_eq!(n, 2);
-            algorithms::passivity_torque_with_count(model, ws, 2, q, v, v_r, a_r, tau);
-        }
-    }
+    let n = if N == RUN_TIME_COUNT {
+        model.joints.len()
+    } else {
+        N
+    };
+    algorithms::passivity_torque_with_count(model, ws, n, q, v, v_r, a_r, tau);
 }
 
 dispatched!(
